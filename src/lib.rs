@@ -1,0 +1,24 @@
+//! # mrpedal
+//!
+//! Simulation model of the magnetorheological (MR) damper brake pedal
+//! simulator of Wang et al., "Development and Control of a
+//! Magnetorheological Damper-Based Brake Pedal Simulator for Vehicle
+//! Brake-by-Wire Systems": pedal, gears, overrunning clutch, disk MR damper,
+//! coil and sensors ([`plant`], [`rig`]), the RTZRC controller and its
+//! comparison modes ([`controller`]), the flywheel test bench and a
+//! quarter-car ([`vehicle`]), driver scenarios ([`scenario`]) and the
+//! paper's experiments ([`experiments`]).
+//!
+//! [`system::PedalSystem`] is the one stepping core: the command-line tool
+//! and the FMI 2.0 Co-Simulation FMU (module `fmi`) both drive it.
+
+pub mod controller;
+pub mod effects;
+pub mod experiments;
+pub mod params;
+pub mod plant;
+pub mod rig;
+pub mod scenario;
+pub mod sim;
+pub mod system;
+pub mod vehicle;

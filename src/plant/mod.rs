@@ -1,0 +1,333 @@
+//! The physical pedal simulator: pedal, gears, overrunning clutch, disk MR
+//! damper, coil, friction, return spring (MODEL.md §1–§5, §9).
+//!
+//! The plant is displacement driven: the driver (or a measurement, or an FMI
+//! master) imposes the pedal displacement, the plant answers with the pedal
+//! force. Displacement arrives as samples; between samples it is held, and the
+//! rate-independent laws (pre-yield, pre-sliding friction, clutch) see each
+//! increment exactly, so there is no step-size-dependent chatter at v = 0.
+//! The coil is driven by a PWM average voltage (or, on a test bench, by an
+//! imposed current) and integrated exactly between updates.
+
+pub mod damper;
+
+use serde::{Deserialize, Serialize};
+
+use crate::params::PlantParams;
+
+/// Everything that evolves in the plant.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct PlantState {
+    /// Pedal displacement `s`, m.
+    pub displacement: f64,
+    /// Pedal velocity over the last displacement increment, m/s.
+    pub velocity: f64,
+    /// Pedal acceleration from the last two increments, m/s².
+    pub acceleration: f64,
+    /// Overrunning clutch engaged (pressing or holding).
+    pub engaged: bool,
+    /// Pre-yield state φ ∈ [0, 1] of the MR fluid (MODEL.md §2).
+    pub preyield: f64,
+    /// Pre-sliding friction state ψ ∈ [−1, 1].
+    pub friction_state: f64,
+    /// Coil current, A.
+    pub current: f64,
+    /// Hysteresis state z ∈ [−1, 1] (MODEL.md §3).
+    pub hysteresis_state: f64,
+    /// Coil temperature above the reference temperature, K.
+    pub temperature_rise: f64,
+}
+
+/// The pedal force and where it comes from, N.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct ForceBreakdown {
+    /// MR damper yield force (pre-yield law times yield force of Eq. 3–4).
+    pub damper: f64,
+    /// MR fluid viscous force (Eq. 3, second term).
+    pub viscous: f64,
+    pub friction: f64,
+    pub spring: f64,
+    pub inertia: f64,
+}
+
+impl ForceBreakdown {
+    pub fn total(&self) -> f64 {
+        self.damper + self.viscous + self.friction + self.spring + self.inertia
+    }
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Plant {
+    pub params: PlantParams,
+    pub state: PlantState,
+    /// Multiplier on the friction force; the virtual rig makes it fluctuate around 1.
+    pub friction_scale: f64,
+}
+
+/// `target − (target − x)·e^(−amount)`: the exact solution of a first-order
+/// approach to `target` over `amount` time constants (or displacement / current scales).
+fn approach(x: f64, target: f64, amount: f64) -> f64 {
+    target - (target - x) * (-amount).exp()
+}
+
+impl Plant {
+    pub fn new(params: PlantParams) -> Self {
+        let mut plant = Self {
+            params,
+            state: PlantState {
+                displacement: 0.0,
+                velocity: 0.0,
+                acceleration: 0.0,
+                engaged: true,
+                preyield: 0.0,
+                friction_state: 0.0,
+                current: 0.0,
+                hysteresis_state: 0.0,
+                temperature_rise: 0.0,
+            },
+            friction_scale: 1.0,
+        };
+        plant.reset(0.0);
+        plant
+    }
+
+    /// Back to rest at displacement `s`: no current, relaxed fluid, cold coil.
+    pub fn reset(&mut self, displacement: f64) {
+        self.state = PlantState {
+            displacement,
+            velocity: 0.0,
+            acceleration: 0.0,
+            engaged: true,
+            preyield: 0.0,
+            friction_state: 0.0,
+            current: 0.0,
+            hysteresis_state: 0.0,
+            temperature_rise: if self.params.effects.thermal {
+                self.params.thermal.initial_temperature_rise
+            } else {
+                0.0
+            },
+        };
+        self.friction_scale = 1.0;
+    }
+
+    /// The pedal moves to `displacement`, `dt` seconds after the previous sample.
+    ///
+    /// The increment is applied exactly to the rate-independent laws; velocity
+    /// and acceleration are the backward differences over `dt` (dt > 0).
+    pub fn move_to(&mut self, displacement: f64, dt: f64) {
+        let st = &mut self.state;
+        let ds = displacement - st.displacement;
+        let velocity = ds / dt;
+        st.acceleration = (velocity - st.velocity) / dt;
+        st.velocity = velocity;
+        st.displacement = displacement;
+        if ds > 0.0 {
+            // Pressing: the clutch drives the rotor, the fluid strains towards yield.
+            st.engaged = true;
+            st.preyield = approach(
+                st.preyield,
+                1.0,
+                ds / self.params.damper.preyield_displacement,
+            );
+        } else if ds < 0.0 {
+            // Releasing: the overrunning clutch freewheels, the damper carries nothing.
+            st.engaged = false;
+            st.preyield = 0.0;
+        } else {
+            // Holding: the clutch locks in the pressing direction, φ is kept.
+            st.engaged = true;
+        }
+        if ds != 0.0 {
+            let direction = ds.signum();
+            st.friction_state = approach(
+                st.friction_state,
+                direction,
+                ds.abs() / self.params.friction.presliding_displacement,
+            );
+        }
+    }
+
+    /// Coil resistance at the present temperature, Ω.
+    pub fn coil_resistance(&self) -> f64 {
+        let p = &self.params;
+        if p.effects.thermal {
+            p.coil.resistance
+                * (1.0 + p.thermal.temperature_coefficient * self.state.temperature_rise)
+        } else {
+            p.coil.resistance
+        }
+    }
+
+    /// The coil sees the PWM average voltage `U·duty` for `dt` seconds (Eq. 9, exact).
+    pub fn drive_duty(&mut self, duty: f64, dt: f64) {
+        let resistance = self.coil_resistance();
+        let steady = self.params.coil.supply_voltage * duty.clamp(0.0, 1.0) / resistance;
+        let current = if self.params.effects.coil_lag {
+            approach(
+                self.state.current,
+                steady,
+                dt * resistance / self.params.coil.inductance,
+            )
+        } else {
+            steady
+        };
+        self.set_current(current, dt);
+    }
+
+    /// The coil current is imposed (a current-source test, or a measured current).
+    pub fn drive_current(&mut self, current: f64, dt: f64) {
+        self.set_current(current.max(0.0), dt);
+    }
+
+    fn set_current(&mut self, current: f64, dt: f64) {
+        let p = self.params;
+        let resistance = self.coil_resistance();
+        let st = &mut self.state;
+        let change = current - st.current;
+        if p.effects.hysteresis && change != 0.0 {
+            // Within one update the current is monotone, so the Duhem law integrates exactly.
+            st.hysteresis_state = approach(
+                st.hysteresis_state,
+                change.signum(),
+                p.hysteresis.rate * change.abs(),
+            );
+        }
+        if p.effects.thermal && dt > 0.0 {
+            let mean_square = 0.5 * (current * current + st.current * st.current);
+            let steady = mean_square * resistance * p.thermal.thermal_resistance;
+            let time_constant = p.thermal.thermal_resistance * p.thermal.heat_capacity;
+            st.temperature_rise = approach(st.temperature_rise, steady, dt / time_constant);
+        }
+        st.current = current;
+    }
+
+    /// The current the MR fluid responds to, after magnetic hysteresis, A.
+    pub fn effective_current(&self) -> f64 {
+        if self.params.effects.hysteresis {
+            self.state.current * (1.0 - self.params.hysteresis.weight * self.state.hysteresis_state)
+        } else {
+            self.state.current
+        }
+    }
+
+    /// Pedal force at the force sensor, split by origin.
+    pub fn force_breakdown(&self) -> ForceBreakdown {
+        let p = &self.params;
+        let st = &self.state;
+        let fx = &p.effects;
+        let damper =
+            damper::yield_force(&p.damper, &p.kinematics, self.effective_current()) * st.preyield;
+        let viscous = if fx.viscous && st.engaged && st.velocity > 0.0 {
+            damper::viscous_force(&p.damper, &p.kinematics, p.viscous.viscosity, st.velocity)
+        } else {
+            0.0
+        };
+        let friction = if fx.friction {
+            p.friction.force * self.friction_scale * st.friction_state
+        } else {
+            0.0
+        };
+        let spring = if fx.spring {
+            p.spring.stiffness * st.displacement
+        } else {
+            0.0
+        };
+        let inertia = if fx.inertia {
+            let rotor = if st.engaged {
+                p.inertia.rotor_mass
+            } else {
+                0.0
+            };
+            (p.inertia.pedal_mass + rotor) * st.acceleration
+        } else {
+            0.0
+        };
+        ForceBreakdown {
+            damper,
+            viscous,
+            friction,
+            spring,
+            inertia,
+        }
+    }
+
+    /// Pedal force at the force sensor, N.
+    pub fn pedal_force(&self) -> f64 {
+        self.force_breakdown().total()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::params::EffectSwitches;
+
+    fn press(plant: &mut Plant, to: f64, velocity: f64, dt: f64) {
+        while plant.state.displacement < to {
+            let s = (plant.state.displacement + velocity * dt).min(to);
+            plant.move_to(s, dt);
+        }
+    }
+
+    #[test]
+    fn exact_coil_solution_matches_fine_integration() {
+        let mut exact = Plant::new(PlantParams::default());
+        let mut fine = exact;
+        let duty = 0.6;
+        let dt = 0.020;
+        exact.drive_duty(duty, dt);
+        // Fine explicit Euler on L dI/dt + R I = U d.
+        let c = fine.params.coil;
+        let n = 200_000;
+        let h = dt / n as f64;
+        let mut i = 0.0;
+        for _ in 0..n {
+            i += h * (c.supply_voltage * duty - c.resistance * i) / c.inductance;
+        }
+        fine.state.current = i;
+        assert!((exact.state.current - fine.state.current).abs() < 1e-6);
+    }
+
+    #[test]
+    fn spring_gives_12_newton_at_full_stroke() {
+        let mut p = PlantParams::default();
+        p.effects = EffectSwitches::only(&[crate::effects::Effect::Spring]);
+        let mut plant = Plant::new(p);
+        press(&mut plant, 0.120, 0.05, 0.001);
+        assert!((plant.pedal_force() - 12.0).abs() < 1e-9);
+    }
+
+    #[test]
+    fn damper_never_pushes_and_is_free_while_releasing() {
+        let mut plant = Plant::new(PlantParams::default());
+        plant.drive_current(1.0, 0.0);
+        let dt = 0.001;
+        for k in 0..3000 {
+            let t = k as f64 * dt;
+            let s = 0.06 + 0.05 * (2.0 * std::f64::consts::PI * t).sin();
+            plant.move_to(s, dt);
+            let f = plant.force_breakdown();
+            let damper = f.damper + f.viscous;
+            assert!(damper * plant.state.velocity >= 0.0, "power < 0 at t = {t}");
+            if plant.state.velocity < 0.0 {
+                assert_eq!(damper, 0.0);
+            }
+        }
+    }
+
+    #[test]
+    fn force_is_held_while_the_pedal_is_held() {
+        let mut plant = Plant::new(PlantParams::default());
+        plant.drive_current(0.8, 0.0);
+        press(&mut plant, 0.05, 0.05, 0.001);
+        plant.move_to(0.05, 0.001); // first held sample: velocity drops to 0
+        let held = plant.pedal_force() - plant.force_breakdown().inertia;
+        for _ in 0..1000 {
+            plant.move_to(0.05, 0.001);
+            let f = plant.pedal_force();
+            assert!((f - held).abs() < 1e-9, "{f} vs {held}");
+        }
+        assert!(held > 300.0);
+    }
+}

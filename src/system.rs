@@ -1,0 +1,365 @@
+//! The pedal simulator as a whole: plant, controller and sensors on one
+//! clock. This is what the FMU wraps and what every command-line run steps.
+//!
+//! Semantics (the same natively and through FMI):
+//! - The displacement set at time `t` is the pedal position from `t` on
+//!   (held until the next sample). Velocity is the backward difference over
+//!   the time since the previous sample.
+//! - Control updates fall at `t = n·pwm_period` exactly, inside a step if
+//!   need be. The update at `t` sees the displacement set at `t`.
+//! - Everything that happens at `t` (the new input, a control update due at
+//!   `t`, the sensor readings) is part of the state at `t`: the outputs
+//!   reflect it before `do_step` is called. See [`PedalSystem::settle`].
+//!
+//! Nothing here allocates: a step costs a handful of `exp` calls.
+
+use serde::{Deserialize, Serialize};
+
+use crate::controller::{ControlOutput, Controller};
+use crate::params::{ParamError, SystemParams};
+use crate::plant::{ForceBreakdown, Plant};
+use crate::rig::Rig;
+
+/// Signals of the pedal simulator at one instant.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct Outputs {
+    /// Time, s.
+    pub time: f64,
+    /// Pedal displacement (true), m.
+    pub pedal_displacement: f64,
+    /// Pedal velocity (true, backward difference of the input), m/s.
+    pub pedal_velocity: f64,
+    /// Pedal force as the force sensor reads it, N.
+    pub pedal_force: f64,
+    /// Coil current as the current sensor reads it, A.
+    pub coil_current: f64,
+    /// PWM duty in force, 1.
+    pub pwm_duty: f64,
+    /// Reference force of the BPCC at the last control update, N.
+    pub reference_force: f64,
+    /// Controller's velocity estimate at the last control update, m/s.
+    pub pedal_velocity_estimate: f64,
+    /// RTZ coefficient ξ at the last control update.
+    pub rtz_active: bool,
+    /// Theoretical current I1 at the last control update, A.
+    pub target_current: f64,
+    /// Brake-by-wire demand, 0 to 1.
+    pub brake_demand: f64,
+    /// True coil current, A.
+    pub true_coil_current: f64,
+    /// True pedal force split by origin, N.
+    pub force: ForceBreakdown,
+    /// Coil temperature above the reference, K.
+    pub coil_temperature_rise: f64,
+}
+
+/// How the coil is driven between control updates.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub enum CoilDrive {
+    /// The controller's PWM duty (the pedal simulator as built).
+    Controller,
+    /// An imposed current (current-source bench test, or a measured current
+    /// replayed to isolate the plant); the controller still runs and reports.
+    Current(f64),
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct PedalSystem {
+    params: SystemParams,
+    plant: Plant,
+    controller: Controller,
+    rig: Rig,
+    start_time: f64,
+    time: f64,
+    /// Time of the displacement sample the plant holds.
+    input_time: f64,
+    /// Displacement set for `time` and not yet applied.
+    pending_input: Option<f64>,
+    /// Index `n` of the next control update at `n·pwm_period`.
+    next_control: u64,
+    /// Whether the sensor readings and a due control update at `time` are done.
+    settled: bool,
+    drive: CoilDrive,
+    control: ControlOutput,
+    brake_demand: f64,
+    measured_force: f64,
+    measured_current: f64,
+}
+
+/// Times closer than this fraction of a PWM period count as the same instant,
+/// so accumulated floating-point steps (20 × 1 ms) land on the control grid.
+const TIME_EPSILON: f64 = 1e-9;
+
+impl PedalSystem {
+    /// A system at rest at `start_time`, pedal at 0.
+    pub fn new(params: SystemParams, start_time: f64) -> Result<Self, ParamError> {
+        params.validate()?;
+        let mut system = Self {
+            params,
+            plant: Plant::new(params.plant),
+            controller: Controller::new(params.controller),
+            rig: Rig::new(params.noise),
+            start_time,
+            time: start_time,
+            input_time: start_time,
+            pending_input: None,
+            next_control: 0,
+            settled: false,
+            drive: CoilDrive::Controller,
+            control: ControlOutput::default(),
+            brake_demand: 0.0,
+            measured_force: 0.0,
+            measured_current: 0.0,
+        };
+        system.reset();
+        Ok(system)
+    }
+
+    /// Back to rest at the start time with the present parameters.
+    pub fn reset(&mut self) {
+        self.plant = Plant::new(self.params.plant);
+        self.controller = Controller::new(self.params.controller);
+        self.rig = Rig::new(self.params.noise);
+        self.time = self.start_time;
+        self.input_time = self.start_time;
+        self.pending_input = None;
+        let period = self.params.controller.pwm_period;
+        self.next_control = (self.start_time / period - TIME_EPSILON).ceil().max(0.0) as u64;
+        self.settled = false;
+        self.control = ControlOutput::default();
+        self.brake_demand = 0.0;
+        self.measured_force = 0.0;
+        self.measured_current = 0.0;
+    }
+
+    pub fn params(&self) -> &SystemParams {
+        &self.params
+    }
+
+    /// New parameters mid-run: the state is kept, the physics and the
+    /// controller use the new values from now on. The PWM period cannot change mid-run.
+    pub fn set_params(&mut self, params: SystemParams) -> Result<(), ParamError> {
+        params.validate()?;
+        if params.controller.pwm_period != self.params.controller.pwm_period {
+            return Err(ParamError {
+                name: "controller.pwm_period".into(),
+                value: params.controller.pwm_period,
+                reason: "cannot change during a run (reset first)",
+            });
+        }
+        self.params = params;
+        self.plant.params = params.plant;
+        self.controller.set_params(params.controller);
+        self.rig.set_noise(params.noise);
+        self.settled = false;
+        Ok(())
+    }
+
+    /// Parameters changed before the run starts (nothing has happened yet):
+    /// rebuild everything from them, as at instantiation.
+    pub fn set_initial_params(
+        &mut self,
+        params: SystemParams,
+        start_time: f64,
+    ) -> Result<(), ParamError> {
+        params.validate()?;
+        self.params = params;
+        self.start_time = start_time;
+        self.reset();
+        Ok(())
+    }
+
+    pub fn time(&self) -> f64 {
+        self.time
+    }
+
+    pub fn plant(&self) -> &Plant {
+        &self.plant
+    }
+
+    pub fn controller(&self) -> &Controller {
+        &self.controller
+    }
+
+    /// Drive the coil from the controller (default) or with an imposed current.
+    pub fn set_coil_drive(&mut self, drive: CoilDrive) {
+        self.drive = drive;
+        self.settled = false;
+    }
+
+    /// The pedal displacement from now on, m. Applied when the state settles.
+    pub fn set_pedal_displacement(&mut self, displacement: f64) {
+        self.pending_input = Some(displacement);
+        self.settled = false;
+    }
+
+    fn control_time(&self, n: u64) -> f64 {
+        n as f64 * self.params.controller.pwm_period
+    }
+
+    fn control_due(&self) -> bool {
+        let period = self.params.controller.pwm_period;
+        self.control_time(self.next_control) <= self.time + TIME_EPSILON * period
+    }
+
+    /// Applies what happens at the present instant: the pending displacement,
+    /// a control update due now, the sensor readings. Idempotent.
+    pub fn settle(&mut self) {
+        if self.settled {
+            return;
+        }
+        if let Some(s) = self.pending_input.take() {
+            let dt = self.time - self.input_time;
+            if dt > 0.0 {
+                self.plant.move_to(s, dt);
+            } else {
+                // A sample at the time of the previous one replaces it (initial
+                // position, or a correction): no motion, no velocity.
+                self.plant.state.displacement = s;
+            }
+            self.input_time = self.time;
+        }
+        self.measured_current = self.rig.current_reading(self.plant.state.current);
+        if self.control_due() {
+            self.run_control();
+        }
+        self.measured_force = self.rig.force_reading(self.plant.pedal_force());
+        self.settled = true;
+    }
+
+    fn run_control(&mut self) {
+        let arm = self.params.plant.kinematics.pedal_arm;
+        let encoder = self.controller.encoder(self.plant.state.displacement, arm);
+        self.control = self.controller.update(encoder, self.measured_current);
+        self.brake_demand = self.params.controller.brake_demand.demand(encoder);
+        self.next_control += 1;
+    }
+
+    /// Advances the plant by `dt` under the present coil drive, no events.
+    fn integrate(&mut self, dt: f64) {
+        if dt <= 0.0 {
+            return;
+        }
+        self.plant.friction_scale = self.rig.friction_scale(dt);
+        match self.drive {
+            CoilDrive::Controller => self.plant.drive_duty(self.control.duty, dt),
+            CoilDrive::Current(current) => self.plant.drive_current(current, dt),
+        }
+        self.time += dt;
+    }
+
+    /// Advances time by `step` seconds (> 0, finite), running control updates
+    /// at their exact instants inside the step.
+    pub fn do_step(&mut self, step: f64) {
+        self.settle();
+        let end = self.time + step;
+        let period = self.params.controller.pwm_period;
+        loop {
+            let next = self.control_time(self.next_control);
+            if next >= end - TIME_EPSILON * period {
+                break;
+            }
+            self.integrate(next - self.time);
+            self.time = next;
+            self.measured_current = self.rig.current_reading(self.plant.state.current);
+            self.run_control();
+        }
+        self.integrate(end - self.time);
+        self.time = end;
+        self.settled = false;
+    }
+
+    /// The outputs at the present instant, settling first.
+    pub fn outputs(&mut self) -> Outputs {
+        self.settle();
+        self.current_outputs()
+    }
+
+    /// The outputs at the present instant without changing `self` (settles a copy if need be).
+    pub fn peek_outputs(&self) -> Outputs {
+        if self.settled {
+            self.current_outputs()
+        } else {
+            let mut copy = self.clone();
+            copy.settle();
+            copy.current_outputs()
+        }
+    }
+
+    fn current_outputs(&self) -> Outputs {
+        let st = &self.plant.state;
+        Outputs {
+            time: self.time,
+            pedal_displacement: st.displacement,
+            pedal_velocity: st.velocity,
+            pedal_force: self.measured_force,
+            coil_current: self.measured_current,
+            pwm_duty: self.control.duty,
+            reference_force: self.control.reference_force,
+            pedal_velocity_estimate: self.control.velocity_estimate,
+            rtz_active: self.control.rtz_active,
+            target_current: self.control.target_current,
+            brake_demand: self.brake_demand,
+            true_coil_current: st.current,
+            force: self.plant.force_breakdown(),
+            coil_temperature_rise: st.temperature_rise,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn ramp(system: &mut PedalSystem, step: f64, until: f64) -> Vec<Outputs> {
+        let mut out = Vec::new();
+        let mut t = 0.0;
+        while t < until - 1e-12 {
+            system.set_pedal_displacement((0.05 * t).min(0.1));
+            out.push(system.outputs());
+            system.do_step(step);
+            t += step;
+        }
+        out
+    }
+
+    #[test]
+    fn control_updates_fall_on_the_grid_for_any_step() {
+        let mut fine = PedalSystem::new(SystemParams::default(), 0.0).unwrap();
+        let mut coarse = fine.clone();
+        let a = ramp(&mut fine, 0.001, 1.0);
+        let b = ramp(&mut coarse, 0.007, 1.0);
+        // Same number of control updates.
+        assert_eq!(fine.next_control, 50);
+        assert_eq!(coarse.next_control, 1 + (1.001f64 / 0.02).floor() as u64);
+        assert!(!a.is_empty() && !b.is_empty());
+    }
+
+    #[test]
+    fn tracking_reaches_the_target_within_one_period() {
+        let mut p = SystemParams::default();
+        p.controller.encoder_counts_per_rev = 0.0;
+        let mut system = PedalSystem::new(p, 0.0).unwrap();
+        system.set_pedal_displacement(0.06);
+        let first = system.outputs();
+        assert!(first.pwm_duty < 1.0, "duty saturates: {}", first.pwm_duty);
+        system.do_step(0.020);
+        let after = system.outputs();
+        let target = first.target_current;
+        assert!(
+            (after.true_coil_current - target).abs() < 1e-9,
+            "{} vs {target}",
+            after.true_coil_current
+        );
+    }
+
+    #[test]
+    fn peek_does_not_change_the_state() {
+        let mut system = PedalSystem::new(SystemParams::default(), 0.0).unwrap();
+        system.set_pedal_displacement(0.01);
+        let before = system.clone();
+        let peeked = system.peek_outputs();
+        assert_eq!(system, before);
+        assert_eq!(system.outputs(), peeked);
+    }
+}
