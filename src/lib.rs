@@ -22,3 +22,6 @@ pub mod scenario;
 pub mod sim;
 pub mod system;
 pub mod vehicle;
+
+#[cfg(feature = "cli")]
+pub mod cli;

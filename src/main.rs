@@ -1,1 +1,5 @@
-fn main() {}
+//! `mrpedal`: the command-line tool on the pedal simulator core.
+
+fn main() -> std::process::ExitCode {
+    mrpedal::cli::main()
+}
