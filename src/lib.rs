@@ -15,6 +15,7 @@
 pub mod controller;
 pub mod effects;
 pub mod experiments;
+pub mod fmi;
 pub mod params;
 pub mod plant;
 pub mod rig;

@@ -1,0 +1,753 @@
+//! The exported FMI 2.0 functions (`fmi2Functions.h`), Co-Simulation and
+//! the Model Exchange ones (which answer fmi2Error with a log message).
+//!
+//! Every entry point:
+//! - accepts a component only if it is a live instance of this library
+//!   (a registry of addresses), so NULL, foreign or freed components answer
+//!   fmi2Error instead of crashing (there is no logger to tell then);
+//! - checks pointers and array sizes before building slices;
+//! - runs inside `catch_unwind`: no panic crosses the C boundary; a panic
+//!   puts the instance into the error state and is logged.
+
+#![allow(non_snake_case, clippy::missing_safety_doc)]
+
+use std::collections::BTreeSet;
+use std::ffi::CStr;
+use std::os::raw::c_char;
+use std::panic::{AssertUnwindSafe, catch_unwind};
+use std::sync::RwLock;
+
+use super::instance::{
+    self, Answer, Category, Instance, Logger, Machine, Refusal, Snapshot,
+};
+use super::types::*;
+
+static LIVE: RwLock<BTreeSet<usize>> = RwLock::new(BTreeSet::new());
+
+fn is_live(c: fmi2Component) -> bool {
+    !c.is_null()
+        && LIVE
+            .read()
+            .unwrap_or_else(|e| e.into_inner())
+            .contains(&(c as usize))
+}
+
+/// Number of live instances (for the tests: nothing leaks).
+pub fn live_instances() -> usize {
+    LIVE.read().unwrap_or_else(|e| e.into_inner()).len()
+}
+
+fn panic_text(payload: &(dyn std::any::Any + Send)) -> String {
+    payload
+        .downcast_ref::<&str>()
+        .map(|s| s.to_string())
+        .or_else(|| payload.downcast_ref::<String>().cloned())
+        .unwrap_or_else(|| "unknown panic".into())
+}
+
+/// Runs `f` on the live instance `c`: refusals and panics are logged and
+/// put the instance into the error state.
+fn with_instance(
+    c: fmi2Component,
+    function: &'static str,
+    f: impl FnOnce(&mut Instance) -> Answer,
+) -> fmi2Status {
+    if !is_live(c) {
+        return fmi2Error;
+    }
+    let p = c as *mut Instance;
+    let result = catch_unwind(AssertUnwindSafe(|| {
+        // SAFETY: `c` is a live instance created by fmi2Instantiate; FMI
+        // forbids using one instance from two threads at once.
+        let inst = unsafe { &mut *p };
+        if inst.logs_calls() {
+            inst.log(fmi2OK, Category::Calls, function);
+        }
+        f(inst)
+    }));
+    // SAFETY: as above; the closure's borrow has ended.
+    let inst = unsafe { &mut *p };
+    let outcome = match result {
+        Ok(Ok(status)) => return status,
+        Ok(Err(Refusal(message))) => message,
+        Err(payload) => format!(
+            "{function}: internal error ({}); the instance is in the error state",
+            panic_text(payload.as_ref())
+        ),
+    };
+    let _ = catch_unwind(AssertUnwindSafe(|| {
+        inst.machine = Machine::Error;
+        inst.log(fmi2Error, Category::Error, &outcome);
+    }));
+    fmi2Error
+}
+
+/// A slice from a C array; `n == 0` is always fine, else the pointer must be non-null and aligned.
+unsafe fn slice<'a, T>(p: *const T, n: usize) -> Option<&'a [T]> {
+    if n == 0 {
+        return Some(&[]);
+    }
+    if p.is_null() || !p.is_aligned() || n > isize::MAX as usize / size_of::<T>().max(1) {
+        return None;
+    }
+    // SAFETY: the master promises `n` readable elements at `p` (FMI 2.0).
+    Some(unsafe { std::slice::from_raw_parts(p, n) })
+}
+
+unsafe fn slice_mut<'a, T>(p: *mut T, n: usize) -> Option<&'a mut [T]> {
+    if n == 0 {
+        return Some(&mut []);
+    }
+    if p.is_null() || !p.is_aligned() || n > isize::MAX as usize / size_of::<T>().max(1) {
+        return None;
+    }
+    // SAFETY: the master promises `n` writable elements at `p` (FMI 2.0).
+    Some(unsafe { std::slice::from_raw_parts_mut(p, n) })
+}
+
+fn null(function: &str, what: &str) -> Refusal {
+    Refusal(format!("{function}: `{what}` is NULL (or misaligned)"))
+}
+
+unsafe fn c_str<'a>(p: *const c_char) -> Option<&'a CStr> {
+    if p.is_null() {
+        None
+    } else {
+        // SAFETY: a NUL-terminated string from the master.
+        Some(unsafe { CStr::from_ptr(p) })
+    }
+}
+
+// ---------------------------------------------------------------- common
+
+#[unsafe(no_mangle)]
+pub extern "C" fn fmi2GetTypesPlatform() -> *const c_char {
+    c"default".as_ptr()
+}
+
+#[unsafe(no_mangle)]
+pub extern "C" fn fmi2GetVersion() -> *const c_char {
+    c"2.0".as_ptr()
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2SetDebugLogging(
+    c: fmi2Component,
+    loggingOn: fmi2Boolean,
+    nCategories: usize,
+    categories: *const fmi2String,
+) -> fmi2Status {
+    with_instance(c, "fmi2SetDebugLogging", |inst| {
+        let list = unsafe { slice(categories, nCategories) }
+            .ok_or_else(|| null("fmi2SetDebugLogging", "categories"))?;
+        let mut names = Vec::with_capacity(list.len());
+        for &p in list {
+            let name = unsafe { c_str(p) }
+                .ok_or_else(|| null("fmi2SetDebugLogging", "categories[k]"))?;
+            names.push(name.to_str().unwrap_or("<not UTF-8>"));
+        }
+        inst.set_debug_logging(loggingOn != fmi2False, &names)
+    })
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2Instantiate(
+    instanceName: fmi2String,
+    fmuType: fmi2Type,
+    fmuGUID: fmi2String,
+    fmuResourceLocation: fmi2String,
+    functions: *const fmi2CallbackFunctions,
+    _visible: fmi2Boolean,
+    loggingOn: fmi2Boolean,
+) -> fmi2Component {
+    let result = catch_unwind(AssertUnwindSafe(|| {
+        if functions.is_null() || !functions.is_aligned() {
+            return std::ptr::null_mut();
+        }
+        // SAFETY: checked non-null; the master's callback structure.
+        let callbacks = unsafe { *functions };
+        let name = unsafe { c_str(instanceName) };
+        let logger = Logger {
+            callback: callbacks.logger,
+            environment: callbacks.componentEnvironment,
+        };
+        let resources = unsafe { c_str(fmuResourceLocation) }.and_then(|s| s.to_str().ok());
+        let mut inst = Instance::new(
+            name.unwrap_or(c""),
+            logger,
+            loggingOn != fmi2False,
+            resources,
+        );
+        let refusal = if name.is_none() {
+            Some("fmi2Instantiate: instanceName is NULL".to_string())
+        } else if fmuType != fmi2CoSimulation {
+            Some(format!(
+                "fmi2Instantiate: fmuType = {fmuType}: MRBrakePedal is a Co-Simulation FMU only (fmi2CoSimulation = 1)"
+            ))
+        } else {
+            match unsafe { c_str(fmuGUID) } {
+                None => Some("fmi2Instantiate: fmuGUID is NULL".to_string()),
+                Some(g) if g.to_bytes() != super::guid().as_bytes() => Some(format!(
+                    "fmi2Instantiate: wrong GUID {:?}; this binary is {}",
+                    g.to_string_lossy(),
+                    super::guid()
+                )),
+                Some(_) => None,
+            }
+        };
+        if let Some(message) = refusal {
+            inst.log(fmi2Error, Category::Error, &message);
+            return std::ptr::null_mut();
+        }
+        let p = Box::into_raw(Box::new(inst));
+        LIVE.write()
+            .unwrap_or_else(|e| e.into_inner())
+            .insert(p as usize);
+        p as fmi2Component
+    }));
+    result.unwrap_or(std::ptr::null_mut())
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2FreeInstance(c: fmi2Component) {
+    let _ = catch_unwind(AssertUnwindSafe(|| {
+        let removed = !c.is_null()
+            && LIVE
+                .write()
+                .unwrap_or_else(|e| e.into_inner())
+                .remove(&(c as usize));
+        if removed {
+            // SAFETY: created by Box::into_raw in fmi2Instantiate, now unregistered.
+            let inst = unsafe { Box::from_raw(c as *mut Instance) };
+            for &state in &inst.states {
+                // SAFETY: every registered state is a Box<Snapshot> of this instance.
+                drop(unsafe { Box::from_raw(state as *mut Snapshot) });
+            }
+        }
+    }));
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2SetupExperiment(
+    c: fmi2Component,
+    toleranceDefined: fmi2Boolean,
+    tolerance: fmi2Real,
+    startTime: fmi2Real,
+    stopTimeDefined: fmi2Boolean,
+    stopTime: fmi2Real,
+) -> fmi2Status {
+    with_instance(c, "fmi2SetupExperiment", |inst| {
+        inst.setup_experiment(
+            (toleranceDefined != fmi2False).then_some(tolerance),
+            startTime,
+            (stopTimeDefined != fmi2False).then_some(stopTime),
+        )
+    })
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2EnterInitializationMode(c: fmi2Component) -> fmi2Status {
+    with_instance(c, "fmi2EnterInitializationMode", |inst| {
+        inst.enter_initialization_mode()
+    })
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2ExitInitializationMode(c: fmi2Component) -> fmi2Status {
+    with_instance(c, "fmi2ExitInitializationMode", |inst| {
+        inst.exit_initialization_mode()
+    })
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2Terminate(c: fmi2Component) -> fmi2Status {
+    with_instance(c, "fmi2Terminate", |inst| inst.terminate())
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2Reset(c: fmi2Component) -> fmi2Status {
+    with_instance(c, "fmi2Reset", |inst| inst.reset())
+}
+
+// ---------------------------------------------------------------- get / set
+
+macro_rules! getter {
+    ($fname:ident, $t:ty, $method:ident, $conv:expr, $inner:ty) => {
+        #[unsafe(no_mangle)]
+        pub unsafe extern "C" fn $fname(
+            c: fmi2Component,
+            vr: *const fmi2ValueReference,
+            nvr: usize,
+            value: *mut $t,
+        ) -> fmi2Status {
+            with_instance(c, stringify!($fname), |inst| {
+                let vrs =
+                    unsafe { slice(vr, nvr) }.ok_or_else(|| null(stringify!($fname), "vr"))?;
+                let out = unsafe { slice_mut(value, nvr) }
+                    .ok_or_else(|| null(stringify!($fname), "value"))?;
+                let mut buffer: Vec<$inner> = vec![Default::default(); nvr];
+                let status = inst.$method(vrs, &mut buffer)?;
+                for (o, b) in out.iter_mut().zip(buffer) {
+                    *o = $conv(b);
+                }
+                Ok(status)
+            })
+        }
+    };
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2GetReal(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *mut fmi2Real,
+) -> fmi2Status {
+    with_instance(c, "fmi2GetReal", |inst| {
+        let vrs = unsafe { slice(vr, nvr) }.ok_or_else(|| null("fmi2GetReal", "vr"))?;
+        let out = unsafe { slice_mut(value, nvr) }.ok_or_else(|| null("fmi2GetReal", "value"))?;
+        inst.get_real(vrs, out)
+    })
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2GetInteger(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *mut fmi2Integer,
+) -> fmi2Status {
+    with_instance(c, "fmi2GetInteger", |inst| {
+        let vrs = unsafe { slice(vr, nvr) }.ok_or_else(|| null("fmi2GetInteger", "vr"))?;
+        let out =
+            unsafe { slice_mut(value, nvr) }.ok_or_else(|| null("fmi2GetInteger", "value"))?;
+        inst.get_integer(vrs, out)
+    })
+}
+
+getter!(
+    fmi2GetBoolean,
+    fmi2Boolean,
+    get_boolean,
+    |b: bool| if b { fmi2True } else { fmi2False },
+    bool
+);
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2GetString(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *mut fmi2String,
+) -> fmi2Status {
+    with_instance(c, "fmi2GetString", |inst| {
+        let vrs = unsafe { slice(vr, nvr) }.ok_or_else(|| null("fmi2GetString", "vr"))?;
+        let out =
+            unsafe { slice_mut(value, nvr) }.ok_or_else(|| null("fmi2GetString", "value"))?;
+        inst.get_string(vrs, out)
+    })
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2SetReal(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *const fmi2Real,
+) -> fmi2Status {
+    with_instance(c, "fmi2SetReal", |inst| {
+        let vrs = unsafe { slice(vr, nvr) }.ok_or_else(|| null("fmi2SetReal", "vr"))?;
+        let values = unsafe { slice(value, nvr) }.ok_or_else(|| null("fmi2SetReal", "value"))?;
+        inst.set_real(vrs, values)
+    })
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2SetInteger(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *const fmi2Integer,
+) -> fmi2Status {
+    with_instance(c, "fmi2SetInteger", |inst| {
+        let vrs = unsafe { slice(vr, nvr) }.ok_or_else(|| null("fmi2SetInteger", "vr"))?;
+        let values =
+            unsafe { slice(value, nvr) }.ok_or_else(|| null("fmi2SetInteger", "value"))?;
+        inst.set_integer(vrs, values)
+    })
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2SetBoolean(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *const fmi2Boolean,
+) -> fmi2Status {
+    with_instance(c, "fmi2SetBoolean", |inst| {
+        let vrs = unsafe { slice(vr, nvr) }.ok_or_else(|| null("fmi2SetBoolean", "vr"))?;
+        let values =
+            unsafe { slice(value, nvr) }.ok_or_else(|| null("fmi2SetBoolean", "value"))?;
+        let values: Vec<bool> = values.iter().map(|&b| b != fmi2False).collect();
+        inst.set_boolean(vrs, &values)
+    })
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2SetString(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *const fmi2String,
+) -> fmi2Status {
+    with_instance(c, "fmi2SetString", |inst| {
+        let vrs = unsafe { slice(vr, nvr) }.ok_or_else(|| null("fmi2SetString", "vr"))?;
+        let values =
+            unsafe { slice(value, nvr) }.ok_or_else(|| null("fmi2SetString", "value"))?;
+        let values: Vec<Option<&CStr>> = values.iter().map(|&p| unsafe { c_str(p) }).collect();
+        inst.set_string(vrs, &values)
+    })
+}
+
+// ---------------------------------------------------------------- FMU state
+
+fn owned_state(inst: &Instance, function: &str, state: fmi2FMUstate) -> Result<(), Refusal> {
+    if state.is_null() {
+        return Err(null(function, "FMUstate"));
+    }
+    if inst.states.contains(&(state as usize)) {
+        Ok(())
+    } else {
+        Err(Refusal(format!(
+            "{function}: FMUstate {state:p} was not created by this instance (or was freed)"
+        )))
+    }
+}
+
+fn store_state(
+    inst: &mut Instance,
+    function: &str,
+    state: *mut fmi2FMUstate,
+    snapshot: Snapshot,
+) -> Answer {
+    if state.is_null() || !state.is_aligned() {
+        return Err(null(function, "FMUstate"));
+    }
+    // SAFETY: checked non-null and aligned: the master's fmi2FMUstate variable.
+    let existing = unsafe { *state };
+    if existing.is_null() {
+        let p = Box::into_raw(Box::new(snapshot));
+        inst.states.insert(p as usize);
+        unsafe { *state = p as fmi2FMUstate };
+    } else {
+        owned_state(inst, function, existing)?;
+        // SAFETY: a live Box<Snapshot> of this instance: update it in place.
+        unsafe { *(existing as *mut Snapshot) = snapshot };
+    }
+    Ok(fmi2OK)
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2GetFMUstate(
+    c: fmi2Component,
+    FMUstate: *mut fmi2FMUstate,
+) -> fmi2Status {
+    with_instance(c, "fmi2GetFMUstate", |inst| {
+        if inst.machine == Machine::Error {
+            return Err(Refusal(
+                "fmi2GetFMUstate is not allowed in the error state".into(),
+            ));
+        }
+        let snapshot = inst.snapshot();
+        store_state(inst, "fmi2GetFMUstate", FMUstate, snapshot)
+    })
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2SetFMUstate(c: fmi2Component, FMUstate: fmi2FMUstate) -> fmi2Status {
+    with_instance(c, "fmi2SetFMUstate", |inst| {
+        owned_state(inst, "fmi2SetFMUstate", FMUstate)?;
+        // SAFETY: a live Box<Snapshot> of this instance.
+        let snapshot = unsafe { &*(FMUstate as *const Snapshot) }.clone();
+        inst.restore(&snapshot);
+        Ok(fmi2OK)
+    })
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2FreeFMUstate(
+    c: fmi2Component,
+    FMUstate: *mut fmi2FMUstate,
+) -> fmi2Status {
+    with_instance(c, "fmi2FreeFMUstate", |inst| {
+        if FMUstate.is_null() {
+            return Ok(fmi2OK);
+        }
+        if !FMUstate.is_aligned() {
+            return Err(null("fmi2FreeFMUstate", "FMUstate"));
+        }
+        // SAFETY: checked non-null and aligned.
+        let state = unsafe { *FMUstate };
+        if state.is_null() {
+            return Ok(fmi2OK);
+        }
+        owned_state(inst, "fmi2FreeFMUstate", state)?;
+        inst.states.remove(&(state as usize));
+        // SAFETY: a Box<Snapshot> of this instance, now unregistered.
+        drop(unsafe { Box::from_raw(state as *mut Snapshot) });
+        unsafe { *FMUstate = std::ptr::null_mut() };
+        Ok(fmi2OK)
+    })
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2SerializedFMUstateSize(
+    c: fmi2Component,
+    FMUstate: fmi2FMUstate,
+    size: *mut usize,
+) -> fmi2Status {
+    with_instance(c, "fmi2SerializedFMUstateSize", |inst| {
+        owned_state(inst, "fmi2SerializedFMUstateSize", FMUstate)?;
+        if size.is_null() || !size.is_aligned() {
+            return Err(null("fmi2SerializedFMUstateSize", "size"));
+        }
+        // SAFETY: a live Box<Snapshot> of this instance; `size` checked.
+        let bytes = instance::serialize(unsafe { &*(FMUstate as *const Snapshot) });
+        unsafe { *size = bytes.len() };
+        Ok(fmi2OK)
+    })
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2SerializeFMUstate(
+    c: fmi2Component,
+    FMUstate: fmi2FMUstate,
+    serializedState: *mut fmi2Byte,
+    size: usize,
+) -> fmi2Status {
+    with_instance(c, "fmi2SerializeFMUstate", |inst| {
+        owned_state(inst, "fmi2SerializeFMUstate", FMUstate)?;
+        // SAFETY: a live Box<Snapshot> of this instance.
+        let bytes = instance::serialize(unsafe { &*(FMUstate as *const Snapshot) });
+        if size < bytes.len() {
+            return Err(Refusal(format!(
+                "fmi2SerializeFMUstate: buffer of {size} bytes, the state needs {} (see fmi2SerializedFMUstateSize)",
+                bytes.len()
+            )));
+        }
+        let out = unsafe { slice_mut(serializedState as *mut u8, bytes.len()) }
+            .ok_or_else(|| null("fmi2SerializeFMUstate", "serializedState"))?;
+        out.copy_from_slice(&bytes);
+        Ok(fmi2OK)
+    })
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2DeSerializeFMUstate(
+    c: fmi2Component,
+    serializedState: *const fmi2Byte,
+    size: usize,
+    FMUstate: *mut fmi2FMUstate,
+) -> fmi2Status {
+    with_instance(c, "fmi2DeSerializeFMUstate", |inst| {
+        let bytes = unsafe { slice(serializedState as *const u8, size) }
+            .ok_or_else(|| null("fmi2DeSerializeFMUstate", "serializedState"))?;
+        let snapshot = instance::deserialize(bytes)
+            .map_err(|e| Refusal(format!("fmi2DeSerializeFMUstate: {e}")))?;
+        store_state(inst, "fmi2DeSerializeFMUstate", FMUstate, snapshot)
+    })
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2GetDirectionalDerivative(
+    c: fmi2Component,
+    _vUnknown_ref: *const fmi2ValueReference,
+    _nUnknown: usize,
+    _vKnown_ref: *const fmi2ValueReference,
+    _nKnown: usize,
+    _dvKnown: *const fmi2Real,
+    _dvUnknown: *mut fmi2Real,
+) -> fmi2Status {
+    with_instance(c, "fmi2GetDirectionalDerivative", |_| {
+        Err(Refusal(
+            "fmi2GetDirectionalDerivative: not provided (providesDirectionalDerivative=false)"
+                .into(),
+        ))
+    })
+}
+
+// ---------------------------------------------------------------- co-simulation
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2SetRealInputDerivatives(
+    c: fmi2Component,
+    _vr: *const fmi2ValueReference,
+    _nvr: usize,
+    _order: *const fmi2Integer,
+    _value: *const fmi2Real,
+) -> fmi2Status {
+    with_instance(c, "fmi2SetRealInputDerivatives", |_| {
+        Err(Refusal(
+            "fmi2SetRealInputDerivatives: not supported (canInterpolateInputs=false)".into(),
+        ))
+    })
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2GetRealOutputDerivatives(
+    c: fmi2Component,
+    _vr: *const fmi2ValueReference,
+    _nvr: usize,
+    _order: *const fmi2Integer,
+    _value: *mut fmi2Real,
+) -> fmi2Status {
+    with_instance(c, "fmi2GetRealOutputDerivatives", |_| {
+        Err(Refusal(
+            "fmi2GetRealOutputDerivatives: not supported (maxOutputDerivativeOrder=0)".into(),
+        ))
+    })
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2DoStep(
+    c: fmi2Component,
+    currentCommunicationPoint: fmi2Real,
+    communicationStepSize: fmi2Real,
+    _noSetFMUStatePriorToCurrentPoint: fmi2Boolean,
+) -> fmi2Status {
+    with_instance(c, "fmi2DoStep", |inst| {
+        inst.do_step(currentCommunicationPoint, communicationStepSize)
+    })
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2CancelStep(c: fmi2Component) -> fmi2Status {
+    with_instance(c, "fmi2CancelStep", |_| {
+        Err(Refusal(
+            "fmi2CancelStep: no step in progress (fmi2DoStep never returns fmi2Pending)".into(),
+        ))
+    })
+}
+
+fn status_query<T>(
+    inst: &mut Instance,
+    function: &str,
+    value: *mut T,
+    kind: fmi2StatusKind,
+    answer: Option<T>,
+) -> Answer {
+    if !matches!(inst.machine, Machine::StepComplete | Machine::Terminated) {
+        return Err(Refusal(format!(
+            "{function} is not allowed in state {:?}",
+            inst.machine
+        )));
+    }
+    if value.is_null() || !value.is_aligned() {
+        return Err(null(function, "value"));
+    }
+    match answer {
+        Some(v) => {
+            // SAFETY: checked non-null and aligned.
+            unsafe { *value = v };
+            Ok(fmi2OK)
+        }
+        None => {
+            inst.log(
+                fmi2Discard,
+                Category::Discard,
+                &format!("{function}: status kind {kind} is not available from this FMU"),
+            );
+            Ok(fmi2Discard)
+        }
+    }
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2GetStatus(
+    c: fmi2Component,
+    s: fmi2StatusKind,
+    value: *mut fmi2Status,
+) -> fmi2Status {
+    with_instance(c, "fmi2GetStatus", |inst| {
+        let answer = (s == fmi2DoStepStatus).then_some(fmi2OK);
+        status_query(inst, "fmi2GetStatus", value, s, answer)
+    })
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2GetRealStatus(
+    c: fmi2Component,
+    s: fmi2StatusKind,
+    value: *mut fmi2Real,
+) -> fmi2Status {
+    with_instance(c, "fmi2GetRealStatus", |inst| {
+        let answer = (s == fmi2LastSuccessfulTime).then_some(inst.time());
+        status_query(inst, "fmi2GetRealStatus", value, s, answer)
+    })
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2GetIntegerStatus(
+    c: fmi2Component,
+    s: fmi2StatusKind,
+    value: *mut fmi2Integer,
+) -> fmi2Status {
+    with_instance(c, "fmi2GetIntegerStatus", |inst| {
+        status_query(inst, "fmi2GetIntegerStatus", value, s, None)
+    })
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2GetBooleanStatus(
+    c: fmi2Component,
+    s: fmi2StatusKind,
+    value: *mut fmi2Boolean,
+) -> fmi2Status {
+    with_instance(c, "fmi2GetBooleanStatus", |inst| {
+        let answer = (s == fmi2Terminated).then_some(fmi2False);
+        status_query(inst, "fmi2GetBooleanStatus", value, s, answer)
+    })
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2GetStringStatus(
+    c: fmi2Component,
+    s: fmi2StatusKind,
+    value: *mut fmi2String,
+) -> fmi2Status {
+    with_instance(c, "fmi2GetStringStatus", |inst| {
+        status_query(inst, "fmi2GetStringStatus", value, s, None)
+    })
+}
+
+// ---------------------------------------------------------------- model exchange
+
+macro_rules! model_exchange_only {
+    ($fname:ident ( $($arg:ident : $t:ty),* )) => {
+        #[unsafe(no_mangle)]
+        pub unsafe extern "C" fn $fname(c: fmi2Component, $($arg: $t),*) -> fmi2Status {
+            $(let _ = $arg;)*
+            with_instance(c, stringify!($fname), |_| {
+                Err(Refusal(format!(
+                    "{}: a Model Exchange function; MRBrakePedal is a Co-Simulation FMU only",
+                    stringify!($fname)
+                )))
+            })
+        }
+    };
+}
+
+model_exchange_only!(fmi2EnterEventMode());
+model_exchange_only!(fmi2NewDiscreteStates(eventInfo: *mut fmi2EventInfo));
+model_exchange_only!(fmi2EnterContinuousTimeMode());
+model_exchange_only!(fmi2CompletedIntegratorStep(
+    noSetFMUStatePriorToCurrentPoint: fmi2Boolean,
+    enterEventMode: *mut fmi2Boolean,
+    terminateSimulation: *mut fmi2Boolean
+));
+model_exchange_only!(fmi2SetTime(time: fmi2Real));
+model_exchange_only!(fmi2SetContinuousStates(x: *const fmi2Real, nx: usize));
+model_exchange_only!(fmi2GetDerivatives(derivatives: *mut fmi2Real, nx: usize));
+model_exchange_only!(fmi2GetEventIndicators(eventIndicators: *mut fmi2Real, ni: usize));
+model_exchange_only!(fmi2GetContinuousStates(x: *mut fmi2Real, nx: usize));
+model_exchange_only!(fmi2GetNominalsOfContinuousStates(x_nominal: *mut fmi2Real, nx: usize));
