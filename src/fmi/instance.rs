@@ -119,7 +119,8 @@ impl Instance {
             name: name.to_owned(),
             logger,
             logging_on,
-            categories: [true; LOG_CATEGORIES.len()],
+            // Logging on at instantiation: every category but the call trace.
+            categories: std::array::from_fn(|k| k != Category::Calls as usize),
             resource_dir: resource_location.and_then(resource_path),
             machine: Machine::Instantiated,
             params,
