@@ -102,13 +102,14 @@ fn max_difference(name: &str, h_ms: usize) -> Vec<f64> {
 #[test]
 fn steps_that_are_not_multiples_of_the_control_period_agree_with_1ms() {
     // Measured (ramp-medium, RTZRC, 7 ms vs 1 ms, at the common instants):
-    // pedal force 7.3 N, coil current 0.017 A, reference force 2.3 N, brake demand 0.0036.
+    // pedal force 3.22 N, coil current 0.0057 A, duty 0.0123, reference force 3.56 N,
+    // velocity estimate 0.019 m/s, brake demand 0.0038. Limits: about 1.5 x that.
     // The difference comes from the input being sampled every 7 ms instead of every
     // 1 ms (the controller sees an older displacement at its updates); the control
     // updates themselves fall on the 20 ms grid for any step.
     let worst = max_difference("ramp-medium", 7);
     eprintln!("7 ms vs 1 ms, max |diff| of {OUTPUTS:?}: {worst:?}");
-    let limits = [10.0, 0.03, 0.1, 4.0, 0.05, 0.006];
+    let limits = [5.0, 0.009, 0.02, 5.5, 0.03, 0.006];
     for j in 0..OUTPUTS.len() {
         assert!(
             worst[j] <= limits[j],
@@ -119,10 +120,11 @@ fn steps_that_are_not_multiples_of_the_control_period_agree_with_1ms() {
         );
     }
     // A step of 20 ms gives the controller the same samples as 1 ms stepping on
-    // the grid; only the plant sees a coarser input.
+    // the grid; only the plant sees a coarser input. Measured: force 0.40 N,
+    // current 4e-14 A, controller outputs identical.
     let worst = max_difference("ramp-medium", 20);
     eprintln!("20 ms vs 1 ms: {worst:?}");
-    assert!(worst[0] < 20.0, "{worst:?}");
+    assert!(worst[0] < 0.6 && worst[1] < 1e-9 && worst[3] == 0.0, "{worst:?}");
 }
 
 #[test]
