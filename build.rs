@@ -169,7 +169,9 @@ fn variables_html() -> String {
             } => (
                 "Real",
                 unit.to_string(),
-                start.map(|s| s.to_string()).unwrap_or("(calculated)".into()),
+                start
+                    .map(|s| s.to_string())
+                    .unwrap_or("(calculated)".into()),
                 format!("{min} … {max}"),
             ),
             Kind::Integer { start, min, max } => (
@@ -194,7 +196,12 @@ fn variables_html() -> String {
                     .to_string(),
                 "1 … 5".into(),
             ),
-            Kind::String { start } => ("String", String::new(), format!("\"{start}\""), String::new()),
+            Kind::String { start } => (
+                "String",
+                String::new(),
+                format!("\"{start}\""),
+                String::new(),
+            ),
         };
         let description = v
             .description

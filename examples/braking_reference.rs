@@ -10,7 +10,10 @@ use mrpedal::vehicle::{FlywheelBench, QuarterCar, VehicleKind};
 fn main() {
     for (label, kind) in [
         ("bench", VehicleKind::Bench(FlywheelBench::default())),
-        ("quarter_car", VehicleKind::QuarterCar(QuarterCar::default())),
+        (
+            "quarter_car",
+            VehicleKind::QuarterCar(QuarterCar::default()),
+        ),
     ] {
         for name in ["emergency", "normal"] {
             let sc = scenario::by_name(name, 0).unwrap();

@@ -124,7 +124,10 @@ fn steps_that_are_not_multiples_of_the_control_period_agree_with_1ms() {
     // current 4e-14 A, controller outputs identical.
     let worst = max_difference("ramp-medium", 20);
     eprintln!("20 ms vs 1 ms: {worst:?}");
-    assert!(worst[0] < 0.6 && worst[1] < 1e-9 && worst[3] == 0.0, "{worst:?}");
+    assert!(
+        worst[0] < 0.6 && worst[1] < 1e-9 && worst[3] == 0.0,
+        "{worst:?}"
+    );
 }
 
 #[test]
@@ -245,9 +248,7 @@ fn bad_arguments_are_refused_with_a_message() {
         ),
         (
             "not supported",
-            Box::new(|f| unsafe {
-                fmi2SetRealInputDerivatives(f.c, &0, 1, &1, &1.0)
-            }),
+            Box::new(|f| unsafe { fmi2SetRealInputDerivatives(f.c, &0, 1, &1, &1.0) }),
         ),
     ];
     for (expected, call) in cases {
@@ -413,13 +414,20 @@ fn serialized_states_reject_foreign_bytes() {
         ("guid", wrong_guid),
         ("empty", vec![]),
         ("text", b"{\"format\": \"mrpedal-parameters\"}".to_vec()),
-        ("random", (0..300u32).map(|k| (k * 7919 % 251) as u8).collect()),
+        (
+            "random",
+            (0..300u32).map(|k| (k * 7919 % 251) as u8).collect(),
+        ),
     ];
     for (what, data) in cases {
         let mut g = Fmu::ready();
         let (status, _) = g.deserialize(&data);
         assert_eq!(status, fmi2Error, "{what}");
-        assert!(g.log.last().contains("serialized state"), "{what}: {}", g.log.last());
+        assert!(
+            g.log.last().contains("serialized state"),
+            "{what}: {}",
+            g.log.last()
+        );
     }
     // A buffer that is too small is refused.
     let mut small = vec![0u8; 10];
@@ -513,7 +521,10 @@ fn a_parameter_file_loads_into_the_fmu() {
     assert_eq!(f.get_real("pid_kp"), 2.0);
     let mut out: fmi2String = std::ptr::null();
     unsafe {
-        assert_eq!(fmi2GetString(f.c, &vr("parameter_file"), 1, &mut out), fmi2OK);
+        assert_eq!(
+            fmi2GetString(f.c, &vr("parameter_file"), 1, &mut out),
+            fmi2OK
+        );
         assert_eq!(std::ffi::CStr::from_ptr(out), name.as_c_str());
     }
     let g = Fmu::instantiate(false);
@@ -537,7 +548,10 @@ fn logging_honours_logging_on_and_categories() {
     assert_eq!(f.log.count(), before + 1);
     unsafe {
         let names = [c"logStatusError".as_ptr()];
-        assert_eq!(fmi2SetDebugLogging(f.c, fmi2True, 1, names.as_ptr()), fmi2OK);
+        assert_eq!(
+            fmi2SetDebugLogging(f.c, fmi2True, 1, names.as_ptr()),
+            fmi2OK
+        );
     }
     let before = f.log.count();
     assert_eq!(f.set_real("pedal_displacement", -1.0), fmi2Warning);
@@ -561,10 +575,16 @@ fn status_queries() {
     let mut t = 0.0;
     let mut b = 1;
     unsafe {
-        assert_eq!(fmi2GetRealStatus(f.c, fmi2LastSuccessfulTime, &mut t), fmi2OK);
+        assert_eq!(
+            fmi2GetRealStatus(f.c, fmi2LastSuccessfulTime, &mut t),
+            fmi2OK
+        );
         assert_eq!(fmi2GetBooleanStatus(f.c, fmi2Terminated, &mut b), fmi2OK);
         let mut i = 0;
-        assert_eq!(fmi2GetIntegerStatus(f.c, fmi2DoStepStatus, &mut i), fmi2Discard);
+        assert_eq!(
+            fmi2GetIntegerStatus(f.c, fmi2DoStepStatus, &mut i),
+            fmi2Discard
+        );
     }
     assert_eq!(t, 0.001);
     assert_eq!(b, 0);

@@ -32,7 +32,10 @@ fn the_packed_fmu_holds_the_generated_model_description() {
     std::io::Read::read_to_string(&mut zip.by_name("modelDescription.xml").unwrap(), &mut xml)
         .unwrap();
     assert_eq!(xml, mrpedal::fmi::model_description_xml());
-    for name in ["binaries/linux64/MRBrakePedal.so", "documentation/index.html"] {
+    for name in [
+        "binaries/linux64/MRBrakePedal.so",
+        "documentation/index.html",
+    ] {
         assert!(zip.by_name(name).is_ok(), "{name} missing");
     }
 }
@@ -43,7 +46,12 @@ fn start_values_are_the_core_defaults() {
     let o = Outputs::default();
     for v in table() {
         match v.kind {
-            Kind::Real { start: Some(s), min, max, .. } => {
+            Kind::Real {
+                start: Some(s),
+                min,
+                max,
+                ..
+            } => {
                 let actual = access::get_real(v.var, &p, &o, 0.0).unwrap();
                 assert_eq!(actual, s, "{}", v.name);
                 assert!(min <= s && s <= max, "{} start outside range", v.name);

@@ -122,7 +122,14 @@ fn run(seed: u64, iterations: usize) -> (usize, usize) {
         calls += 1;
         let status = unsafe {
             match g.below(22) {
-                0 => fmi2SetupExperiment(c, g.below(2) as i32, g.real(), g.real().abs() * 0.0, g.below(2) as i32, g.real()),
+                0 => fmi2SetupExperiment(
+                    c,
+                    g.below(2) as i32,
+                    g.real(),
+                    g.real().abs() * 0.0,
+                    g.below(2) as i32,
+                    g.real(),
+                ),
                 1 => fmi2EnterInitializationMode(c),
                 2 => fmi2ExitInitializationMode(c),
                 3 => fmi2Terminate(c),
@@ -170,7 +177,11 @@ fn run(seed: u64, iterations: usize) -> (usize, usize) {
                 10 => {
                     let vr = g.vr();
                     if g.chance(0.5) {
-                        let value = if g.chance(0.5) { c"".as_ptr() } else { c"missing.json".as_ptr() };
+                        let value = if g.chance(0.5) {
+                            c"".as_ptr()
+                        } else {
+                            c"missing.json".as_ptr()
+                        };
                         fmi2SetString(c, &vr, 1, &value)
                     } else {
                         let mut out: fmi2String = std::ptr::null();
@@ -233,7 +244,8 @@ fn run(seed: u64, iterations: usize) -> (usize, usize) {
                         let s = fmi2SerializedFMUstateSize(c, state, &mut size);
                         assert_eq!(s, fmi2OK);
                         let mut bytes = vec![0u8; size];
-                        let s = fmi2SerializeFMUstate(c, state, bytes.as_mut_ptr() as *mut i8, size);
+                        let s =
+                            fmi2SerializeFMUstate(c, state, bytes.as_mut_ptr() as *mut i8, size);
                         assert_eq!(s, fmi2OK);
                         if g.chance(0.5) {
                             let at = g.below(bytes.len());
@@ -250,21 +262,44 @@ fn run(seed: u64, iterations: usize) -> (usize, usize) {
                     } else {
                         inst.bytes[g.below(inst.bytes.len())].clone()
                     };
-                    let s = fmi2DeSerializeFMUstate(c, bytes.as_ptr() as *const i8, bytes.len(), &mut state);
+                    let s = fmi2DeSerializeFMUstate(
+                        c,
+                        bytes.as_ptr() as *const i8,
+                        bytes.len(),
+                        &mut state,
+                    );
                     if s == fmi2OK {
                         inst.states.push(state);
                     }
                     s
                 }
                 20 => {
-                    let names = [c"logCalls".as_ptr(), c"logStatusError".as_ptr(), c"bogus".as_ptr()];
+                    let names = [
+                        c"logCalls".as_ptr(),
+                        c"logStatusError".as_ptr(),
+                        c"bogus".as_ptr(),
+                    ];
                     fmi2SetDebugLogging(c, g.below(2) as i32, g.below(4), names.as_ptr())
                 }
                 _ => match g.below(4) {
                     0 => fmi2EnterEventMode(c),
                     1 => fmi2CancelStep(c),
-                    2 => fmi2GetDirectionalDerivative(c, std::ptr::null(), 0, std::ptr::null(), 0, std::ptr::null(), std::ptr::null_mut()),
-                    _ => fmi2GetRealOutputDerivatives(c, std::ptr::null(), 0, std::ptr::null(), std::ptr::null_mut()),
+                    2 => fmi2GetDirectionalDerivative(
+                        c,
+                        std::ptr::null(),
+                        0,
+                        std::ptr::null(),
+                        0,
+                        std::ptr::null(),
+                        std::ptr::null_mut(),
+                    ),
+                    _ => fmi2GetRealOutputDerivatives(
+                        c,
+                        std::ptr::null(),
+                        0,
+                        std::ptr::null(),
+                        std::ptr::null_mut(),
+                    ),
                 },
             }
         };

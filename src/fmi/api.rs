@@ -17,9 +17,7 @@ use std::os::raw::c_char;
 use std::panic::{AssertUnwindSafe, catch_unwind};
 use std::sync::RwLock;
 
-use super::instance::{
-    self, Answer, Category, Instance, Logger, Machine, Refusal, Snapshot,
-};
+use super::instance::{self, Answer, Category, Instance, Logger, Machine, Refusal, Snapshot};
 use super::types::*;
 
 static LIVE: RwLock<BTreeSet<usize>> = RwLock::new(BTreeSet::new());
@@ -142,8 +140,8 @@ pub unsafe extern "C" fn fmi2SetDebugLogging(
             .ok_or_else(|| null("fmi2SetDebugLogging", "categories"))?;
         let mut names = Vec::with_capacity(list.len());
         for &p in list {
-            let name = unsafe { c_str(p) }
-                .ok_or_else(|| null("fmi2SetDebugLogging", "categories[k]"))?;
+            let name =
+                unsafe { c_str(p) }.ok_or_else(|| null("fmi2SetDebugLogging", "categories[k]"))?;
             names.push(name.to_str().unwrap_or("<not UTF-8>"));
         }
         inst.set_debug_logging(loggingOn != fmi2False, &names)
@@ -342,8 +340,7 @@ pub unsafe extern "C" fn fmi2GetString(
 ) -> fmi2Status {
     with_instance(c, "fmi2GetString", |inst| {
         let vrs = unsafe { slice(vr, nvr) }.ok_or_else(|| null("fmi2GetString", "vr"))?;
-        let out =
-            unsafe { slice_mut(value, nvr) }.ok_or_else(|| null("fmi2GetString", "value"))?;
+        let out = unsafe { slice_mut(value, nvr) }.ok_or_else(|| null("fmi2GetString", "value"))?;
         inst.get_string(vrs, out)
     })
 }
@@ -371,8 +368,7 @@ pub unsafe extern "C" fn fmi2SetInteger(
 ) -> fmi2Status {
     with_instance(c, "fmi2SetInteger", |inst| {
         let vrs = unsafe { slice(vr, nvr) }.ok_or_else(|| null("fmi2SetInteger", "vr"))?;
-        let values =
-            unsafe { slice(value, nvr) }.ok_or_else(|| null("fmi2SetInteger", "value"))?;
+        let values = unsafe { slice(value, nvr) }.ok_or_else(|| null("fmi2SetInteger", "value"))?;
         inst.set_integer(vrs, values)
     })
 }
@@ -386,8 +382,7 @@ pub unsafe extern "C" fn fmi2SetBoolean(
 ) -> fmi2Status {
     with_instance(c, "fmi2SetBoolean", |inst| {
         let vrs = unsafe { slice(vr, nvr) }.ok_or_else(|| null("fmi2SetBoolean", "vr"))?;
-        let values =
-            unsafe { slice(value, nvr) }.ok_or_else(|| null("fmi2SetBoolean", "value"))?;
+        let values = unsafe { slice(value, nvr) }.ok_or_else(|| null("fmi2SetBoolean", "value"))?;
         let values: Vec<bool> = values.iter().map(|&b| b != fmi2False).collect();
         inst.set_boolean(vrs, &values)
     })
@@ -402,8 +397,7 @@ pub unsafe extern "C" fn fmi2SetString(
 ) -> fmi2Status {
     with_instance(c, "fmi2SetString", |inst| {
         let vrs = unsafe { slice(vr, nvr) }.ok_or_else(|| null("fmi2SetString", "vr"))?;
-        let values =
-            unsafe { slice(value, nvr) }.ok_or_else(|| null("fmi2SetString", "value"))?;
+        let values = unsafe { slice(value, nvr) }.ok_or_else(|| null("fmi2SetString", "value"))?;
         let values: Vec<Option<&CStr>> = values.iter().map(|&p| unsafe { c_str(p) }).collect();
         inst.set_string(vrs, &values)
     })

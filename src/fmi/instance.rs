@@ -91,7 +91,9 @@ pub struct Instance {
 
 /// `file:` URI of the resources folder to a path.
 pub fn resource_path(uri: &str) -> Option<PathBuf> {
-    let rest = uri.strip_prefix("file://").or_else(|| uri.strip_prefix("file:"))?;
+    let rest = uri
+        .strip_prefix("file://")
+        .or_else(|| uri.strip_prefix("file:"))?;
     // file://host/path is not supported; file:///path and file:/path are.
     let rest = rest.strip_prefix("localhost").unwrap_or(rest);
     let bytes = rest.as_bytes();
@@ -144,7 +146,7 @@ impl Instance {
     /// call trace only while logging is on and their category is enabled.
     pub fn log(&mut self, status: fmi2Status, category: Category, message: &str) {
         let always = matches!(category, Category::Error | Category::Fatal);
-        if !always && !(self.logging_on && self.categories[category as usize]) {
+        if !(always || self.logging_on && self.categories[category as usize]) {
             return;
         }
         self.logged += 1;
@@ -256,10 +258,7 @@ impl Instance {
     }
 
     pub fn exit_initialization_mode(&mut self) -> Answer {
-        self.expect(
-            "fmi2ExitInitializationMode",
-            &[Machine::InitializationMode],
-        )?;
+        self.expect("fmi2ExitInitializationMode", &[Machine::InitializationMode])?;
         self.build()
             .map_err(|Refusal(m)| Refusal(format!("fmi2ExitInitializationMode: {m}")))?;
         self.machine = Machine::StepComplete;
@@ -476,7 +475,11 @@ impl Instance {
             // 0.09999999999999999) on a held pedal; the core would read that as
             // a release and disengage the clutch. Changes below 1 pm (far below
             // the encoder's resolution) are no motion.
-            let s = if (s - self.input).abs() < INPUT_JITTER { self.input } else { s };
+            let s = if (s - self.input).abs() < INPUT_JITTER {
+                self.input
+            } else {
+                s
+            };
             let clamped = s.clamp(0.0, max);
             if clamped != s {
                 status = fmi2Warning;

@@ -41,7 +41,9 @@ unsafe extern "C" fn record(
     text: *const c_char,
 ) {
     let log = unsafe { &*(env as *const Log) };
-    let text = unsafe { CStr::from_ptr(text) }.to_string_lossy().into_owned();
+    let text = unsafe { CStr::from_ptr(text) }
+        .to_string_lossy()
+        .into_owned();
     let format = unsafe { CStr::from_ptr(format) }.to_string_lossy();
     assert_eq!(format, "%s");
     let category = unsafe { CStr::from_ptr(category) }
