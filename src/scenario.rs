@@ -176,7 +176,7 @@ pub const CATALOGUE: [(&str, &str); 8] = [
     ),
     (
         "normal",
-        "press to 100 mm at 100 mm/s and hold until the vehicle stops; 24 m/s initial speed (Figs. 15-16)",
+        "press to 104 mm at 100 mm/s and hold until the vehicle stops; 24 m/s initial speed (Figs. 15-16)",
     ),
     (
         "stepped",
@@ -261,7 +261,7 @@ pub fn by_name(name: &str, seed: u64) -> Option<Scenario> {
             .build(),
         "normal" => ScenarioBuilder::new(name, d)
             .hold(0.2)
-            .move_to(100.0 * MM * vary(0.01), 0.100 * vary(0.03))
+            .move_to(104.0 * MM * vary(0.01), 0.100 * vary(0.03))
             .hold(7.5)
             .move_to(0.0, 0.150)
             .hold(0.3)

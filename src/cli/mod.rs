@@ -4,10 +4,18 @@ use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
 
+pub mod effects;
 pub mod measure;
+pub mod paper;
+pub mod plot;
+pub mod simulate;
 
 #[derive(Parser)]
-#[command(name = "mrpedal", version, about = "MR-damper brake pedal simulator: scenarios, the paper's experiments, and model-versus-measurement workflow")]
+#[command(
+    name = "mrpedal",
+    version,
+    about = "MR-damper brake pedal simulator: scenarios, the paper's experiments, and model-versus-measurement workflow"
+)]
 pub struct Cli {
     #[command(subcommand)]
     pub command: Command,
@@ -44,19 +52,46 @@ pub struct PaperArgs {
 }
 
 #[derive(clap::Args)]
+#[command(after_help = scenario_help())]
 pub struct SimulateArgs {
-    /// Scenario name (see `mrpedal simulate --help`).
+    /// Scenario name (listed below).
     #[arg(long)]
     pub scenario: String,
+    /// Controller mode: open-loop, rtzrc, pid, rtz-only, tracking-only (default rtzrc).
     #[arg(long)]
     pub controller: Option<String>,
-    /// Comma-separated effects switched on (default: the pedal as built).
+    /// Comma-separated effects switched on, `all` or `none` (default: all but thermal).
     #[arg(long)]
     pub effects: Option<String>,
+    /// Parameter file (JSON, see README); --controller and --effects apply on top.
+    #[arg(long, value_name = "FILE.json")]
+    pub params: Option<std::path::PathBuf>,
+    /// Measurement-like run: sensor noise and friction fluctuation of a typical rig.
+    #[arg(long)]
+    pub noise: bool,
+    /// Seed of the rig noise and of the driver's run-to-run variation.
     #[arg(long)]
     pub seed: Option<u64>,
+    /// Sample step, s (default 0.001).
     #[arg(long)]
+    pub step: Option<f64>,
+    /// Braking side for braking scenarios: bench (flywheel, Table 1) or quarter-car.
+    #[arg(long, default_value = "bench")]
+    pub vehicle: String,
+    /// Output CSV.
+    #[arg(long, value_name = "FILE.csv")]
     pub out: std::path::PathBuf,
+    /// Overwrite the output file if it exists.
+    #[arg(long)]
+    pub force: bool,
+}
+
+fn scenario_help() -> String {
+    let mut text = String::from("Scenarios:\n");
+    for (name, description) in crate::scenario::CATALOGUE {
+        text.push_str(&format!("  {name:<13} {description}\n"));
+    }
+    text
 }
 
 #[derive(clap::Args)]
@@ -73,7 +108,9 @@ pub fn main() -> ExitCode {
         Command::Diagnose(args) => measure::diagnose(args),
         Command::Fit(args) => measure::fit(args),
         Command::Calibrate(args) => measure::calibrate(args),
-        _ => Ok(()),
+        Command::Paper(args) => paper::run(args),
+        Command::Simulate(args) => simulate::run(args),
+        Command::Effects(args) => effects::run(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
