@@ -82,6 +82,8 @@ pub struct PedalSystem {
     drive: CoilDrive,
     control: ControlOutput,
     brake_demand: f64,
+    /// True force at the present instant (valid once settled).
+    force: ForceBreakdown,
     measured_force: f64,
     measured_current: f64,
 }
@@ -108,6 +110,7 @@ impl PedalSystem {
             drive: CoilDrive::Controller,
             control: ControlOutput::default(),
             brake_demand: 0.0,
+            force: ForceBreakdown::default(),
             measured_force: 0.0,
             measured_current: 0.0,
         };
@@ -128,6 +131,7 @@ impl PedalSystem {
         self.settled = false;
         self.control = ControlOutput::default();
         self.brake_demand = 0.0;
+        self.force = ForceBreakdown::default();
         self.measured_force = 0.0;
         self.measured_current = 0.0;
     }
@@ -223,7 +227,8 @@ impl PedalSystem {
         if self.control_due() {
             self.run_control();
         }
-        self.measured_force = self.rig.force_reading(self.plant.pedal_force());
+        self.force = self.plant.force_breakdown();
+        self.measured_force = self.rig.force_reading(self.force.total());
         self.settled = true;
     }
 
@@ -301,7 +306,7 @@ impl PedalSystem {
             target_current: self.control.target_current,
             brake_demand: self.brake_demand,
             true_coil_current: st.current,
-            force: self.plant.force_breakdown(),
+            force: self.force,
             coil_temperature_rise: st.temperature_rise,
         }
     }

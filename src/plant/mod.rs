@@ -62,11 +62,17 @@ pub struct Plant {
     pub state: PlantState,
     /// Multiplier on the friction force; the virtual rig makes it fluctuate around 1.
     pub friction_scale: f64,
+    /// `(dt·R/L, e^(−dt·R/L))` of the last coil update: steps repeat, exp need not.
+    coil_decay: (f64, f64),
 }
 
 /// `target − (target − x)·e^(−amount)`: the exact solution of a first-order
 /// approach to `target` over `amount` time constants (or displacement / current scales).
 fn approach(x: f64, target: f64, amount: f64) -> f64 {
+    if x == target {
+        // Saturated states (φ = 1, ψ = ±1, z = ±1) are the common case: skip the exp.
+        return target;
+    }
     target - (target - x) * (-amount).exp()
 }
 
@@ -86,6 +92,7 @@ impl Plant {
                 temperature_rise: 0.0,
             },
             friction_scale: 1.0,
+            coil_decay: (0.0, 1.0),
         };
         plant.reset(0.0);
         plant
@@ -164,11 +171,11 @@ impl Plant {
         let resistance = self.coil_resistance();
         let steady = self.params.coil.supply_voltage * duty.clamp(0.0, 1.0) / resistance;
         let current = if self.params.effects.coil_lag {
-            approach(
-                self.state.current,
-                steady,
-                dt * resistance / self.params.coil.inductance,
-            )
+            let amount = dt * resistance / self.params.coil.inductance;
+            if amount != self.coil_decay.0 {
+                self.coil_decay = (amount, (-amount).exp());
+            }
+            steady - (steady - self.state.current) * self.coil_decay.1
         } else {
             steady
         };
