@@ -174,7 +174,8 @@ fn the_state_machine_refuses_calls_out_of_sequence_and_logs_them() {
 fn bad_arguments_are_refused_with_a_message() {
     let mut f = Fmu::ready();
     let mut value = 0.0;
-    let cases: Vec<(&str, Box<dyn Fn(&mut Fmu) -> i32>)> = vec![
+    type Call = Box<dyn Fn(&mut Fmu) -> i32>;
+    let cases: Vec<(&str, Call)> = vec![
         (
             "unknown value reference",
             Box::new(|f| unsafe { fmi2GetReal(f.c, &100_000, 1, &mut 0.0) }),

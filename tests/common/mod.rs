@@ -61,10 +61,12 @@ pub fn callbacks(log: &Log) -> fmi2CallbackFunctions {
         *const c_char,
         *const c_char,
     );
+    type Variadic =
+        unsafe extern "C" fn(*mut c_void, *const c_char, i32, *const c_char, *const c_char, ...);
     let logger: Six = record;
     fmi2CallbackFunctions {
         // SAFETY: see `record`.
-        logger: Some(unsafe { std::mem::transmute::<Six, _>(logger) }),
+        logger: Some(unsafe { std::mem::transmute::<Six, Variadic>(logger) }),
         allocateMemory: None,
         freeMemory: None,
         stepFinished: None,
