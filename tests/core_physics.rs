@@ -1,23 +1,10 @@
 //! What issue 2 says must hold, on the plant and controller as shipped.
 
-use mrpedal::controller::ControllerMode;
+use mrpedal::controller::{ControllerMode, inverse_eq14};
 use mrpedal::experiments::{self, VELOCITIES};
 use mrpedal::params::SystemParams;
 use mrpedal::plant::Plant;
 use mrpedal::sim;
-
-fn inverse_eq14(current: f64) -> f64 {
-    let (mut lo, mut hi) = (0.0, 2000.0);
-    for _ in 0..60 {
-        let mid = 0.5 * (lo + hi);
-        if mrpedal::controller::eq14_current(mid) < current {
-            lo = mid;
-        } else {
-            hi = mid;
-        }
-    }
-    0.5 * (lo + hi)
-}
 
 /// Linear interpolation of `(x, y)` points sorted or not by x, at `x`.
 fn force_at(points: &[(f64, f64)], x: f64) -> f64 {

@@ -412,7 +412,7 @@ fn write_plots(dir: &Path, r: &PaperResults) -> Result<usize> {
     let inverse_eq14: Vec<(f64, f64)> = (0..=110)
         .map(|k| {
             let i = k as f64 * 0.01;
-            (i, inverse_eq14(i))
+            (i, crate::controller::inverse_eq14(i))
         })
         .collect();
     write_svg(
@@ -444,18 +444,4 @@ fn write_plots(dir: &Path, r: &PaperResults) -> Result<usize> {
     )?;
     count += 1;
     Ok(count)
-}
-
-/// The force for which Eq. 14 gives `current` (bisection on the monotone cubic), N.
-pub fn inverse_eq14(current: f64) -> f64 {
-    let (mut lo, mut hi) = (0.0, 2000.0);
-    for _ in 0..60 {
-        let mid = 0.5 * (lo + hi);
-        if crate::controller::eq14_current(mid) < current {
-            lo = mid;
-        } else {
-            hi = mid;
-        }
-    }
-    0.5 * (lo + hi)
 }

@@ -77,6 +77,21 @@ pub fn eq14_current(force: f64) -> f64 {
     -0.0469 + force * (0.00343 + force * (-5.13951e-6 + force * 4.89031e-9))
 }
 
+/// The force for which Eq. 14 gives `current`: the static ascending curve
+/// the paper fitted (bisection on the monotone cubic over 0–2000 N), N.
+pub fn inverse_eq14(current: f64) -> f64 {
+    let (mut lo, mut hi) = (0.0, 2000.0);
+    for _ in 0..60 {
+        let mid = 0.5 * (lo + hi);
+        if eq14_current(mid) < current {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    0.5 * (lo + hi)
+}
+
 /// What the controller decided at one update.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct ControlOutput {

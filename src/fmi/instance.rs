@@ -36,9 +36,6 @@ pub enum Category {
     Calls = 4,
 }
 
-/// Displacement changes smaller than this are floating-point noise, m.
-pub const INPUT_JITTER: f64 = 1e-12;
-
 /// A refused call: fmi2Error with this message.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Refusal(pub String);
@@ -471,15 +468,6 @@ impl Instance {
         let mut status = fmi2OK;
         if let Some(s) = input {
             let max = self.params.plant.kinematics.max_displacement;
-            // Interpolating masters produce floating-point jitter (0.1 becomes
-            // 0.09999999999999999) on a held pedal; the core would read that as
-            // a release and disengage the clutch. Changes below 1 pm (far below
-            // the encoder's resolution) are no motion.
-            let s = if (s - self.input).abs() < INPUT_JITTER {
-                self.input
-            } else {
-                s
-            };
             let clamped = s.clamp(0.0, max);
             if clamped != s {
                 status = fmi2Warning;

@@ -15,6 +15,9 @@ use serde::{Deserialize, Serialize};
 
 use crate::params::PlantParams;
 
+/// Displacement changes below this are no motion, m (1 pm: far below any encoder).
+pub const MOTION_THRESHOLD: f64 = 1e-12;
+
 /// Everything that evolves in the plant.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct PlantState {
@@ -36,6 +39,27 @@ pub struct PlantState {
     pub hysteresis_state: f64,
     /// Coil temperature above the reference temperature, K.
     pub temperature_rise: f64,
+}
+
+impl PlantState {
+    /// At rest at `displacement`: no current, relaxed fluid, coil at its initial temperature.
+    pub fn at_rest(displacement: f64, params: &PlantParams) -> Self {
+        Self {
+            displacement,
+            velocity: 0.0,
+            acceleration: 0.0,
+            engaged: true,
+            preyield: 0.0,
+            friction_state: 0.0,
+            current: 0.0,
+            hysteresis_state: 0.0,
+            temperature_rise: if params.effects.thermal {
+                params.thermal.initial_temperature_rise
+            } else {
+                0.0
+            },
+        }
+    }
 }
 
 /// The pedal force and where it comes from, N.
@@ -78,43 +102,17 @@ fn approach(x: f64, target: f64, amount: f64) -> f64 {
 
 impl Plant {
     pub fn new(params: PlantParams) -> Self {
-        let mut plant = Self {
+        Self {
             params,
-            state: PlantState {
-                displacement: 0.0,
-                velocity: 0.0,
-                acceleration: 0.0,
-                engaged: true,
-                preyield: 0.0,
-                friction_state: 0.0,
-                current: 0.0,
-                hysteresis_state: 0.0,
-                temperature_rise: 0.0,
-            },
+            state: PlantState::at_rest(0.0, &params),
             friction_scale: 1.0,
             coil_decay: (0.0, 1.0),
-        };
-        plant.reset(0.0);
-        plant
+        }
     }
 
     /// Back to rest at displacement `s`: no current, relaxed fluid, cold coil.
     pub fn reset(&mut self, displacement: f64) {
-        self.state = PlantState {
-            displacement,
-            velocity: 0.0,
-            acceleration: 0.0,
-            engaged: true,
-            preyield: 0.0,
-            friction_state: 0.0,
-            current: 0.0,
-            hysteresis_state: 0.0,
-            temperature_rise: if self.params.effects.thermal {
-                self.params.thermal.initial_temperature_rise
-            } else {
-                0.0
-            },
-        };
+        self.state = PlantState::at_rest(displacement, &self.params);
         self.friction_scale = 1.0;
     }
 
@@ -124,7 +122,14 @@ impl Plant {
     /// and acceleration are the backward differences over `dt` (dt > 0).
     pub fn move_to(&mut self, displacement: f64, dt: f64) {
         let st = &mut self.state;
-        let ds = displacement - st.displacement;
+        let mut ds = displacement - st.displacement;
+        let mut displacement = displacement;
+        if ds.abs() < MOTION_THRESHOLD {
+            // Floating-point jitter on a held pedal (an interpolating master's
+            // 0.1 becoming 0.09999999999999999) is no motion, not a release.
+            ds = 0.0;
+            displacement = st.displacement;
+        }
         let velocity = ds / dt;
         st.acceleration = (velocity - st.velocity) / dt;
         st.velocity = velocity;
@@ -337,5 +342,9 @@ mod tests {
             assert!((f - held).abs() < 1e-9, "{f} vs {held}");
         }
         assert!(held > 300.0);
+        // Floating-point jitter of a held pedal is not a release.
+        plant.move_to(0.05 - 1e-17, 0.001);
+        plant.move_to(0.05 + 1e-16, 0.001);
+        assert!((plant.pedal_force() - held).abs() < 1e-9);
     }
 }
