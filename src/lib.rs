@@ -25,3 +25,6 @@ pub mod vehicle;
 
 #[cfg(feature = "cli")]
 pub mod cli;
+// Needs csv, nalgebra and plotters, which only the `cli` feature brings.
+#[cfg(feature = "cli")]
+pub mod measurement;

@@ -7,7 +7,11 @@ use clap::{Parser, Subcommand};
 pub mod measure;
 
 #[derive(Parser)]
-#[command(name = "mrpedal", version, about = "MR-damper brake pedal simulator: scenarios, the paper's experiments, and model-versus-measurement workflow")]
+#[command(
+    name = "mrpedal",
+    version,
+    about = "MR-damper brake pedal simulator: scenarios, the paper's experiments, and model-versus-measurement workflow"
+)]
 pub struct Cli {
     #[command(subcommand)]
     pub command: Command,

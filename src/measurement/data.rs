@@ -1,0 +1,543 @@
+//! Measurement files (MODEL.md §10): CSV with one header row, SI units,
+//! `#` comment lines and `# key: value` metadata; columns mapped from other
+//! rigs' names and units; non-uniform sampling allowed.
+//!
+//! Every problem is reported with the file, the line and the column, never a panic.
+
+use std::collections::BTreeMap;
+use std::io::Write;
+use std::path::Path;
+
+use super::model::{ColumnDef, Quantity};
+
+/// A record: time and named channels, all SI, all the same length.
+#[derive(Clone, Debug, Default)]
+pub struct Measurement {
+    /// Where it came from (file name), for messages.
+    pub source: String,
+    /// `# key: value` lines, in file order.
+    pub metadata: Vec<(String, String)>,
+    /// Time, s, strictly increasing.
+    pub time: Vec<f64>,
+    /// Channels by canonical name (`pedal_force`, `coil_current`, ...), SI units.
+    pub channels: BTreeMap<String, Vec<f64>>,
+}
+
+impl Measurement {
+    pub fn len(&self) -> usize {
+        self.time.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.time.is_empty()
+    }
+
+    pub fn channel(&self, name: &str) -> Option<&[f64]> {
+        self.channels.get(name).map(|v| v.as_slice())
+    }
+
+    /// A channel the caller cannot do without.
+    pub fn require(&self, name: &str) -> Result<&[f64], String> {
+        self.channel(name)
+            .ok_or_else(|| format!("{}: no column `{name}`", self.source))
+    }
+
+    pub fn meta(&self, key: &str) -> Option<&str> {
+        self.metadata
+            .iter()
+            .find(|(k, _)| k == key)
+            .map(|(_, v)| v.as_str())
+    }
+
+    /// Duration from the first to the last sample, s.
+    pub fn duration(&self) -> f64 {
+        match (self.time.first(), self.time.last()) {
+            (Some(a), Some(b)) => b - a,
+            _ => 0.0,
+        }
+    }
+
+    /// The samples `range` as a record of their own (same source, metadata).
+    pub fn slice(&self, range: std::ops::Range<usize>) -> Measurement {
+        Measurement {
+            source: self.source.clone(),
+            metadata: self.metadata.clone(),
+            time: self.time[range.clone()].to_vec(),
+            channels: self
+                .channels
+                .iter()
+                .map(|(k, v)| (k.clone(), v[range.clone()].to_vec()))
+                .collect(),
+        }
+    }
+}
+
+/// A problem with a measurement file, located as precisely as known.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("{}", self.render())]
+pub struct DataError {
+    pub file: String,
+    pub line: Option<u64>,
+    pub column: Option<String>,
+    pub message: String,
+}
+
+impl DataError {
+    fn render(&self) -> String {
+        let mut s = self.file.clone();
+        if let Some(line) = self.line {
+            s.push_str(&format!(":{line}"));
+        }
+        if let Some(col) = &self.column {
+            s.push_str(&format!(": column `{col}`"));
+        }
+        s.push_str(": ");
+        s.push_str(&self.message);
+        s
+    }
+}
+
+/// How to read a file: which columns, under which names, in which units.
+#[derive(Clone, Debug, Default)]
+pub struct ReadOptions {
+    /// The rig's columns (besides `time`).
+    pub columns: Vec<ColumnDef>,
+    /// Canonical name → name in the file (`--column pedal_force=F`); `time` too.
+    pub rename: BTreeMap<String, String>,
+    /// Canonical name → unit in the file (`--unit pedal_displacement=cm`); `time` too.
+    pub units: BTreeMap<String, String>,
+    /// Refuse files with more data rows than this (0: 20 million).
+    pub max_rows: usize,
+}
+
+impl ReadOptions {
+    pub fn new(columns: Vec<ColumnDef>) -> Self {
+        Self {
+            columns,
+            ..Default::default()
+        }
+    }
+
+    /// Parses `NAME=VALUE` items of `--column` / `--unit`.
+    pub fn parse_mapping(items: &[String], what: &str) -> Result<BTreeMap<String, String>, String> {
+        let mut out = BTreeMap::new();
+        for item in items {
+            let (k, v) = item
+                .split_once('=')
+                .ok_or_else(|| format!("--{what} `{item}`: expected NAME=VALUE"))?;
+            let (k, v) = (k.trim(), v.trim());
+            if k.is_empty() || v.is_empty() {
+                return Err(format!("--{what} `{item}`: expected NAME=VALUE"));
+            }
+            out.insert(k.to_string(), v.to_string());
+        }
+        Ok(out)
+    }
+}
+
+const DEFAULT_MAX_ROWS: usize = 20_000_000;
+
+/// Factor from `unit` to SI for a quantity, or why the unit does not fit.
+pub fn unit_factor(quantity: Quantity, unit: &str) -> Result<f64, String> {
+    let u = unit.trim();
+    let table: &[(&str, f64)] = match quantity {
+        Quantity::Time => &[("s", 1.0), ("ms", 1e-3), ("us", 1e-6), ("min", 60.0)],
+        Quantity::Length => &[
+            ("m", 1.0),
+            ("cm", 1e-2),
+            ("mm", 1e-3),
+            ("um", 1e-6),
+            ("in", 0.0254),
+        ],
+        Quantity::Velocity => &[
+            ("m/s", 1.0),
+            ("cm/s", 1e-2),
+            ("mm/s", 1e-3),
+            ("in/s", 0.0254),
+        ],
+        Quantity::Acceleration => &[("m/s2", 1.0), ("m/s^2", 1.0), ("g", 9.80665), ("1", 1.0)],
+        Quantity::Force => &[
+            ("N", 1.0),
+            ("kN", 1e3),
+            ("daN", 10.0),
+            ("lbf", 4.448_221_615),
+        ],
+        Quantity::Current => &[("A", 1.0), ("mA", 1e-3)],
+        Quantity::Voltage => &[("V", 1.0), ("mV", 1e-3)],
+        Quantity::Ratio => &[("1", 1.0), ("%", 1e-2)],
+        Quantity::Torque => &[("N.m", 1.0), ("Nm", 1.0), ("N*m", 1.0), ("N·m", 1.0)],
+        Quantity::Command => &[("A", 1.0), ("mA", 1e-3), ("V", 1.0), ("mV", 1e-3)],
+    };
+    table
+        .iter()
+        .find(|(name, _)| *name == u)
+        .map(|(_, f)| *f)
+        .ok_or_else(|| {
+            format!(
+                "unit `{u}` does not parse for this column; known: {}",
+                table.iter().map(|(n, _)| *n).collect::<Vec<_>>().join(", ")
+            )
+        })
+}
+
+/// Reads a measurement file.
+pub fn read_csv(path: &Path, options: &ReadOptions) -> Result<Measurement, DataError> {
+    let shown = path.display().to_string();
+    let text = std::fs::read(path).map_err(|e| DataError {
+        file: shown.clone(),
+        line: None,
+        column: None,
+        message: e.to_string(),
+    })?;
+    read_csv_bytes(&text, &shown, options)
+}
+
+/// Reads a measurement from bytes; `source` names it in errors.
+pub fn read_csv_bytes(
+    bytes: &[u8],
+    source: &str,
+    options: &ReadOptions,
+) -> Result<Measurement, DataError> {
+    let err = |line: Option<u64>, column: Option<&str>, message: String| DataError {
+        file: source.to_string(),
+        line,
+        column: column.map(str::to_string),
+        message,
+    };
+    let max_rows = if options.max_rows == 0 {
+        DEFAULT_MAX_ROWS
+    } else {
+        options.max_rows
+    };
+
+    // Metadata: `# key: value` lines (the csv reader skips all `#` lines).
+    let mut metadata = Vec::new();
+    for line in bytes.split(|&b| b == b'\n') {
+        let line = String::from_utf8_lossy(line);
+        let line = line.trim();
+        if let Some(rest) = line.strip_prefix('#')
+            && let Some((k, v)) = rest.split_once(':')
+        {
+            let k = k.trim();
+            if !k.is_empty() && !k.contains(' ') {
+                metadata.push((k.to_string(), v.trim().to_string()));
+            }
+        }
+    }
+
+    let mut reader = csv::ReaderBuilder::new()
+        .comment(Some(b'#'))
+        .trim(csv::Trim::All)
+        .flexible(false)
+        .from_reader(bytes);
+    let headers = match reader.headers() {
+        Ok(h) => h.clone(),
+        Err(e) => return Err(err(e.position().map(|p| p.line()), None, e.to_string())),
+    };
+    if headers.is_empty() || (headers.len() == 1 && headers[0].is_empty()) {
+        return Err(err(None, None, "empty file: no header row".into()));
+    }
+
+    // Which file column feeds which canonical column, and with which factor.
+    let find = |canonical: &str| -> Option<usize> {
+        let name = options
+            .rename
+            .get(canonical)
+            .map(String::as_str)
+            .unwrap_or(canonical);
+        headers.iter().position(|h| h == name)
+    };
+    let header_list = headers.iter().collect::<Vec<_>>().join(", ");
+    for key in options.rename.keys().chain(options.units.keys()) {
+        if key != "time" && !options.columns.iter().any(|c| c.name == key) {
+            return Err(err(
+                None,
+                Some(key),
+                format!(
+                    "not a column of this rig; columns: time, {}",
+                    options
+                        .columns
+                        .iter()
+                        .map(|c| c.name)
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                ),
+            ));
+        }
+    }
+    let mut wanted: Vec<(String, usize, f64)> = Vec::new();
+    let all = std::iter::once(ColumnDef {
+        name: "time",
+        quantity: Quantity::Time,
+        required: true,
+    })
+    .chain(options.columns.iter().copied());
+    for def in all {
+        let Some(index) = find(def.name) else {
+            if def.required {
+                let shown = options.rename.get(def.name).map(String::as_str);
+                let msg = match shown {
+                    Some(n) => format!(
+                        "required column `{}` (mapped to `{n}`) is missing; the header has: {header_list}",
+                        def.name
+                    ),
+                    None => format!(
+                        "required column `{}` is missing; the header has: {header_list} (map other names with --column {}=NAME)",
+                        def.name, def.name
+                    ),
+                };
+                return Err(err(Some(1), Some(def.name), msg));
+            }
+            if options.rename.contains_key(def.name) {
+                return Err(err(
+                    Some(1),
+                    Some(def.name),
+                    format!(
+                        "mapped to `{}`, which the header does not have: {header_list}",
+                        options.rename[def.name]
+                    ),
+                ));
+            }
+            continue;
+        };
+        let factor = match options.units.get(def.name) {
+            Some(unit) => {
+                unit_factor(def.quantity, unit).map_err(|m| err(None, Some(def.name), m))?
+            }
+            None => 1.0,
+        };
+        wanted.push((def.name.to_string(), index, factor));
+    }
+
+    let mut columns: Vec<Vec<f64>> = vec![Vec::new(); wanted.len()];
+    let mut record = csv::StringRecord::new();
+    let mut rows = 0usize;
+    let mut previous_time: Option<(f64, u64)> = None;
+    loop {
+        match reader.read_record(&mut record) {
+            Ok(false) => break,
+            Ok(true) => {}
+            Err(e) => {
+                let line = e.position().map(|p| p.line());
+                return Err(err(line, None, format!("malformed CSV: {e}")));
+            }
+        }
+        let line = record.position().map(|p| p.line());
+        rows += 1;
+        if rows > max_rows {
+            return Err(err(
+                line,
+                None,
+                format!("more than {max_rows} data rows; split the record"),
+            ));
+        }
+        for (k, (name, index, factor)) in wanted.iter().enumerate() {
+            let cell = record.get(*index).unwrap_or("");
+            let shown_name = &headers[*index];
+            let value: f64 = cell
+                .parse()
+                .map_err(|_| err(line, Some(shown_name), format!("`{cell}` is not a number")))?;
+            if !value.is_finite() {
+                return Err(err(
+                    line,
+                    Some(shown_name),
+                    format!("`{cell}` is not a finite number"),
+                ));
+            }
+            let value = value * factor;
+            if name == "time" {
+                if let Some((t0, l0)) = previous_time {
+                    if value == t0 {
+                        return Err(err(
+                            line,
+                            Some(shown_name),
+                            format!("duplicate timestamp {cell} (same as line {l0})"),
+                        ));
+                    }
+                    if value < t0 {
+                        return Err(err(
+                            line,
+                            Some(shown_name),
+                            format!("time is not increasing: {cell} after {t0} (line {l0})"),
+                        ));
+                    }
+                }
+                previous_time = Some((value, line.unwrap_or(0)));
+            }
+            columns[k].push(value);
+        }
+    }
+    if rows < 2 {
+        return Err(err(
+            None,
+            None,
+            format!("{rows} data rows: a record needs at least 2"),
+        ));
+    }
+    let mut time = Vec::new();
+    let mut channels = BTreeMap::new();
+    for ((name, _, _), values) in wanted.into_iter().zip(columns) {
+        if name == "time" {
+            time = values;
+        } else {
+            channels.insert(name, values);
+        }
+    }
+    Ok(Measurement {
+        source: source.to_string(),
+        metadata,
+        time,
+        channels,
+    })
+}
+
+/// Opens `path` for writing; an existing file is only replaced with `force`.
+pub fn create_output(path: &Path, force: bool) -> Result<std::fs::File, String> {
+    let mut options = std::fs::OpenOptions::new();
+    options.write(true);
+    if force {
+        options.create(true).truncate(true);
+    } else {
+        options.create_new(true);
+    }
+    options.open(path).map_err(|e| {
+        if e.kind() == std::io::ErrorKind::AlreadyExists {
+            format!(
+                "{}: already exists; pass --force to overwrite it",
+                path.display()
+            )
+        } else {
+            format!("{}: {e}", path.display())
+        }
+    })
+}
+
+/// Writes a record in the measurement format: metadata, header, SI values.
+/// `order` lists the channels to write (those missing are skipped).
+pub fn write_csv(
+    data: &Measurement,
+    order: &[&str],
+    path: &Path,
+    force: bool,
+) -> Result<(), String> {
+    let file = create_output(path, force)?;
+    let mut out = std::io::BufWriter::new(file);
+    let shown = path.display();
+    let io = |e: std::io::Error| format!("{shown}: {e}");
+    for (k, v) in &data.metadata {
+        writeln!(out, "# {k}: {v}").map_err(io)?;
+    }
+    let names: Vec<&str> = order
+        .iter()
+        .copied()
+        .filter(|n| data.channels.contains_key(*n))
+        .collect();
+    write!(out, "time").map_err(io)?;
+    for n in &names {
+        write!(out, ",{n}").map_err(io)?;
+    }
+    writeln!(out).map_err(io)?;
+    let cols: Vec<&[f64]> = names.iter().map(|n| data.channels[*n].as_slice()).collect();
+    for (i, t) in data.time.iter().enumerate() {
+        write!(out, "{t}").map_err(io)?;
+        for c in &cols {
+            write!(out, ",{}", c[i]).map_err(io)?;
+        }
+        writeln!(out).map_err(io)?;
+    }
+    out.flush().map_err(io)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn cols() -> Vec<ColumnDef> {
+        vec![
+            ColumnDef {
+                name: "pedal_displacement",
+                quantity: Quantity::Length,
+                required: true,
+            },
+            ColumnDef {
+                name: "pedal_force",
+                quantity: Quantity::Force,
+                required: true,
+            },
+            ColumnDef {
+                name: "pwm_duty",
+                quantity: Quantity::Ratio,
+                required: false,
+            },
+        ]
+    }
+
+    fn read(text: &str, o: &ReadOptions) -> Result<Measurement, DataError> {
+        read_csv_bytes(text.as_bytes(), "d.csv", o)
+    }
+
+    #[test]
+    fn reads_metadata_mapping_and_units() {
+        let mut o = ReadOptions::new(cols());
+        o.rename.insert("pedal_force".into(), "F".into());
+        o.units.insert("pedal_displacement".into(), "cm".into());
+        let m = read(
+            "# scenario: ramp-low\n# a comment\ntime,pedal_displacement,F\n0,1,5\n0.001,2,6\n",
+            &o,
+        )
+        .unwrap();
+        assert_eq!(m.meta("scenario"), Some("ramp-low"));
+        assert_eq!(m.channel("pedal_displacement").unwrap(), &[0.01, 0.02]);
+        assert_eq!(m.channel("pedal_force").unwrap(), &[5.0, 6.0]);
+        assert!(m.channel("pwm_duty").is_none());
+    }
+
+    #[test]
+    fn bad_input_names_file_line_and_column() {
+        let o = ReadOptions::new(cols());
+        let e = read("", &o).unwrap_err().to_string();
+        assert!(e.contains("d.csv") && e.contains("empty"), "{e}");
+        let e = read("time,pedal_force\n0,1\n1,2\n", &o)
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("pedal_displacement") && e.contains("missing"),
+            "{e}"
+        );
+        let h = "time,pedal_displacement,pedal_force\n";
+        let e = read(&format!("{h}0,0,1\n1,x,2\n"), &o).unwrap_err();
+        assert_eq!(
+            (e.line, e.column.as_deref()),
+            (Some(3), Some("pedal_displacement"))
+        );
+        let e = read(&format!("{h}0,0,1\n1,0,NaN\n"), &o).unwrap_err();
+        assert_eq!(
+            (e.line, e.column.as_deref()),
+            (Some(3), Some("pedal_force"))
+        );
+        let e = read(&format!("{h}0,0,1\n0,0,1\n"), &o)
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("d.csv:3") && e.contains("duplicate"), "{e}");
+        let e = read(&format!("{h}1,0,1\n0.5,0,1\n"), &o)
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("not increasing"), "{e}");
+        let mut u = ReadOptions::new(cols());
+        u.units.insert("pedal_force".into(), "furlong".into());
+        let e = read(&format!("{h}0,0,1\n1,0,1\n"), &u)
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("furlong") && e.contains("pedal_force"), "{e}");
+        let e = read(&format!("{h}0,0,1\n1,0\n"), &o)
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("d.csv:3"), "{e}");
+        let mut small = ReadOptions::new(cols());
+        small.max_rows = 2;
+        let e = read(&format!("{h}0,0,1\n1,0,1\n2,0,1\n"), &small)
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("more than 2"), "{e}");
+    }
+}

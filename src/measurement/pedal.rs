@@ -1,0 +1,340 @@
+//! The pedal simulator of the paper as a [`ModelUnderTest`]: the record's
+//! pedal displacement drives [`PedalSystem`]; closed loop, the model's own
+//! controller sets the PWM duty; open loop, the measured coil current is imposed.
+
+use super::data::Measurement;
+use super::model::{
+    ColumnDef, Drive, EffectInfo, ModelUnderTest, ParamHandle, Prediction, Quantity, RegimeFamily,
+    Transform,
+};
+use super::regimes::{classify, local_slope};
+use crate::effects::Effect;
+use crate::params::{ParameterFile, PlantParams, RigNoise, SystemParams};
+use crate::system::{CoilDrive, PedalSystem};
+
+/// The pedal simulator with its parameters and effect switches.
+#[derive(Clone, Debug)]
+pub struct PedalModel {
+    pub params: SystemParams,
+}
+
+/// The columns of a pedal record (MODEL.md §10).
+pub const PEDAL_COLUMNS: [ColumnDef; 7] = [
+    ColumnDef {
+        name: "pedal_displacement",
+        quantity: Quantity::Length,
+        required: true,
+    },
+    ColumnDef {
+        name: "pedal_force",
+        quantity: Quantity::Force,
+        required: true,
+    },
+    ColumnDef {
+        name: "coil_current",
+        quantity: Quantity::Current,
+        required: true,
+    },
+    ColumnDef {
+        name: "pedal_velocity",
+        quantity: Quantity::Velocity,
+        required: false,
+    },
+    ColumnDef {
+        name: "pwm_duty",
+        quantity: Quantity::Ratio,
+        required: false,
+    },
+    ColumnDef {
+        name: "brake_torque",
+        quantity: Quantity::Torque,
+        required: false,
+    },
+    ColumnDef {
+        name: "vehicle_speed",
+        quantity: Quantity::Velocity,
+        required: false,
+    },
+];
+
+/// What the optimiser may move for each effect: the parameters one record can identify.
+struct FitSpec {
+    path: &'static str,
+    transform: Transform,
+    scale: f64,
+    lower: f64,
+    upper: f64,
+}
+
+fn spec(path: &'static str, transform: Transform, scale: f64, lower: f64, upper: f64) -> FitSpec {
+    FitSpec {
+        path,
+        transform,
+        scale,
+        lower,
+        upper,
+    }
+}
+
+fn fit_specs(effect: Effect) -> Vec<FitSpec> {
+    use Transform::*;
+    match effect {
+        Effect::Spring => vec![spec(
+            "plant.spring.stiffness",
+            Linear,
+            100.0,
+            -5000.0,
+            20000.0,
+        )],
+        Effect::Friction => vec![spec("plant.friction.force", Linear, 15.0, 0.0, 500.0)],
+        Effect::Viscous => vec![spec("plant.viscous.viscosity", Linear, 0.24, 0.0, 50.0)],
+        Effect::CoilLag => vec![spec("plant.coil.inductance", Log, 0.9, 0.005, 20.0)],
+        Effect::Hysteresis => vec![
+            spec("plant.hysteresis.weight", Linear, 0.06, 0.0, 0.5),
+            spec("plant.hysteresis.rate", Log, 8.0, 0.2, 500.0),
+        ],
+        // The coil starts warm or cold; heating within a record of seconds is slow.
+        Effect::Thermal => vec![spec(
+            "plant.thermal.initial_temperature_rise",
+            Linear,
+            20.0,
+            -100.0,
+            300.0,
+        )],
+        Effect::Inertia => vec![
+            spec("plant.inertia.pedal_mass", Linear, 0.22, -10.0, 100.0),
+            spec("plant.inertia.rotor_mass", Linear, 0.33, -10.0, 100.0),
+        ],
+    }
+}
+
+/// Velocity below this counts as holding, m/s.
+const HOLD_VELOCITY: f64 = 2e-3;
+
+impl PedalModel {
+    pub fn new(params: SystemParams) -> Self {
+        Self { params }
+    }
+
+    fn effect(name: &str) -> Result<Effect, String> {
+        Effect::from_name(name).ok_or_else(|| {
+            format!(
+                "unknown effect `{name}`; known effects: {}",
+                Effect::ALL.map(|e| e.name()).join(", ")
+            )
+        })
+    }
+
+    /// (effect, index into its `parameters()`) for a rig-private id.
+    fn decode(id: usize) -> (Effect, usize) {
+        (Effect::ALL[id / 16], id % 16)
+    }
+
+    fn accessor(id: usize) -> &'static crate::effects::EffectParameter {
+        let (effect, k) = Self::decode(id);
+        &effect.parameters()[k]
+    }
+
+    /// Sets a parameter by its path (`plant.spring.stiffness`), as `--effect-param` does.
+    pub fn set_by_path(&mut self, path: &str, value: f64) -> Result<(), String> {
+        let full = if path.starts_with("plant.") {
+            path.to_string()
+        } else {
+            format!("plant.{path}")
+        };
+        for e in Effect::ALL {
+            if let Some(p) = e.parameters().iter().find(|p| p.path == full) {
+                (p.set)(&mut self.params.plant, value);
+                return Ok(());
+            }
+        }
+        Err(format!(
+            "unknown effect parameter `{path}`; known: {}",
+            Effect::ALL
+                .iter()
+                .flat_map(|e| e.parameters().iter().map(|p| p.path))
+                .collect::<Vec<_>>()
+                .join(", ")
+        ))
+    }
+}
+
+impl ModelUnderTest for PedalModel {
+    fn rig(&self) -> &'static str {
+        "pedal"
+    }
+
+    fn columns(&self) -> Vec<ColumnDef> {
+        PEDAL_COLUMNS.to_vec()
+    }
+
+    fn effects(&self) -> Vec<EffectInfo> {
+        Effect::ALL
+            .iter()
+            .map(|e| EffectInfo {
+                name: e.name().to_string(),
+                description: e.description().to_string(),
+            })
+            .collect()
+    }
+
+    fn is_enabled(&self, effect: &str) -> bool {
+        Effect::from_name(effect).is_some_and(|e| self.params.plant.effects.get(e))
+    }
+
+    fn set_enabled(&mut self, effect: &str, on: bool) -> Result<(), String> {
+        let e = Self::effect(effect)?;
+        self.params.plant.effects.set(e, on);
+        Ok(())
+    }
+
+    fn effect_parameters(&self, effect: &str) -> Vec<ParamHandle> {
+        let Some(e) = Effect::from_name(effect) else {
+            return Vec::new();
+        };
+        let index = Effect::ALL.iter().position(|&x| x == e).unwrap_or(0);
+        fit_specs(e)
+            .iter()
+            .filter_map(|s| {
+                let k = e.parameters().iter().position(|p| p.path == s.path)?;
+                let p = &e.parameters()[k];
+                Some(ParamHandle {
+                    name: p.path.to_string(),
+                    unit: p.unit,
+                    effect: Some(e.name().to_string()),
+                    id: index * 16 + k,
+                    transform: s.transform,
+                    scale: s.scale,
+                    lower: s.lower,
+                    upper: s.upper,
+                })
+            })
+            .collect()
+    }
+
+    fn get(&self, param: &ParamHandle) -> f64 {
+        (Self::accessor(param.id).get)(&self.params.plant)
+    }
+
+    fn set(&mut self, param: &ParamHandle, value: f64) {
+        (Self::accessor(param.id).set)(&mut self.params.plant, value);
+    }
+
+    fn simulate(&self, data: &Measurement, drive: Drive) -> Result<Prediction, String> {
+        let s = data.require("pedal_displacement")?;
+        let measured_current = data.require("coil_current")?;
+        let t = &data.time;
+        let mut params = self.params;
+        params.noise = RigNoise::off();
+        let mut system = PedalSystem::new(params, t[0]).map_err(|e| e.to_string())?;
+        let n = t.len();
+        let mut force = Vec::with_capacity(n);
+        let mut current = Vec::with_capacity(n);
+        if drive == Drive::OpenLoop {
+            system.set_coil_drive(CoilDrive::Current(measured_current[0]));
+        }
+        for k in 0..n {
+            system.set_pedal_displacement(s[k]);
+            let out = system.outputs();
+            force.push(out.pedal_force);
+            current.push(out.true_coil_current);
+            if k + 1 < n {
+                if drive == Drive::OpenLoop {
+                    // The measured current at the end of the step holds over it:
+                    // the plant reaches the sample's current at the sample's time.
+                    system.set_coil_drive(CoilDrive::Current(measured_current[k + 1]));
+                }
+                system.do_step(t[k + 1] - t[k]);
+            }
+        }
+        Ok(Prediction {
+            force,
+            current: (drive == Drive::ClosedLoop).then_some(current),
+        })
+    }
+
+    fn regimes(&self, data: &Measurement) -> Vec<RegimeFamily> {
+        let s = data.channel("pedal_displacement").unwrap_or(&[]);
+        let v = match data.channel("pedal_velocity") {
+            Some(v) => v.to_vec(),
+            None => local_slope(&data.time, s, 0.010),
+        };
+        let i = data.channel("coil_current").unwrap_or(&[]);
+        let di = local_slope(&data.time, i, 0.020);
+        let phase = classify(
+            "phase",
+            &["pressing", "holding", "releasing"],
+            v.iter().map(|&v| {
+                Some(if v > HOLD_VELOCITY {
+                    0
+                } else if v < -HOLD_VELOCITY {
+                    2
+                } else {
+                    1
+                })
+            }),
+        );
+        // The paper's three ramp velocities are 30, 50, 80 mm/s: split between them.
+        let velocity = classify(
+            "velocity",
+            &["low (<40 mm/s)", "medium (40-65 mm/s)", "high (>65 mm/s)"],
+            v.iter().map(|&v| {
+                let a = v.abs();
+                if a <= HOLD_VELOCITY {
+                    None
+                } else if a < 0.040 {
+                    Some(0)
+                } else if a < 0.065 {
+                    Some(1)
+                } else {
+                    Some(2)
+                }
+            }),
+        );
+        let stage = classify(
+            "bpcc_stage",
+            &["OA (0-20 mm)", "AB (20-70 mm)", "BC (70-120 mm)"],
+            s.iter().map(|&s| {
+                Some(if s < 0.020 {
+                    0
+                } else if s < 0.070 {
+                    1
+                } else {
+                    2
+                })
+            }),
+        );
+        let current = classify(
+            "current",
+            &["rising", "steady", "falling"],
+            di.iter().map(|&d| {
+                Some(if d > 0.2 {
+                    0
+                } else if d < -0.2 {
+                    2
+                } else {
+                    1
+                })
+            }),
+        );
+        vec![phase, velocity, stage, current]
+    }
+
+    fn parameter_file(&self, comment: Option<String>) -> String {
+        let mut params = self.params;
+        params.noise = RigNoise::off();
+        ParameterFile::new(params, comment).to_json()
+    }
+
+    fn clone_box(&self) -> Box<dyn ModelUnderTest> {
+        Box::new(self.clone())
+    }
+}
+
+/// The pedal's plant parameters with exactly `effects` on.
+pub fn plant_with(effects: &[Effect]) -> PlantParams {
+    PlantParams {
+        effects: crate::params::EffectSwitches::only(effects),
+        ..Default::default()
+    }
+}
