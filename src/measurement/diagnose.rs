@@ -30,7 +30,7 @@ impl Default for Options {
         Self {
             drive: Drive::ClosedLoop,
             force_offset: false,
-            max_iterations: 12,
+            max_iterations: 25,
             weights: None,
         }
     }
@@ -247,6 +247,7 @@ fn evidence(families: &[RegimeFamily], before: &[f64], after: &[f64]) -> Vec<(St
 
 /// Scores one candidate effect (or several at once) against the refit model.
 fn score(
+    given: &dyn ModelUnderTest,
     refit_model: &dyn ModelUnderTest,
     refit_outcome: &FitOutcome,
     effects: &[String],
@@ -255,8 +256,10 @@ fn score(
     progress: Option<&(dyn Fn() + Sync)>,
 ) -> Result<Candidate, String> {
     let mut model = refit_model.clone_box();
+    let mut start_model = given.clone_box();
     for e in effects {
         model.set_enabled(e, true)?;
+        start_model.set_enabled(e, true)?;
     }
     let candidate_params: Vec<_> = effects
         .iter()
@@ -316,7 +319,15 @@ fn score(
         weights: w,
         max_iterations: options.max_iterations,
     };
-    let (fitted, outcome) = fit::fit(model.as_ref(), &problem, progress)?;
+    // Start from the model as given: the refit without the effect may have bent the
+    // existing parameters to mimic it. Fall back to the refit's values if that start is worse.
+    let (mut fitted, mut outcome) = fit::fit(start_model.as_ref(), &problem, progress)?;
+    if outcome.cost_after > 0.999 * refit_outcome.cost_after {
+        let (f2, o2) = fit::fit(model.as_ref(), &problem, progress)?;
+        if o2.cost_after < outcome.cost_after {
+            (fitted, outcome) = (f2, o2);
+        }
+    }
     let c0 = refit_outcome.cost_after;
     let c1 = outcome.cost_after.min(c0);
     let dof = (outcome.residual_count as f64 - problem.params.len() as f64).max(1.0);
@@ -416,7 +427,17 @@ pub fn diagnose(
             .map(|e| {
                 let rm = refit_model.as_ref();
                 let ro = &refit_outcome;
-                scope.spawn(move || score(rm, ro, std::slice::from_ref(e), data, options, progress))
+                scope.spawn(move || {
+                    score(
+                        model,
+                        rm,
+                        ro,
+                        std::slice::from_ref(e),
+                        data,
+                        options,
+                        progress,
+                    )
+                })
             })
             .collect();
         handles
@@ -448,6 +469,7 @@ pub fn diagnose(
             for b in a + 1..top.len() {
                 let pair = [top[a].clone(), top[b].clone()];
                 let c = score(
+                    model,
                     refit_model.as_ref(),
                     &refit_outcome,
                     &pair,

@@ -11,6 +11,8 @@ pub mod fit;
 pub mod model;
 pub mod pedal;
 pub mod regimes;
+pub mod report;
+pub mod synth;
 
 pub use data::{DataError, Measurement, ReadOptions};
 pub use model::{

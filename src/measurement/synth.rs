@@ -1,0 +1,139 @@
+//! Measurement-like data from the pedal model with hidden effects and the
+//! virtual rig's sensor noise, so the workflow can be tried on a known truth.
+
+use super::data::Measurement;
+use crate::controller::ControllerMode;
+use crate::effects::Effect;
+use crate::params::{RigNoise, SystemParams};
+use crate::scenario;
+use crate::sim::{self, RunOptions};
+use crate::vehicle::VehicleKind;
+
+/// What to synthesize.
+#[derive(Clone, Debug)]
+pub struct SynthSpec {
+    pub scenario: String,
+    pub controller: ControllerMode,
+    /// The effects the user's model will have (the truth has these plus `hidden`).
+    pub effects: Vec<Effect>,
+    /// Effects switched on in the truth only.
+    pub hidden: Vec<Effect>,
+    /// Parameter values of the truth, `plant.spring.stiffness = 150` style.
+    pub effect_params: Vec<(String, f64)>,
+    pub noise: RigNoise,
+    /// Sample step, s.
+    pub step: f64,
+}
+
+impl SynthSpec {
+    pub fn new(scenario: &str, effects: Vec<Effect>, hidden: Vec<Effect>) -> Self {
+        Self {
+            scenario: scenario.to_string(),
+            controller: ControllerMode::Rtzrc,
+            effects,
+            hidden,
+            effect_params: Vec::new(),
+            noise: RigNoise::typical(),
+            step: sim::DEFAULT_STEP,
+        }
+    }
+
+    /// The truth's parameters.
+    pub fn truth(&self) -> Result<SystemParams, String> {
+        let mut model = super::pedal::PedalModel::new(SystemParams::default());
+        let mut all = self.effects.clone();
+        all.extend(self.hidden.iter().copied());
+        model.params.plant.effects = crate::params::EffectSwitches::only(&all);
+        model.params.controller.mode = self.controller;
+        for (path, value) in &self.effect_params {
+            model.set_by_path(path, *value)?;
+        }
+        model.params.noise = self.noise;
+        model.params.validate().map_err(|e| e.to_string())?;
+        Ok(model.params)
+    }
+}
+
+/// Runs the truth on the scenario and records what the rig's sensors read.
+pub fn synthesize(spec: &SynthSpec) -> Result<Measurement, String> {
+    let sc = scenario::by_name(&spec.scenario, 0).ok_or_else(|| {
+        format!(
+            "unknown scenario `{}`; known: {}",
+            spec.scenario,
+            scenario::names().join(", ")
+        )
+    })?;
+    if !(spec.step > 0.0 && spec.step.is_finite()) {
+        return Err(format!("sample step {} must be > 0", spec.step));
+    }
+    let params = spec.truth()?;
+    let mut options = RunOptions::new(params);
+    options.step = spec.step;
+    options.vehicle = sc
+        .initial_speed
+        .map(|_| VehicleKind::Bench(crate::vehicle::FlywheelBench::default()));
+    let rec = sim::run(&sc, &options).map_err(|e| e.to_string())?;
+    let mut m = Measurement {
+        source: format!("synth:{}", spec.scenario),
+        ..Default::default()
+    };
+    let names = |v: &[Effect]| {
+        if v.is_empty() {
+            "none".to_string()
+        } else {
+            v.iter().map(|e| e.name()).collect::<Vec<_>>().join(",")
+        }
+    };
+    m.metadata = vec![
+        ("generator".into(), "mrpedal synth".into()),
+        ("rig".into(), "pedal".into()),
+        ("scenario".into(), spec.scenario.clone()),
+        ("controller".into(), spec.controller.name().into()),
+        ("model_effects".into(), names(&spec.effects)),
+        ("hidden".into(), names(&spec.hidden)),
+        (
+            "effect_params".into(),
+            spec.effect_params
+                .iter()
+                .map(|(k, v)| format!("{k}={v}"))
+                .collect::<Vec<_>>()
+                .join(" "),
+        ),
+        ("seed".into(), spec.noise.seed.to_string()),
+        (
+            "force_noise".into(),
+            format!("{} N", spec.noise.force_noise),
+        ),
+        (
+            "current_noise".into(),
+            format!("{} A", spec.noise.current_noise),
+        ),
+    ];
+    let col = |f: &dyn Fn(&sim::Sample) -> f64| rec.samples.iter().map(f).collect::<Vec<f64>>();
+    m.time = col(&|s| s.outputs.time);
+    let ch = &mut m.channels;
+    ch.insert(
+        "pedal_displacement".into(),
+        col(&|s| s.outputs.pedal_displacement),
+    );
+    ch.insert("pedal_velocity".into(), col(&|s| s.outputs.pedal_velocity));
+    ch.insert("pedal_force".into(), col(&|s| s.outputs.pedal_force));
+    ch.insert("coil_current".into(), col(&|s| s.outputs.coil_current));
+    ch.insert("pwm_duty".into(), col(&|s| s.outputs.pwm_duty));
+    if rec.has_vehicle {
+        ch.insert("brake_torque".into(), col(&|s| s.brake_torque));
+        ch.insert("vehicle_speed".into(), col(&|s| s.vehicle_speed));
+    }
+    Ok(m)
+}
+
+/// Column order when writing a pedal record.
+pub const PEDAL_ORDER: [&str; 7] = [
+    "pedal_displacement",
+    "pedal_force",
+    "coil_current",
+    "pedal_velocity",
+    "pwm_duty",
+    "brake_torque",
+    "vehicle_speed",
+];
