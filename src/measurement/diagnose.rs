@@ -604,11 +604,13 @@ pub fn calibrate(
     let mut offset = 0.0;
     loop {
         let diagnosis = diagnose(current.as_ref(), data, options, progress)?;
+        #[allow(clippy::type_complexity)]
         let pick: Option<(
             Vec<String>,
             Box<dyn ModelUnderTest>,
             Vec<FittedParam>,
             String,
+            f64,
         )> = if let Some(top) = diagnosis.ranking.iter().find(|c| c.significant) {
             Some((
                 vec![top.effect.clone()],
@@ -617,6 +619,10 @@ pub fn calibrate(
                     .ok_or("internal: fitted candidate without a model")?,
                 top.parameters.clone(),
                 top.explanation.clone(),
+                top.fit
+                    .as_ref()
+                    .map(|f| f.cost_after)
+                    .unwrap_or(f64::INFINITY),
             ))
         } else if let Some(pair) = diagnosis.pairs.first() {
             // Non-additive pair: fit both together.
@@ -637,11 +643,12 @@ pub fn calibrate(
                     pair.effects.join(" and "),
                     100.0 * pair.explained_fraction
                 ),
+                outcome.cost_after,
             ))
         } else {
             None
         };
-        let Some((effects, fitted, parameters, why)) = pick else {
+        let Some((effects, fitted, parameters, why, cost)) = pick else {
             return Ok(Calibration {
                 rounds,
                 added,
@@ -649,6 +656,20 @@ pub fn calibrate(
                 final_diagnosis: diagnosis,
                 offset,
             });
+        };
+        // Polish: the same model refitted from the user's starting values. Earlier rounds may
+        // have bent parameters to mimic the effect that was still missing then.
+        let (fitted, parameters) = {
+            let mut restart = fitted.clone_box();
+            for p in restart.fitted_parameters() {
+                restart.set(&p, model.get(&p).clamp(p.lower, p.upper));
+            }
+            let (f2, o2) = refit(restart.as_ref(), data, options, progress)?;
+            if o2.cost_after < cost {
+                (f2, o2.params)
+            } else {
+                (fitted, parameters)
+            }
         };
         offset = parameters
             .iter()

@@ -63,6 +63,14 @@ pub fn synthesize(spec: &SynthSpec) -> Result<Measurement, String> {
             scenario::names().join(", ")
         )
     })?;
+    synthesize_scenario(spec, &sc)
+}
+
+/// Like [`synthesize`] on a scenario built by the caller (`spec.scenario` only names it).
+pub fn synthesize_scenario(
+    spec: &SynthSpec,
+    sc: &scenario::Scenario,
+) -> Result<Measurement, String> {
     if !(spec.step > 0.0 && spec.step.is_finite()) {
         return Err(format!("sample step {} must be > 0", spec.step));
     }
@@ -72,7 +80,7 @@ pub fn synthesize(spec: &SynthSpec) -> Result<Measurement, String> {
     options.vehicle = sc
         .initial_speed
         .map(|_| VehicleKind::Bench(crate::vehicle::FlywheelBench::default()));
-    let rec = sim::run(&sc, &options).map_err(|e| e.to_string())?;
+    let rec = sim::run(sc, &options).map_err(|e| e.to_string())?;
     let mut m = Measurement {
         source: format!("synth:{}", spec.scenario),
         ..Default::default()
@@ -137,3 +145,40 @@ pub const PEDAL_ORDER: [&str; 7] = [
     "brake_torque",
     "vehicle_speed",
 ];
+
+/// A long record for benchmarks and tests: the intermittent pattern (press,
+/// partial release, re-press, then release) at 30, 50 and 80 mm/s in turn,
+/// repeated for at least `seconds`.
+pub fn long_scenario(seconds: f64) -> scenario::Scenario {
+    let mm = 1e-3;
+    let cycles = [
+        (60.0, 30.0, 90.0),
+        (80.0, 40.0, 110.0),
+        (100.0, 50.0, 120.0),
+    ];
+    let cycle = |b: scenario::ScenarioBuilder, k: usize| {
+        let (first, back, again) = cycles[k % 3];
+        let v = [0.03, 0.05, 0.08][k % 3];
+        b.move_to(first * mm, v)
+            .hold(0.3)
+            .move_to(back * mm, v)
+            .hold(0.2)
+            .move_to(again * mm, v)
+            .hold(0.3)
+            .move_to(0.0, 0.12)
+            .hold(0.4)
+    };
+    let mut b = scenario::ScenarioBuilder::new("long-intermittent", "intermittent cycles repeated")
+        .hold(0.2);
+    let mut total = 0.2;
+    let mut k = 0;
+    while total < seconds {
+        // Each cycle starts and ends at rest at 0: its length is that of the cycle alone.
+        total += cycle(scenario::ScenarioBuilder::new("", ""), k)
+            .build()
+            .duration();
+        b = cycle(b, k);
+        k += 1;
+    }
+    b.build()
+}

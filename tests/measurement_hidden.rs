@@ -1,0 +1,212 @@
+//! Hidden-effect tests of the measurement workflow (issue 4), on synthetic
+//! data from the virtual rig (`RigNoise::typical()`: force 1 N, current
+//! 0.003 A, friction ±5 %).
+//!
+//! Detectable at the virtual rig's noise (and tested here): spring, friction,
+//! coil_lag, hysteresis. Not detectable at their default magnitudes (tested
+//! to be reported as not significant): viscous (≤ 0.4 N at 80 mm/s against
+//! 1 N noise), inertia (0.55 kg × ≤ 2 m/s² for 40 ms per move, ≤ 1.1 N) and
+//! thermal (ΔR < 1 % within a record of seconds).
+
+use mrpedal::effects::Effect;
+use mrpedal::measurement::diagnose::{self, Options};
+use mrpedal::measurement::fit::{self, Problem, Weights};
+use mrpedal::measurement::pedal::PedalModel;
+use mrpedal::measurement::synth::{SynthSpec, synthesize, synthesize_scenario};
+use mrpedal::measurement::{Drive, Measurement, ModelUnderTest};
+use mrpedal::params::{EffectSwitches, RigNoise, SystemParams};
+
+fn model_with(effects: &[Effect]) -> PedalModel {
+    let mut p = SystemParams::default();
+    p.plant.effects = EffectSwitches::only(effects);
+    PedalModel::new(p)
+}
+
+fn as_built_without(hidden: &[Effect]) -> Vec<Effect> {
+    EffectSwitches::default()
+        .enabled()
+        .into_iter()
+        .filter(|e| !hidden.contains(e))
+        .collect()
+}
+
+/// Data with `hidden` (truth parameters moved off the defaults), and the truth's noise floor.
+fn data(scenario: &str, hidden: &[Effect], truth: &[(&str, f64)], seed: u64) -> (Measurement, f64) {
+    let mut spec = SynthSpec::new(scenario, as_built_without(hidden), hidden.to_vec());
+    spec.effect_params = truth.iter().map(|(k, v)| (k.to_string(), *v)).collect();
+    spec.noise.seed = seed;
+    let m = synthesize(&spec).unwrap();
+    let mut truth_model = PedalModel::new(spec.truth().unwrap());
+    truth_model.params.noise = RigNoise::off();
+    let floor = diagnose::compare(&truth_model, &m, Drive::ClosedLoop, 0.0)
+        .unwrap()
+        .force
+        .mae;
+    (m, floor)
+}
+
+fn check_detectable(hidden: Effect, truth: &[(&str, f64)]) {
+    let (m, floor) = data("intermittent", &[hidden], truth, 7);
+    let model = model_with(&as_built_without(&[hidden]));
+    let o = Options::default();
+    let d = diagnose::diagnose(&model, &m, &o, None).unwrap();
+    let top = &d.ranking[0];
+    assert_eq!(top.effect, hidden.name(), "{:#?}", d.ranking);
+    assert!(top.significant, "{}", top.explanation);
+    assert!(d.summary.contains(hidden.name()), "{}", d.summary);
+    for other in &d.ranking[1..] {
+        assert!(!other.significant, "{}", other.explanation);
+    }
+
+    // fit --add <hidden>
+    let mut m2 = model.clone();
+    m2.set_enabled(hidden.name(), true).unwrap();
+    let problem = Problem {
+        data: &m,
+        drive: Drive::ClosedLoop,
+        params: m2.fitted_parameters(),
+        force_offset: false,
+        weights: Weights::estimate(&m),
+        max_iterations: 25,
+    };
+    let (fitted, _) = fit::fit(&m2, &problem, None).unwrap();
+    let before = diagnose::compare(&model, &m, Drive::ClosedLoop, 0.0)
+        .unwrap()
+        .force
+        .mae;
+    let after = diagnose::compare(fitted.as_ref(), &m, Drive::ClosedLoop, 0.0)
+        .unwrap()
+        .force
+        .mae;
+    println!(
+        "{hidden}: baseline MAE {before:.3} N, after fit {after:.3} N, noise floor {floor:.3} N, {}",
+        top.explanation
+    );
+    assert!(after <= 0.5 * before, "{hidden}: {before} -> {after}");
+    assert!(after <= 1.3 * floor, "{hidden}: {after} vs floor {floor}");
+}
+
+#[test]
+fn hidden_spring_is_found_and_fitted() {
+    check_detectable(Effect::Spring, &[("spring.stiffness", 150.0)]);
+}
+
+#[test]
+fn hidden_friction_is_found_and_fitted() {
+    check_detectable(Effect::Friction, &[("friction.force", 20.0)]);
+}
+
+#[test]
+fn hidden_coil_lag_is_found_and_fitted() {
+    check_detectable(Effect::CoilLag, &[("coil.inductance", 1.1)]);
+}
+
+#[test]
+fn hidden_hysteresis_is_found_and_fitted() {
+    check_detectable(Effect::Hysteresis, &[("hysteresis.weight", 0.08)]);
+}
+
+#[test]
+fn weak_effects_are_not_claimed() {
+    // Viscous and inertia at their defaults are below the noise: the data cannot
+    // tell, and the diagnosis must not claim them.
+    for hidden in [Effect::Viscous, Effect::Inertia] {
+        let (m, _) = data("intermittent", &[hidden], &[], 3);
+        let model = model_with(&as_built_without(&[hidden]));
+        let d = diagnose::diagnose(&model, &m, &Options::default(), None).unwrap();
+        println!("{hidden}: {}", d.summary);
+        for c in &d.ranking {
+            println!("   {}", c.explanation);
+        }
+        assert!(
+            d.ranking.iter().all(|c| !c.significant),
+            "{hidden}: {}",
+            d.summary
+        );
+    }
+}
+
+#[test]
+fn clean_data_nothing_significant() {
+    let effects = [
+        Effect::Friction,
+        Effect::CoilLag,
+        Effect::Hysteresis,
+        Effect::Spring,
+    ];
+    let mut spec = SynthSpec::new("intermittent", effects.to_vec(), vec![]);
+    spec.noise.seed = 11;
+    let m = synthesize(&spec).unwrap();
+    let d = diagnose::diagnose(&model_with(&effects), &m, &Options::default(), None).unwrap();
+    for c in &d.ranking {
+        println!("clean: {}", c.explanation);
+    }
+    assert!(d.ranking.iter().all(|c| !c.significant));
+    assert!(
+        d.summary.starts_with("nothing significant"),
+        "{}",
+        d.summary
+    );
+}
+
+#[test]
+fn spring_on_a_pedal_that_never_moves_cannot_be_told() {
+    let sc = mrpedal::scenario::ScenarioBuilder::new("rest", "pedal at rest")
+        .hold(2.0)
+        .build();
+    let hidden = [Effect::Spring];
+    let spec = SynthSpec::new("rest", as_built_without(&hidden), hidden.to_vec());
+    let m = synthesize_scenario(&spec, &sc).unwrap();
+    let d = diagnose::diagnose(
+        &model_with(&as_built_without(&hidden)),
+        &m,
+        &Options::default(),
+        None,
+    )
+    .unwrap();
+    let spring = d.ranking.iter().find(|c| c.effect == "spring").unwrap();
+    assert!(
+        !spring.significant && !spring.identifiable,
+        "{}",
+        spring.explanation
+    );
+    assert!(
+        spring.explanation.contains("cannot tell"),
+        "{}",
+        spring.explanation
+    );
+}
+
+#[test]
+fn two_hidden_effects_found_in_two_rounds() {
+    for (hidden, truth) in [
+        (
+            [Effect::Spring, Effect::Hysteresis],
+            [("spring.stiffness", 150.0), ("hysteresis.weight", 0.08)],
+        ),
+        (
+            [Effect::Friction, Effect::CoilLag],
+            [("friction.force", 20.0), ("coil.inductance", 1.1)],
+        ),
+    ] {
+        let (m, floor) = data("intermittent", &hidden, &truth, 5);
+        let model = model_with(&as_built_without(&hidden));
+        let cal =
+            diagnose::calibrate(&model, &m, None, &Options::default(), 4, None, |_| {}).unwrap();
+        let mut found = cal.added.clone();
+        found.sort();
+        let mut want: Vec<String> = hidden.iter().map(|e| e.name().to_string()).collect();
+        want.sort();
+        for r in &cal.rounds {
+            println!(
+                "{:?}: round {} {:?} MAE {:.3}",
+                want, r.round, r.added, r.mae_force
+            );
+        }
+        assert_eq!(found, want);
+        assert_eq!(cal.rounds.len(), 3, "round 0 plus two rounds");
+        let maes: Vec<f64> = cal.rounds.iter().map(|r| r.mae_force).collect();
+        assert!(maes.windows(2).all(|w| w[1] < w[0]), "{maes:?}");
+        assert!(maes[2] <= 1.3 * floor, "{maes:?} vs floor {floor}");
+    }
+}
