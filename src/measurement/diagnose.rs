@@ -380,8 +380,17 @@ fn score(
             mae_after
         )
     } else {
+        let reason = if chi2 <= threshold {
+            format!("χ² {chi2:.1} ≤ {threshold:.1} at p = 0.001")
+        } else if !magnitude_clear {
+            format!(
+                "χ² {chi2:.1} > {threshold:.1}, but the fitted magnitude is within 2 standard errors of zero"
+            )
+        } else {
+            "it explains less than 0.1 % of the residual".to_string()
+        };
         format!(
-            "{name}: not significant (explains {:.2} % of the residual, χ² {chi2:.1} < {threshold:.1} or magnitude within noise), {mag}",
+            "{name}: not significant (explains {:.2} % of the residual; {reason}), {mag}",
             100.0 * explained_fraction
         )
     };

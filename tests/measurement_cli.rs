@@ -1,0 +1,210 @@
+//! The measurement subcommands from the outside: bad input gives a clear
+//! error naming file, line and column (never a panic), outputs are never
+//! replaced without --force, and the --json shapes of issue 4.
+
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn mrpedal(args: &[&str], dir: &Path) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_mrpedal"))
+        .args(args)
+        .current_dir(dir)
+        .output()
+        .expect("run mrpedal")
+}
+
+fn write(dir: &Path, name: &str, text: &str) -> PathBuf {
+    let p = dir.join(name);
+    std::fs::write(&p, text).unwrap();
+    p
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).to_string()
+}
+
+fn assert_clean_error(o: &Output, must: &[&str]) {
+    let e = stderr(o);
+    assert!(!o.status.success(), "should fail: {e}");
+    assert!(!e.contains("panicked"), "panic: {e}");
+    for m in must {
+        assert!(e.contains(m), "`{m}` not in: {e}");
+    }
+}
+
+const HEADER: &str = "time,pedal_displacement,pedal_force,coil_current\n";
+
+#[test]
+fn bad_files_give_located_errors() {
+    let tmp = tempfile::tempdir().unwrap();
+    let d = tmp.path();
+    let cases: Vec<(&str, String, Vec<&str>)> = vec![
+        ("empty.csv", String::new(), vec!["empty.csv", "empty"]),
+        (
+            "missing.csv",
+            "time,pedal_displacement,pedal_force\n0,0,1\n0.001,0,1\n".into(),
+            vec!["missing.csv", "coil_current", "missing"],
+        ),
+        (
+            "text.csv",
+            format!("{HEADER}0,0,1,0\n0.001,0,abc,0\n"),
+            vec!["text.csv:3", "pedal_force", "abc"],
+        ),
+        (
+            "nan.csv",
+            format!("{HEADER}0,0,1,0\n0.001,NaN,1,0\n"),
+            vec!["nan.csv:3", "pedal_displacement", "finite"],
+        ),
+        (
+            "back.csv",
+            format!("# c\n{HEADER}0,0,1,0\n0.002,0,1,0\n0.001,0,1,0\n"),
+            vec!["back.csv:5", "time", "not increasing"],
+        ),
+        (
+            "dup.csv",
+            format!("{HEADER}0,0,1,0\n0.001,0,1,0\n0.001,0,1,0\n"),
+            vec!["dup.csv:4", "time", "duplicate"],
+        ),
+        (
+            "short.csv",
+            format!("{HEADER}0,0,1,0\n0.001,0,1\n"),
+            vec!["short.csv:3"],
+        ),
+    ];
+    for (name, text, must) in &cases {
+        write(d, name, text);
+        for cmd in ["compare", "diagnose"] {
+            let o = mrpedal(&[cmd, name], d);
+            assert_clean_error(&o, must);
+        }
+    }
+    write(d, "ok.csv", &format!("{HEADER}0,0,1,0\n0.001,0,1,0\n"));
+    let o = mrpedal(&["compare", "ok.csv", "--unit", "pedal_force=furlong"], d);
+    assert_clean_error(&o, &["pedal_force", "furlong"]);
+    let o = mrpedal(&["compare", "ok.csv", "--column", "pedal_force=F"], d);
+    assert_clean_error(&o, &["pedal_force", "`F`"]);
+    let o = mrpedal(&["compare", "nope.csv"], d);
+    assert_clean_error(&o, &["nope.csv"]);
+}
+
+#[test]
+fn column_and_unit_mapping_and_a_million_rows() {
+    let tmp = tempfile::tempdir().unwrap();
+    let d = tmp.path();
+    // Another rig's names and units: cm, kN, mA; non-uniform time.
+    let mut f = std::io::BufWriter::new(std::fs::File::create(d.join("big.csv")).unwrap());
+    writeln!(f, "# rig: other\nt,x_cm,F_kN,I_mA").unwrap();
+    let mut t: f64 = 0.0;
+    for k in 0..1_000_000u64 {
+        t += if k % 2 == 0 { 0.0009 } else { 0.0011 };
+        let s = 6.0 * (1.0 - (t * 0.5).cos());
+        writeln!(f, "{t:.7},{s:.5},0.01,0").unwrap();
+    }
+    drop(f);
+    let o = mrpedal(
+        &[
+            "compare",
+            "big.csv",
+            "--json",
+            "--column",
+            "time=t",
+            "--column",
+            "pedal_displacement=x_cm",
+            "--column",
+            "pedal_force=F_kN",
+            "--column",
+            "coil_current=I_mA",
+            "--unit",
+            "pedal_displacement=cm",
+            "--unit",
+            "pedal_force=kN",
+            "--unit",
+            "coil_current=mA",
+        ],
+        d,
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(v["samples"], 1_000_000);
+    assert!(v["mae_force"].as_f64().unwrap().is_finite());
+}
+
+#[test]
+fn workflow_json_shapes_and_no_overwrite_without_force() {
+    let tmp = tempfile::tempdir().unwrap();
+    let d = tmp.path();
+    let o = mrpedal(
+        &[
+            "synth",
+            "--scenario",
+            "ramp-high",
+            "--hidden",
+            "friction",
+            "--effect-param",
+            "friction.force=20",
+            "--out",
+            "d.csv",
+        ],
+        d,
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let before = std::fs::read(d.join("d.csv")).unwrap();
+    let o = mrpedal(&["synth", "--scenario", "ramp-low", "--out", "d.csv"], d);
+    assert_clean_error(&o, &["d.csv", "--force"]);
+    assert_eq!(std::fs::read(d.join("d.csv")).unwrap(), before);
+
+    let model = ["--effects", "spring,viscous,coil_lag,hysteresis,inertia"];
+    let mut args = vec!["diagnose", "d.csv", "--json"];
+    args.extend(model);
+    let o = mrpedal(&args, d);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert!(v["baseline"]["mae_force"].as_f64().unwrap() > 3.0);
+    assert!(v["baseline"]["rmse_force"].is_number());
+    assert_eq!(v["ranking"][0]["effect"], "friction");
+    assert_eq!(v["ranking"][0]["significant"], true);
+    assert!(v["ranking"][0]["explained_fraction"].as_f64().unwrap() > 0.5);
+
+    std::fs::write(d.join("p.json"), "keep").unwrap();
+    let mut args = vec![
+        "fit", "d.csv", "--add", "friction", "--out", "p.json", "--json",
+    ];
+    args.extend(model);
+    let o = mrpedal(&args, d);
+    assert_clean_error(&o, &["p.json", "--force"]);
+    assert_eq!(std::fs::read_to_string(d.join("p.json")).unwrap(), "keep");
+    args.push("--force");
+    let o = mrpedal(&args, d);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let (b, a) = (
+        v["before"]["mae_force"].as_f64().unwrap(),
+        v["after"]["mae_force"].as_f64().unwrap(),
+    );
+    assert!(a < 0.5 * b, "{b} -> {a}");
+    assert_eq!(v["added"][0], "friction");
+    assert!(
+        v["parameters"]["plant.friction.force"]["value"]
+            .as_f64()
+            .unwrap()
+            > 18.0
+    );
+
+    // The calibrated file is accepted by compare and reproduces the fit's error.
+    let o = mrpedal(&["compare", "d.csv", "--params", "p.json", "--json"], d);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let c: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert!((c["mae_force"].as_f64().unwrap() - a).abs() < 1e-9);
+
+    let mut args = vec!["calibrate", "d.csv", "--json", "--report", "rep"];
+    args.extend(model);
+    let o = mrpedal(&args, d);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(v["added"], serde_json::json!(["friction"]));
+    assert!(v["after"]["mae_force"].as_f64().unwrap() < v["before"]["mae_force"].as_f64().unwrap());
+    assert!(d.join("rep/index.md").exists() && d.join("rep/rounds.svg").exists());
+    let o = mrpedal(&args, d);
+    assert_clean_error(&o, &["rep", "--force"]);
+}
