@@ -420,8 +420,22 @@ pub fn diagnose(
     options: &Options,
     progress: Option<&(dyn Fn() + Sync)>,
 ) -> Result<Diagnosis, String> {
+    diagnose_from(model, None, data, options, progress)
+}
+
+/// [`diagnose`] with the refit of the existing parameters already done (calibrate has it).
+fn diagnose_from(
+    model: &dyn ModelUnderTest,
+    known_refit: Option<(Box<dyn ModelUnderTest>, FitOutcome)>,
+    data: &Measurement,
+    options: &Options,
+    progress: Option<&(dyn Fn() + Sync)>,
+) -> Result<Diagnosis, String> {
     let base = compare(model, data, options.drive, 0.0)?;
-    let (refit_model, refit_outcome) = refit(model, data, options, progress)?;
+    let (refit_model, refit_outcome) = match known_refit {
+        Some(r) => r,
+        None => refit(model, data, options, progress)?,
+    };
     let off: Vec<String> = model
         .effects()
         .into_iter()
@@ -611,53 +625,50 @@ pub fn calibrate(
     let mut current = model.clone_box();
     let mut added = Vec::new();
     let mut offset = 0.0;
+    // The fit that produced `current` (None for the model as given).
+    let mut current_fit: Option<(Box<dyn ModelUnderTest>, FitOutcome)> = None;
     loop {
-        let diagnosis = diagnose(current.as_ref(), data, options, progress)?;
-        #[allow(clippy::type_complexity)]
-        let pick: Option<(
-            Vec<String>,
-            Box<dyn ModelUnderTest>,
-            Vec<FittedParam>,
-            String,
-            f64,
-        )> = if let Some(top) = diagnosis.ranking.iter().find(|c| c.significant) {
-            Some((
-                vec![top.effect.clone()],
-                top.model
+        let diagnosis = diagnose_from(
+            current.as_ref(),
+            current_fit.take(),
+            data,
+            options,
+            progress,
+        )?;
+        let pick: Option<(Vec<String>, Box<dyn ModelUnderTest>, FitOutcome, String)> =
+            if let Some(top) = diagnosis.ranking.iter().find(|c| c.significant) {
+                Some((
+                    vec![top.effect.clone()],
+                    top.model
+                        .clone()
+                        .ok_or("internal: fitted candidate without a model")?,
+                    top.fit.clone().ok_or("internal: candidate without a fit")?,
+                    top.explanation.clone(),
+                ))
+            } else if let Some(pair) = diagnosis.pairs.first() {
+                // Non-additive pair: fit both together.
+                let mut m = diagnosis
+                    .refit_model
                     .clone()
-                    .ok_or("internal: fitted candidate without a model")?,
-                top.parameters.clone(),
-                top.explanation.clone(),
-                top.fit
-                    .as_ref()
-                    .map(|f| f.cost_after)
-                    .unwrap_or(f64::INFINITY),
-            ))
-        } else if let Some(pair) = diagnosis.pairs.first() {
-            // Non-additive pair: fit both together.
-            let mut m = diagnosis
-                .refit_model
-                .clone()
-                .ok_or("internal: no refit model")?;
-            for e in &pair.effects {
-                m.set_enabled(e, true)?;
-            }
-            let (fitted, outcome) = refit(m.as_ref(), data, options, progress)?;
-            Some((
-                pair.effects.to_vec(),
-                fitted,
-                outcome.params.clone(),
-                format!(
-                    "{} together explain {:.1} % (neither alone is significant)",
-                    pair.effects.join(" and "),
-                    100.0 * pair.explained_fraction
-                ),
-                outcome.cost_after,
-            ))
-        } else {
-            None
-        };
-        let Some((effects, fitted, parameters, why, cost)) = pick else {
+                    .ok_or("internal: no refit model")?;
+                for e in &pair.effects {
+                    m.set_enabled(e, true)?;
+                }
+                let (fitted, outcome) = refit(m.as_ref(), data, options, progress)?;
+                Some((
+                    pair.effects.to_vec(),
+                    fitted,
+                    outcome,
+                    format!(
+                        "{} together explain {:.1} % (neither alone is significant)",
+                        pair.effects.join(" and "),
+                        100.0 * pair.explained_fraction
+                    ),
+                ))
+            } else {
+                None
+            };
+        let Some((effects, fitted, outcome, why)) = pick else {
             return Ok(Calibration {
                 rounds,
                 added,
@@ -668,18 +679,20 @@ pub fn calibrate(
         };
         // Polish: the same model refitted from the user's starting values. Earlier rounds may
         // have bent parameters to mimic the effect that was still missing then.
-        let (fitted, parameters) = {
+        let (fitted, outcome) = {
             let mut restart = fitted.clone_box();
             for p in restart.fitted_parameters() {
                 restart.set(&p, model.get(&p).clamp(p.lower, p.upper));
             }
             let (f2, o2) = refit(restart.as_ref(), data, options, progress)?;
-            if o2.cost_after < cost {
-                (f2, o2.params)
+            if o2.cost_after < outcome.cost_after {
+                (f2, o2)
             } else {
-                (fitted, parameters)
+                (fitted, outcome)
             }
         };
+        let parameters = outcome.params.clone();
+        current_fit = Some((fitted.clone_box(), outcome));
         offset = parameters
             .iter()
             .find(|p| p.name == fit::FORCE_OFFSET)

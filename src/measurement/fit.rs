@@ -277,69 +277,79 @@ pub fn fit(
         }
     };
     let mut fresh_jacobian = false;
+    // Finite-difference Jacobian every few iterations, Broyden rank-1 updates between:
+    // each FD Jacobian costs one full simulation per parameter.
+    let mut need_fd = true;
+    let mut since_fd = 0;
     while iterations < problem.max_iterations && nx > 0 {
         iterations += 1;
-        // Forward-difference Jacobian, columns in parallel (each column is one simulation).
-        let steps: Vec<f64> = (0..np)
-            .map(|j| step_for(&problem.params[j], x[j]))
-            .collect();
-        let columns: Vec<Result<Vec<f64>, String>> = std::thread::scope(|scope| {
-            let chunks: Vec<Vec<usize>> = (0..threads)
-                .map(|t| (0..np).filter(|j| j % threads == t).collect())
+        if need_fd {
+            // Forward-difference Jacobian, columns in parallel (each column is one simulation).
+            let steps: Vec<f64> = (0..np)
+                .map(|j| step_for(&problem.params[j], x[j]))
                 .collect();
-            let handles: Vec<_> = chunks
-                .into_iter()
-                .map(|cols| {
-                    let ev = &ev;
-                    let x = &x;
-                    let r = &r;
-                    let steps = &steps;
-                    scope.spawn(move || {
-                        cols.into_iter()
-                            .map(|j| {
-                                let mut xj = x.clone();
-                                xj[j] += steps[j];
-                                let rj = ev.eval(&xj)?.0;
-                                if let Some(f) = progress {
-                                    f();
-                                }
-                                Ok((
-                                    j,
-                                    rj.iter().zip(r).map(|(a, b)| (a - b) / steps[j]).collect(),
-                                ))
-                            })
-                            .collect::<Vec<Result<(usize, Vec<f64>), String>>>()
+            let columns: Vec<Result<Vec<f64>, String>> = std::thread::scope(|scope| {
+                let chunks: Vec<Vec<usize>> = (0..threads)
+                    .map(|t| (0..np).filter(|j| j % threads == t).collect())
+                    .collect();
+                let handles: Vec<_> = chunks
+                    .into_iter()
+                    .map(|cols| {
+                        let ev = &ev;
+                        let x = &x;
+                        let r = &r;
+                        let steps = &steps;
+                        scope.spawn(move || {
+                            cols.into_iter()
+                                .map(|j| {
+                                    let mut xj = x.clone();
+                                    xj[j] += steps[j];
+                                    let rj = ev.eval(&xj)?.0;
+                                    if let Some(f) = progress {
+                                        f();
+                                    }
+                                    Ok((
+                                        j,
+                                        rj.iter().zip(r).map(|(a, b)| (a - b) / steps[j]).collect(),
+                                    ))
+                                })
+                                .collect::<Vec<Result<(usize, Vec<f64>), String>>>()
+                        })
                     })
-                })
-                .collect();
-            let mut out: Vec<Result<Vec<f64>, String>> = (0..np).map(|_| Ok(Vec::new())).collect();
-            for h in handles {
-                for item in h
-                    .join()
-                    .unwrap_or_else(|_| vec![Err("a fit thread panicked".into())])
-                {
-                    match item {
-                        Ok((j, col)) => out[j] = Ok(col),
-                        Err(e) => out[0] = Err(e),
+                    .collect();
+                let mut out: Vec<Result<Vec<f64>, String>> =
+                    (0..np).map(|_| Ok(Vec::new())).collect();
+                for h in handles {
+                    for item in h
+                        .join()
+                        .unwrap_or_else(|_| vec![Err("a fit thread panicked".into())])
+                    {
+                        match item {
+                            Ok((j, col)) => out[j] = Ok(col),
+                            Err(e) => out[0] = Err(e),
+                        }
                     }
                 }
+                out
+            });
+            simulations += np;
+            for (j, col) in columns.into_iter().enumerate() {
+                let col = col?;
+                for (i, v) in col.into_iter().enumerate() {
+                    jac[(i, j)] = v;
+                }
             }
-            out
-        });
-        simulations += np;
-        for (j, col) in columns.into_iter().enumerate() {
-            let col = col?;
-            for (i, v) in col.into_iter().enumerate() {
-                jac[(i, j)] = v;
-            }
+            offset_column(&mut jac);
+            fresh_jacobian = true;
+            need_fd = false;
+            since_fd = 0;
         }
-        offset_column(&mut jac);
-        fresh_jacobian = true;
         let jtj = jac.tr_mul(&jac);
         let rv = DVector::from_column_slice(&r);
         let jtr = jac.tr_mul(&rv);
         // Inner loop: raise λ until a step lowers the cost.
         let mut improved = false;
+        let mut converged = false;
         for _ in 0..8 {
             let mut a = jtj.clone();
             for k in 0..nx {
@@ -366,22 +376,42 @@ pub fn fit(
             let ct = cost(&rt);
             if ct < c {
                 let gain = (c - ct) / c.max(1e-300);
+                // Broyden: J += (Δr − J·δ)·δᵀ / (δᵀδ).
+                let step = DVector::from_iterator(nx, trial.iter().zip(&x).map(|(a, b)| a - b));
+                let dd = step.norm_squared();
+                if dd > 0.0 {
+                    let dr = DVector::from_iterator(n, rt.iter().zip(&r).map(|(a, b)| a - b));
+                    let u = (dr - &jac * &step) / dd;
+                    jac += u * step.transpose();
+                    offset_column(&mut jac);
+                }
                 x = trial;
                 r = rt;
                 prediction = pt;
                 c = ct;
                 lambda = (lambda / 3.0).max(1e-9);
                 improved = true;
-                fresh_jacobian = false;
-                if gain < 1e-6 {
-                    lambda = -1.0; // converged marker
-                }
+                converged = gain < 1e-5;
                 break;
             }
             lambda *= 4.0;
         }
-        if !improved || lambda < 0.0 {
-            break;
+        // The FD Jacobian was taken at the point the step started from.
+        let was_fresh = fresh_jacobian;
+        if improved {
+            fresh_jacobian = false;
+        }
+        since_fd += 1;
+        if !improved || converged {
+            if was_fresh {
+                break;
+            }
+            // Stalled on an updated Jacobian: confirm with a fresh one before stopping.
+            need_fd = true;
+            continue;
+        }
+        if since_fd >= 4 {
+            need_fd = true;
         }
     }
     if !fresh_jacobian && nx > 0 {
