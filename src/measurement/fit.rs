@@ -346,7 +346,25 @@ pub fn fit(
         }
         let jtj = jac.tr_mul(&jac);
         let rv = DVector::from_column_slice(&r);
-        let jtr = jac.tr_mul(&rv);
+        let mut jtr = jac.tr_mul(&rv);
+        let mut jtj = jtj;
+        // Active set: a parameter at a bound that the descent direction pushes further out
+        // is held there (a projected step would distort the others and stall LM).
+        for k in 0..np {
+            let p = &problem.params[k];
+            let theta = to_theta(p, x[k]);
+            let tol = 1e-9 * p.scale.abs().max(1e-300);
+            let at_lower = theta <= p.lower + tol && jtr[k] > 0.0;
+            let at_upper = theta >= p.upper - tol && jtr[k] < 0.0;
+            if at_lower || at_upper {
+                for j in 0..nx {
+                    jtj[(k, j)] = 0.0;
+                    jtj[(j, k)] = 0.0;
+                }
+                jtj[(k, k)] = 1.0;
+                jtr[k] = 0.0;
+            }
+        }
         // Inner loop: raise λ until a step lowers the cost.
         let mut improved = false;
         let mut converged = false;
@@ -391,13 +409,19 @@ pub fn fit(
                 c = ct;
                 lambda = (lambda / 3.0).max(1e-9);
                 improved = true;
-                converged = gain < 1e-5;
+                let largest_step = step.iter().fold(0.0f64, |m, d| m.max(d.abs()));
+                converged = gain < 1e-5 || largest_step < 1e-4;
                 break;
             }
             lambda *= 4.0;
         }
         // The FD Jacobian was taken at the point the step started from.
         let was_fresh = fresh_jacobian;
+        if std::env::var_os("MRPEDAL_FIT_TRACE").is_some() {
+            eprintln!(
+                "iter {iterations}: cost {c:.6e} lambda {lambda:.1e} improved {improved} converged {converged} fresh {was_fresh}"
+            );
+        }
         if improved {
             fresh_jacobian = false;
         }

@@ -56,9 +56,12 @@ impl SynthSpec {
 
 /// Runs the truth on the scenario and records what the rig's sensors read.
 pub fn synthesize(spec: &SynthSpec) -> Result<Measurement, String> {
+    if spec.scenario == "long-intermittent" {
+        return synthesize_scenario(spec, &long_scenario(60.0));
+    }
     let sc = scenario::by_name(&spec.scenario, 0).ok_or_else(|| {
         format!(
-            "unknown scenario `{}`; known: {}",
+            "unknown scenario `{}`; known: {}, long-intermittent (60 s)",
             spec.scenario,
             scenario::names().join(", ")
         )
