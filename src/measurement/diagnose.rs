@@ -566,6 +566,9 @@ fn diagnose_from(
     })
 }
 
+/// What a calibrate round adds: effects, the fitted model, its fit, why.
+type Pick = (Vec<String>, Box<dyn ModelUnderTest>, FitOutcome, String);
+
 /// One round of the calibrate loop.
 #[derive(Clone, Debug, Serialize)]
 pub struct Round {
@@ -635,7 +638,7 @@ pub fn calibrate(
             options,
             progress,
         )?;
-        let pick: Option<(Vec<String>, Box<dyn ModelUnderTest>, FitOutcome, String)> =
+        let pick: Option<Pick> =
             if let Some(top) = diagnosis.ranking.iter().find(|c| c.significant) {
                 Some((
                     vec![top.effect.clone()],

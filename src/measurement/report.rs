@@ -31,6 +31,12 @@ fn range(values: impl Iterator<Item = f64>) -> (f64, f64) {
 
 type PlotResult = Result<(), String>;
 
+/// A plotted series: name, colour, points, drawn as dots (else a line).
+type Series<'a> = (&'a str, RGBColor, Vec<(f64, f64)>, bool);
+
+/// Regime bands behind a time plot: time, per-sample regime index, regime names.
+type Bands<'a> = (&'a [f64], &'a [Option<u8>], &'a [String]);
+
 fn err<E: std::fmt::Display>(e: E) -> String {
     e.to_string()
 }
@@ -41,8 +47,8 @@ fn lines(
     title: &str,
     xlabel: &str,
     ylabel: &str,
-    series: &[(&str, RGBColor, Vec<(f64, f64)>, bool)],
-    bands: Option<(&[f64], &[Option<u8>], &[String])>,
+    series: &[Series],
+    bands: Option<Bands>,
 ) -> PlotResult {
     let root = SVGBackend::new(path, (1000, 420)).into_drawing_area();
     root.fill(&WHITE).map_err(err)?;

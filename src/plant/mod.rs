@@ -291,8 +291,10 @@ mod tests {
 
     #[test]
     fn spring_gives_12_newton_at_full_stroke() {
-        let mut p = PlantParams::default();
-        p.effects = EffectSwitches::only(&[crate::effects::Effect::Spring]);
+        let p = PlantParams {
+            effects: EffectSwitches::only(&[crate::effects::Effect::Spring]),
+            ..Default::default()
+        };
         let mut plant = Plant::new(p);
         press(&mut plant, 0.120, 0.05, 0.001);
         assert!((plant.pedal_force() - 12.0).abs() < 1e-9);
