@@ -638,39 +638,39 @@ pub fn calibrate(
             options,
             progress,
         )?;
-        let pick: Option<Pick> =
-            if let Some(top) = diagnosis.ranking.iter().find(|c| c.significant) {
-                Some((
-                    vec![top.effect.clone()],
-                    top.model
-                        .clone()
-                        .ok_or("internal: fitted candidate without a model")?,
-                    top.fit.clone().ok_or("internal: candidate without a fit")?,
-                    top.explanation.clone(),
-                ))
-            } else if let Some(pair) = diagnosis.pairs.first() {
-                // Non-additive pair: fit both together.
-                let mut m = diagnosis
-                    .refit_model
+        let pick: Option<Pick> = if let Some(top) = diagnosis.ranking.iter().find(|c| c.significant)
+        {
+            Some((
+                vec![top.effect.clone()],
+                top.model
                     .clone()
-                    .ok_or("internal: no refit model")?;
-                for e in &pair.effects {
-                    m.set_enabled(e, true)?;
-                }
-                let (fitted, outcome) = refit(m.as_ref(), data, options, progress)?;
-                Some((
-                    pair.effects.to_vec(),
-                    fitted,
-                    outcome,
-                    format!(
-                        "{} together explain {:.1} % (neither alone is significant)",
-                        pair.effects.join(" and "),
-                        100.0 * pair.explained_fraction
-                    ),
-                ))
-            } else {
-                None
-            };
+                    .ok_or("internal: fitted candidate without a model")?,
+                top.fit.clone().ok_or("internal: candidate without a fit")?,
+                top.explanation.clone(),
+            ))
+        } else if let Some(pair) = diagnosis.pairs.first() {
+            // Non-additive pair: fit both together.
+            let mut m = diagnosis
+                .refit_model
+                .clone()
+                .ok_or("internal: no refit model")?;
+            for e in &pair.effects {
+                m.set_enabled(e, true)?;
+            }
+            let (fitted, outcome) = refit(m.as_ref(), data, options, progress)?;
+            Some((
+                pair.effects.to_vec(),
+                fitted,
+                outcome,
+                format!(
+                    "{} together explain {:.1} % (neither alone is significant)",
+                    pair.effects.join(" and "),
+                    100.0 * pair.explained_fraction
+                ),
+            ))
+        } else {
+            None
+        };
         let Some((effects, fitted, outcome, why)) = pick else {
             return Ok(Calibration {
                 rounds,
