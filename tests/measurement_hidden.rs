@@ -66,7 +66,7 @@ fn check_detectable(hidden: Effect, truth: &[(&str, f64)]) {
         drive: Drive::ClosedLoop,
         params: m2.fitted_parameters(),
         force_offset: false,
-        weights: Weights::estimate(&m),
+        weights: Weights::estimate(&m, &m2),
         max_iterations: 25,
     };
     let (fitted, _) = fit::fit(&m2, &problem, None).unwrap();

@@ -472,7 +472,7 @@ pub fn fit(args: FitArgs) -> Result<()> {
         drive: o.drive,
         params: m.fitted_parameters(),
         force_offset: o.force_offset,
-        weights: fit::Weights::estimate(&data),
+        weights: fit::Weights::estimate(&data, m.as_ref()),
         max_iterations: o.max_iterations,
     };
     let (fitted, outcome) = fit::fit(m.as_ref(), &problem, Some(&tick)).map_err(|e| anyhow!(e))?;

@@ -37,8 +37,9 @@ impl Default for Options {
 }
 
 impl Options {
-    fn weights(&self, data: &Measurement) -> Weights {
-        self.weights.unwrap_or_else(|| Weights::estimate(data))
+    fn weights(&self, data: &Measurement, model: &dyn ModelUnderTest) -> Weights {
+        self.weights
+            .unwrap_or_else(|| Weights::estimate(data, model))
     }
 }
 
@@ -99,7 +100,7 @@ pub fn compare(
         _ => None,
     };
     let families = model.regimes(data);
-    let w = Weights::estimate(data);
+    let w = Weights::estimate(data, model);
     let window = (data.duration() / 40.0).clamp(0.05, 1.0);
     Ok(Comparison {
         source: data.source.clone(),
@@ -205,7 +206,7 @@ pub fn refit(
         drive: options.drive,
         params: model.fitted_parameters(),
         force_offset: options.force_offset,
-        weights: options.weights(data),
+        weights: options.weights(data, model),
         max_iterations: options.max_iterations,
     };
     fit::fit(model, &problem, progress)
@@ -269,7 +270,7 @@ fn score(
     let name = effects.join("+");
     // Could the record tell? Move the candidate's parameters by their scale and look.
     let (fc, _) = channels_of(refit_model);
-    let sigma = options.weights(data).force_sigma;
+    let sigma = options.weights(data, refit_model).force_sigma;
     let on = model.simulate(data, options.drive)?;
     let off = refit_model.simulate(data, options.drive)?;
     let visible = on
@@ -286,7 +287,7 @@ fn score(
             .fold(0.0, f64::max),
         _ => 0.0,
     };
-    let w = options.weights(data);
+    let w = options.weights(data, refit_model);
     let identifiable = visible > 0.5 * sigma || current_visible > 0.5 * w.current_sigma;
     if !identifiable {
         return Ok(Candidate {

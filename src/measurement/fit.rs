@@ -20,20 +20,16 @@ pub struct Weights {
 }
 
 impl Weights {
-    /// Sensor noise estimated from the record itself (second differences).
-    pub fn estimate(data: &Measurement) -> Self {
+    /// Sensor noise estimated from the record itself (second differences)
+    /// on the rig's force and current (or command) channels.
+    pub fn estimate(data: &Measurement, model: &dyn ModelUnderTest) -> Self {
         let floor = |y: &[f64]| {
             let rms = (y.iter().map(|v| v * v).sum::<f64>() / y.len().max(1) as f64).sqrt();
             (1e-4 * rms).max(1e-9)
         };
-        let f = data
-            .channel("force")
-            .or(data.channel("pedal_force"))
-            .unwrap_or(&[]);
-        let i = data
-            .channel("coil_current")
-            .or(data.channel("command"))
-            .unwrap_or(&[]);
+        let (fc, cc) = channels_of(model);
+        let f = data.channel(fc).unwrap_or(&[]);
+        let i = data.channel(cc).unwrap_or(&[]);
         Self {
             force_sigma: white_noise_sigma(f).max(floor(f)),
             current_sigma: white_noise_sigma(i).max(floor(i)),
