@@ -246,6 +246,11 @@ fn evidence(families: &[RegimeFamily], before: &[f64], after: &[f64]) -> Vec<(St
     out
 }
 
+/// Iteration cap of a candidate's joint refit while screening: with the
+/// active-set LM a fit that matters converges in a handful; calibrate polishes
+/// the chosen one with the full cap.
+const SCREEN_ITERATIONS: usize = 10;
+
 /// Scores one candidate effect (or several at once) against the refit model.
 fn score(
     given: &dyn ModelUnderTest,
@@ -318,7 +323,7 @@ fn score(
         params,
         force_offset: options.force_offset,
         weights: w,
-        max_iterations: options.max_iterations,
+        max_iterations: options.max_iterations.min(SCREEN_ITERATIONS),
     };
     // Start from the model as given: the refit without the effect may have bent the
     // existing parameters to mimic it. Fall back to the refit's values if that start is worse.
