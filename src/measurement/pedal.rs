@@ -108,6 +108,10 @@ fn fit_specs(effect: Effect) -> Vec<FitSpec> {
     }
 }
 
+/// Half width of the local line that smooths the measured current in open loop, s
+/// (short against the 20 ms control period, so the steps stay sharp).
+const OPEN_LOOP_SMOOTHING: f64 = 0.003;
+
 /// Velocity below this counts as holding, m/s.
 const HOLD_VELOCITY: f64 = 2e-3;
 
@@ -222,7 +226,19 @@ impl ModelUnderTest for PedalModel {
 
     fn simulate(&self, data: &Measurement, drive: Drive) -> Result<Prediction, String> {
         let s = data.require("pedal_displacement")?;
-        let measured_current = data.require("coil_current")?;
+        let raw_current = data.require("coil_current")?;
+        // Open loop, the measured current drives the plant: sensor noise on it would
+        // otherwise stir the rate-independent hysteresis state at every sample.
+        let smoothed;
+        let measured_current = if drive == Drive::OpenLoop {
+            smoothed = super::regimes::local_line(&data.time, raw_current, OPEN_LOOP_SMOOTHING)
+                .into_iter()
+                .map(|(v, _)| v)
+                .collect::<Vec<f64>>();
+            smoothed.as_slice()
+        } else {
+            raw_current
+        };
         let t = &data.time;
         let mut params = self.params;
         params.noise = RigNoise::off();

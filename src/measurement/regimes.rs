@@ -7,8 +7,17 @@ use super::model::RegimeFamily;
 /// Least-squares slope of `y` over a centred window of ±`half_width` seconds
 /// (works on non-uniform time; robust to sensor noise and encoder steps).
 pub fn local_slope(time: &[f64], y: &[f64], half_width: f64) -> Vec<f64> {
+    local_line(time, y, half_width)
+        .into_iter()
+        .map(|(_, s)| s)
+        .collect()
+}
+
+/// Local least-squares line over ±`half_width` s: (value, slope) at each sample.
+/// The value is a zero-phase smoothing of `y` that keeps ramps unbiased.
+pub fn local_line(time: &[f64], y: &[f64], half_width: f64) -> Vec<(f64, f64)> {
     let n = time.len().min(y.len());
-    let mut out = vec![0.0; n];
+    let mut out = vec![(0.0, 0.0); n];
     let (mut lo, mut hi) = (0usize, 0usize);
     // Running sums over [lo, hi) for t, y, t², t·y, relative to a local origin.
     for k in 0..n {
@@ -30,9 +39,10 @@ pub fn local_slope(time: &[f64], y: &[f64], half_width: f64) -> Vec<f64> {
         }
         let den = m * stt - st * st;
         out[k] = if m >= 2.0 && den > 0.0 {
-            (m * sty - st * sy) / den
+            let slope = (m * sty - st * sy) / den;
+            ((sy - slope * st) / m, slope)
         } else {
-            0.0
+            (y[k], 0.0)
         };
     }
     out
