@@ -13,6 +13,8 @@
 //! and the FMI 2.0 Co-Simulation FMU (module `fmi`) both drive it.
 
 pub mod controller;
+#[cfg(feature = "cli")]
+pub mod damper_rig;
 pub mod effects;
 pub mod experiments;
 pub mod params;

@@ -68,7 +68,7 @@ pub struct Plant {
 
 /// `target − (target − x)·e^(−amount)`: the exact solution of a first-order
 /// approach to `target` over `amount` time constants (or displacement / current scales).
-fn approach(x: f64, target: f64, amount: f64) -> f64 {
+pub fn approach(x: f64, target: f64, amount: f64) -> f64 {
     if x == target {
         // Saturated states (φ = 1, ψ = ±1, z = ±1) are the common case: skip the exp.
         return target;
