@@ -25,12 +25,12 @@
 
 use serde::{Deserialize, Serialize};
 
+use crate::measurement::Measurement;
 use crate::measurement::model::{
     ColumnDef, Drive, EffectInfo, ModelUnderTest, ParamHandle, Prediction, Quantity, RegimeFamily,
     Transform,
 };
 use crate::measurement::regimes::{classify, local_slope};
-use crate::measurement::Measurement;
 use crate::plant::approach;
 
 /// Every number of the damper model, SI; the command `u` in A or V.
@@ -50,8 +50,11 @@ pub struct DamperRigParams {
     pub preyield_displacement: f64,
     /// Bouc–Wen shape β ∈ [0, 1] (0.5: Dahl; larger: faster unloading).
     pub preyield_shape: f64,
-    /// Time constant of the driver and coil behind the command, s.
+    /// Time constant of the driver and coil behind the command, s
+    /// (while the command rises, when `lag_asymmetry` is on).
     pub command_lag: f64,
+    /// Time constant while the command falls, with `lag_asymmetry`, s.
+    pub command_lag_fall: f64,
     /// Command at which the yield force saturates, A or V.
     pub saturation_command: f64,
     /// Accumulator stiffness, N/m.
@@ -74,6 +77,7 @@ impl Default for DamperRigParams {
             preyield_displacement: 2e-4,
             preyield_shape: 0.5,
             command_lag: 0.01,
+            command_lag_fall: 0.01,
             saturation_command: 2.0,
             accumulator_stiffness: 2000.0,
             accumulator_force: 0.0,
@@ -87,13 +91,14 @@ impl Default for DamperRigParams {
 pub struct DamperEffects {
     pub preyield_hysteresis: bool,
     pub command_lag: bool,
+    pub lag_asymmetry: bool,
     pub yield_saturation: bool,
     pub accumulator: bool,
     pub inertia: bool,
 }
 
 /// The catalogue: name, one line of physics, the parameters it calibrates.
-const EFFECTS: [(&str, &str); 5] = [
+const EFFECTS: [(&str, &str); 6] = [
     (
         "preyield_hysteresis",
         "pre-yield hysteresis of the MR fluid (rate-independent Bouc-Wen in displacement): force-velocity loops, low-velocity roll-off",
@@ -101,6 +106,10 @@ const EFFECTS: [(&str, &str); 5] = [
     (
         "command_lag",
         "current driver and coil lag behind the command (first order)",
+    ),
+    (
+        "lag_asymmetry",
+        "the driver and coil follow a falling command at another pace than a rising one",
     ),
     (
         "yield_saturation",
@@ -123,13 +132,14 @@ enum Id {
     PreyieldDisplacement,
     PreyieldShape,
     CommandLag,
+    CommandLagFall,
     SaturationCommand,
     AccumulatorStiffness,
     AccumulatorForce,
     MovingMass,
 }
 
-const IDS: [Id; 11] = [
+const IDS: [Id; 12] = [
     Id::YieldForce,
     Id::YieldPerCommand,
     Id::Viscous,
@@ -137,6 +147,7 @@ const IDS: [Id; 11] = [
     Id::PreyieldDisplacement,
     Id::PreyieldShape,
     Id::CommandLag,
+    Id::CommandLagFall,
     Id::SaturationCommand,
     Id::AccumulatorStiffness,
     Id::AccumulatorForce,
@@ -236,6 +247,7 @@ impl DamperRigModel {
             Id::PreyieldDisplacement => &mut p.preyield_displacement,
             Id::PreyieldShape => &mut p.preyield_shape,
             Id::CommandLag => &mut p.command_lag,
+            Id::CommandLagFall => &mut p.command_lag_fall,
             Id::SaturationCommand => &mut p.saturation_command,
             Id::AccumulatorStiffness => &mut p.accumulator_stiffness,
             Id::AccumulatorForce => &mut p.accumulator_force,
@@ -248,6 +260,7 @@ impl DamperRigModel {
         Ok(match effect {
             "preyield_hysteresis" => &mut e.preyield_hysteresis,
             "command_lag" => &mut e.command_lag,
+            "lag_asymmetry" => &mut e.lag_asymmetry,
             "yield_saturation" => &mut e.yield_saturation,
             "accumulator" => &mut e.accumulator,
             "inertia" => &mut e.inertia,
@@ -282,11 +295,17 @@ impl DamperRigModel {
                     -1e5,
                     1e6,
                 ),
-                Id::PreyieldDisplacement => {
-                    ("preyield_displacement", "m", Transform::Log, 2e-4, 1e-6, 0.02)
-                }
+                Id::PreyieldDisplacement => (
+                    "preyield_displacement",
+                    "m",
+                    Transform::Log,
+                    2e-4,
+                    1e-6,
+                    0.02,
+                ),
                 Id::PreyieldShape => ("preyield_shape", "1", Transform::Linear, 0.2, 0.05, 1.0),
                 Id::CommandLag => ("command_lag", "s", Transform::Log, 0.01, 1e-4, 1.0),
+                Id::CommandLagFall => ("command_lag_fall", "s", Transform::Log, 0.01, 1e-4, 1.0),
                 Id::SaturationCommand => (
                     "saturation_command",
                     if u == "A" { "A" } else { "V" },
@@ -295,12 +314,22 @@ impl DamperRigModel {
                     0.05,
                     100.0,
                 ),
-                Id::AccumulatorStiffness => {
-                    ("accumulator_stiffness", "N/m", Transform::Linear, 2000.0, -1e6, 1e6)
-                }
-                Id::AccumulatorForce => {
-                    ("accumulator_force", "N", Transform::Linear, 100.0, -1e5, 1e5)
-                }
+                Id::AccumulatorStiffness => (
+                    "accumulator_stiffness",
+                    "N/m",
+                    Transform::Linear,
+                    2000.0,
+                    -1e6,
+                    1e6,
+                ),
+                Id::AccumulatorForce => (
+                    "accumulator_force",
+                    "N",
+                    Transform::Linear,
+                    100.0,
+                    -1e5,
+                    1e5,
+                ),
                 Id::MovingMass => ("moving_mass", "kg", Transform::Linear, 1.0, -100.0, 1000.0),
             };
         ParamHandle {
@@ -327,18 +356,34 @@ impl DamperRigModel {
         for k in 0..n {
             let dt = if k > 0 { time[k] - time[k - 1] } else { 0.0 };
             // The command sample holds over the interval; the lagged command follows it exactly.
-            u = if fx.command_lag && k > 0 {
-                approach(u, command[k - 1], dt / p.command_lag)
+            if k == 0 || !(fx.command_lag || fx.lag_asymmetry) {
+                u = command[k];
             } else {
-                command[k]
-            };
+                let target = command[k - 1];
+                let falling = target.abs() < u.abs();
+                let lag = match (falling && fx.lag_asymmetry, fx.command_lag) {
+                    (true, _) => p.command_lag_fall,
+                    (false, true) => p.command_lag,
+                    (false, false) => 0.0, // only the fall lags
+                };
+                u = if lag > 0.0 {
+                    approach(u, target, dt / lag)
+                } else {
+                    target
+                };
+            }
             let mut level = u.abs();
             if fx.yield_saturation {
                 level = p.saturation_command * (level / p.saturation_command).tanh();
             }
             let direction = if fx.preyield_hysteresis {
                 if k > 0 {
-                    z = bouc_wen(z, x[k] - x[k - 1], p.preyield_displacement, p.preyield_shape);
+                    z = bouc_wen(
+                        z,
+                        x[k] - x[k - 1],
+                        p.preyield_displacement,
+                        p.preyield_shape,
+                    );
                 }
                 z
             } else if v[k] > 0.0 {
@@ -431,12 +476,15 @@ impl ModelUnderTest for DamperRigModel {
         let ids: &[Id] = match effect {
             "preyield_hysteresis" => &[Id::PreyieldDisplacement, Id::PreyieldShape],
             "command_lag" => &[Id::CommandLag],
+            "lag_asymmetry" => &[Id::CommandLagFall],
             "yield_saturation" => &[Id::SaturationCommand],
             "accumulator" => &[Id::AccumulatorStiffness, Id::AccumulatorForce],
             "inertia" => &[Id::MovingMass],
             _ => &[],
         };
-        ids.iter().map(|&id| self.handle(id, Some(effect))).collect()
+        ids.iter()
+            .map(|&id| self.handle(id, Some(effect)))
+            .collect()
     }
 
     fn base_parameters(&self) -> Vec<ParamHandle> {
@@ -485,7 +533,10 @@ impl ModelUnderTest for DamperRigModel {
         };
         let command = data.channel("command").unwrap_or(&[]);
         let slope = local_slope(&data.time, command, 0.003);
-        let peak = command.iter().fold(0.0f64, |m, c| m.max(c.abs())).max(1e-12);
+        let peak = command
+            .iter()
+            .fold(0.0f64, |m, c| m.max(c.abs()))
+            .max(1e-12);
         let speed = v.iter().fold(0.0f64, |m, v| m.max(v.abs())).max(1e-12);
         let direction = classify(
             "direction",
@@ -605,7 +656,21 @@ mod tests {
         let m = DamperRigModel::bingham("A").unwrap();
         let f = m.force(&[0.0, 0.001], &[0.0, 1e-5], &[0.01, -0.01], &[1.0, 1.0]);
         let p = m.params;
-        assert!((f[0] - (p.yield_force + p.yield_force_per_command + (p.viscous + p.viscous_per_command) * 0.01)).abs() < 1e-9);
-        assert!((f[1] + (p.yield_force + p.yield_force_per_command + (p.viscous + p.viscous_per_command) * 0.01)).abs() < 1e-9);
+        assert!(
+            (f[0]
+                - (p.yield_force
+                    + p.yield_force_per_command
+                    + (p.viscous + p.viscous_per_command) * 0.01))
+                .abs()
+                < 1e-9
+        );
+        assert!(
+            (f[1]
+                + (p.yield_force
+                    + p.yield_force_per_command
+                    + (p.viscous + p.viscous_per_command) * 0.01))
+                .abs()
+                < 1e-9
+        );
     }
 }

@@ -17,12 +17,16 @@ fn data_file() -> Option<PathBuf> {
     let path = std::env::var_os("MRPEDAL_DYKE_DATA")
         .map(PathBuf::from)
         .unwrap_or_else(|| {
-            PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../shared/data/dyke-mr-damper/train.csv")
+            PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+                .join("../shared/data/dyke-mr-damper/train.csv")
         });
     if path.exists() {
         Some(path)
     } else {
-        eprintln!("SKIPPED: {} not found (set MRPEDAL_DYKE_DATA)", path.display());
+        eprintln!(
+            "SKIPPED: {} not found (set MRPEDAL_DYKE_DATA)",
+            path.display()
+        );
         None
     }
 }
@@ -32,10 +36,20 @@ fn calibrate_on_dyke_adds_lag_and_hysteresis_and_the_error_falls() {
     let Some(path) = data_file() else { return };
     let model = DamperRigModel::bingham("V").unwrap();
     let mut read = ReadOptions::new(model.columns());
-    for (k, v) in [("time", "t"), ("displacement", "D"), ("velocity", "V"), ("command", "Y"), ("force", "F")] {
+    for (k, v) in [
+        ("time", "t"),
+        ("displacement", "D"),
+        ("velocity", "V"),
+        ("command", "Y"),
+        ("force", "F"),
+    ] {
         read.rename.insert(k.into(), v.into());
     }
-    for (k, v) in [("displacement", "cm"), ("velocity", "cm/s"), ("command", "V")] {
+    for (k, v) in [
+        ("displacement", "cm"),
+        ("velocity", "cm/s"),
+        ("command", "V"),
+    ] {
         read.units.insert(k.into(), v.into());
     }
     let record = read_csv(&path, &read).unwrap();
@@ -48,8 +62,16 @@ fn calibrate_on_dyke_adds_lag_and_hysteresis_and_the_error_falls() {
     };
     let started = std::time::Instant::now();
     let (bingham, _) = diagnose::refit(&model, &fit_part, &options, None).unwrap();
-    let calibration =
-        diagnose::calibrate(bingham.as_ref(), &fit_part, Some(&held_out), &options, 6, None, |_| {}).unwrap();
+    let calibration = diagnose::calibrate(
+        bingham.as_ref(),
+        &fit_part,
+        Some(&held_out),
+        &options,
+        6,
+        None,
+        |_| {},
+    )
+    .unwrap();
     let elapsed = started.elapsed().as_secs_f64();
     for r in &calibration.rounds {
         eprintln!(
@@ -64,15 +86,27 @@ fn calibrate_on_dyke_adds_lag_and_hysteresis_and_the_error_falls() {
     eprintln!("calibrate took {elapsed:.1} s");
     let added = &calibration.added;
     assert!(added.iter().any(|a| a.contains("command_lag")), "{added:?}");
-    assert!(added.iter().any(|a| a.contains("preyield_hysteresis")), "{added:?}");
+    assert!(
+        added.iter().any(|a| a.contains("preyield_hysteresis")),
+        "{added:?}"
+    );
     for w in calibration.rounds.windows(2) {
-        assert!(w[1].rmse_force < w[0].rmse_force, "RMSE rose: {} -> {}", w[0].rmse_force, w[1].rmse_force);
+        assert!(
+            w[1].rmse_force < w[0].rmse_force,
+            "RMSE rose: {} -> {}",
+            w[0].rmse_force,
+            w[1].rmse_force
+        );
     }
     let first = &calibration.rounds[0];
     let last = calibration.rounds.last().unwrap();
     // Bingham leaves about 300 N; the calibrated model must get well below the
     // hand-built Bouc-Wen's 120 N on data it never saw (margin for the optimiser).
     assert!((250.0..350.0).contains(&first.validation_rmse_force.unwrap()));
-    assert!(last.validation_rmse_force.unwrap() < 125.0, "held-out RMSE {}", last.validation_rmse_force.unwrap());
+    assert!(
+        last.validation_rmse_force.unwrap() < 125.0,
+        "held-out RMSE {}",
+        last.validation_rmse_force.unwrap()
+    );
     assert!(elapsed < 60.0, "calibrate took {elapsed:.1} s");
 }
