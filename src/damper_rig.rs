@@ -346,13 +346,19 @@ impl DamperRigModel {
 
     /// Predicted force for the record, N.
     pub fn force(&self, time: &[f64], x: &[f64], v: &[f64], command: &[f64]) -> Vec<f64> {
+        // Acceleration as the local slope of the velocity over ±1 ms: a plain
+        // difference of a measured velocity would feed its noise, amplified, into m·a.
+        let acceleration = if self.params.effects.inertia {
+            local_slope(time, v, 0.001)
+        } else {
+            Vec::new()
+        };
         let p = &self.params;
         let fx = &p.effects;
         let n = time.len();
         let mut out = Vec::with_capacity(n);
         let mut u = command.first().copied().unwrap_or(0.0);
         let mut z = 0.0;
-        let mut previous_v = v.first().copied().unwrap_or(0.0);
         for k in 0..n {
             let dt = if k > 0 { time[k] - time[k - 1] } else { 0.0 };
             // The command sample holds over the interval; the lagged command follows it exactly.
@@ -398,10 +404,9 @@ impl DamperRigModel {
             if fx.accumulator {
                 f += p.accumulator_stiffness * x[k] + p.accumulator_force;
             }
-            if fx.inertia && dt > 0.0 {
-                f += p.moving_mass * (v[k] - previous_v) / dt;
+            if fx.inertia {
+                f += p.moving_mass * acceleration[k];
             }
-            previous_v = v[k];
             out.push(f);
         }
         out

@@ -101,7 +101,7 @@ fn calibrate_on_dyke_adds_lag_and_hysteresis_and_the_error_falls() {
     let first = &calibration.rounds[0];
     let last = calibration.rounds.last().unwrap();
     // Bingham leaves about 300 N; the calibrated model must get well below the
-    // hand-built Bouc-Wen's 120 N on data it never saw (margin for the optimiser).
+    // hand-built Bouc-Wen's 120 N on data it never saw (115 N when this was written).
     assert!((250.0..350.0).contains(&first.validation_rmse_force.unwrap()));
     assert!(
         last.validation_rmse_force.unwrap() < 125.0,
@@ -109,4 +109,47 @@ fn calibrate_on_dyke_adds_lag_and_hysteresis_and_the_error_falls() {
         last.validation_rmse_force.unwrap()
     );
     assert!(elapsed < 60.0, "calibrate took {elapsed:.1} s");
+}
+
+#[test]
+fn calibrate_cli_prints_the_rounds_as_json() {
+    let Some(path) = data_file() else { return };
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_mrpedal"))
+        .arg("calibrate")
+        .arg(&path)
+        .args([
+            "--rig",
+            "damper",
+            "--command-unit",
+            "V",
+            "--holdout",
+            "0.2",
+            "--json",
+        ])
+        .args([
+            "--column",
+            "time=t",
+            "--column",
+            "displacement=D",
+            "--column",
+            "velocity=V",
+        ])
+        .args(["--column", "command=Y", "--column", "force=F"])
+        .args(["--unit", "displacement=cm", "--unit", "velocity=cm/s"])
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let rounds = v["rounds"].as_array().unwrap();
+    assert!(rounds.len() >= 3);
+    for r in rounds {
+        assert!(r["rmse_force"].is_f64() && r["validation_rmse_force"].is_f64());
+    }
+    assert!(v["before"]["rmse_force"].as_f64() > v["after"]["rmse_force"].as_f64());
+    assert!(v["validation"]["rmse_force"].as_f64().unwrap() < 120.0);
+    assert!(v["added"].as_array().unwrap().len() >= 2);
 }

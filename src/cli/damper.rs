@@ -2,7 +2,7 @@
 //! a test machine (issue 5), on the generic machinery of `crate::measurement`.
 
 use std::collections::BTreeMap;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 use anyhow::{Context, Result, anyhow, bail};
 use serde_json::json;
@@ -30,6 +30,7 @@ pub struct DamperJob<'a> {
     pub out: Option<&'a Path>,
     pub force: bool,
     pub json: bool,
+    pub max_rounds: usize,
 }
 
 fn read(job: &DamperJob, path: &Path, model: &DamperRigModel) -> Result<Measurement> {
@@ -97,7 +98,7 @@ pub fn calibrate(job: &DamperJob) -> Result<()> {
         &data,
         validation.as_ref(),
         &options,
-        8,
+        job.max_rounds,
         None,
         |round: &Round| {
             if verbose {
@@ -193,36 +194,6 @@ fn calibration_json(c: &Calibration) -> serde_json::Value {
     })
 }
 
-/// `mrpedal compare FILE --rig damper --params FILE.json`: the saved model's error, nothing fitted.
-pub fn compare(job: &DamperJob) -> Result<()> {
-    let model = start_model(job)?;
-    let data = read(job, job.file, &model)?;
-    let c = diagnose::compare(&model, &data, Drive::OpenLoop, 0.0).map_err(|e| anyhow!(e))?;
-    if job.json {
-        println!(
-            "{}",
-            serde_json::to_string_pretty(&json!({
-                "rig": "damper",
-                "source": c.source,
-                "effects": model.enabled(),
-                "rmse_force": c.force.rmse,
-                "mae_force": c.force.mae,
-                "regimes": c.regimes,
-            }))?
-        );
-    } else {
-        println!(
-            "{}: damper model ({}) force RMSE {:.1} N, MAE {:.1} N over {} samples",
-            c.source,
-            model.enabled().join(", "),
-            c.force.rmse,
-            c.force.mae,
-            c.samples
-        );
-    }
-    Ok(())
-}
-
 /// The model of each round, rebuilt from the fitted parameters the round reports.
 fn models_by_round(
     start: &dyn ModelUnderTest,
@@ -256,13 +227,13 @@ fn write_report(
 ) -> Result<()> {
     std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
     let shown = validation.unwrap_or(data);
-    // A 0.5 s window in the middle of the shown record.
+    // A 0.15 s window in the middle of the shown record: a few loops, legible.
     let mid = shown.len() / 2;
     let span = shown
         .time
         .iter()
         .skip(mid)
-        .take_while(|&&t| t - shown.time[mid] < 0.5)
+        .take_while(|&&t| t - shown.time[mid] < 0.15)
         .count()
         .max(2);
     let window = shown.slice(mid..(mid + span).min(shown.len()));
@@ -277,7 +248,7 @@ fn write_report(
     let models = models_by_round(start, c)?;
     let mut page = String::from("# Damper calibration\n\n");
     page.push_str(&format!(
-        "Fitted on `{}`{}. Loops: a 0.5 s window of `{}` starting at t = {:.2} s.\n\n",
+        "Fitted on `{}`{}. Loops: a 0.15 s window of `{}` starting at t = {:.2} s.\n\n",
         data.source,
         validation
             .map(|v| format!(", validated on `{}`", v.source))
@@ -370,9 +341,4 @@ fn write_report(
     std::fs::write(dir.join("index.md"), page)
         .with_context(|| format!("cannot write {}", dir.display()))?;
     Ok(())
-}
-
-/// For tests and messages: the default location of the shared Dyke record.
-pub fn shared_dyke_record() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../shared/data/dyke-mr-damper/train.csv")
 }

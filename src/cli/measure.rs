@@ -6,6 +6,7 @@ use anyhow::{Context, Result, anyhow, bail};
 use serde_json::{Value, json};
 
 use crate::controller::ControllerMode;
+use crate::damper_rig::DamperRigModel;
 use crate::effects::Effect;
 use crate::measurement::data::{self, ReadOptions};
 use crate::measurement::diagnose::{self, Comparison, Options};
@@ -19,9 +20,13 @@ use crate::params::{EffectSwitches, ParameterFile, RigNoise, SystemParams};
 /// Model options shared by compare, diagnose, fit and calibrate.
 #[derive(clap::Args, Clone, Debug)]
 pub struct ModelArgs {
-    /// The rig the record comes from (`pedal`).
+    /// The rig the record comes from: `pedal` (the pedal simulator) or
+    /// `damper` (a bare MR damper on a test machine).
     #[arg(long, default_value = "pedal")]
     pub rig: String,
+    /// Unit of the damper's command: `A` (coil current) or `V` (driver voltage).
+    #[arg(long, default_value = "A", value_name = "A|V")]
+    pub command_unit: String,
     /// Effects the model has switched on, comma-separated (`none`, `all`); default: the pedal as built.
     #[arg(long)]
     pub effects: Option<String>,
@@ -142,6 +147,9 @@ pub struct CalibrateArgs {
     pub report: Option<PathBuf>,
     #[arg(long, default_value_t = 7)]
     pub max_rounds: usize,
+    /// Hold out this final fraction of the record as validation data (instead of --validate).
+    #[arg(long, value_name = "FRACTION")]
+    pub holdout: Option<f64>,
     #[arg(long)]
     pub json: bool,
     #[arg(long)]
@@ -178,7 +186,24 @@ pub fn build_model(
             params.noise = RigNoise::off();
             Ok(Box::new(PedalModel::new(params)))
         }
-        other => bail!("unknown rig `{other}`; this build has: pedal"),
+        "damper" => {
+            let model = match &args.params {
+                Some(p) => {
+                    let text = std::fs::read_to_string(p)
+                        .with_context(|| format!("cannot read {}", p.display()))?;
+                    DamperRigModel::from_json(&text, &p.display().to_string())
+                }
+                None => DamperRigModel::bingham(&args.command_unit),
+            }
+            .map_err(|e| anyhow!(e))?;
+            if args.effects.is_some() || args.controller.is_some() {
+                bail!(
+                    "--effects and --controller are pedal options; a damper model starts from --params or from Bingham"
+                );
+            }
+            Ok(Box::new(model))
+        }
+        other => bail!("unknown rig `{other}`; this build has: pedal, damper"),
     }
 }
 
@@ -199,7 +224,8 @@ fn load(args: &ModelArgs, path: &Path) -> Result<(Box<dyn ModelUnderTest>, Measu
 
 fn options(args: &ModelArgs) -> Options {
     Options {
-        drive: if args.open_loop {
+        // A test machine imposes motion and command: there is no loop to close.
+        drive: if args.open_loop || args.rig == "damper" {
             Drive::OpenLoop
         } else {
             Drive::ClosedLoop
@@ -555,6 +581,27 @@ pub fn fit(args: FitArgs) -> Result<()> {
 pub fn calibrate(args: CalibrateArgs) -> Result<()> {
     guard_file(&args.out, args.force)?;
     guard_report(&args.report, args.force)?;
+    if args.model.rig == "damper" {
+        return super::damper::calibrate(&super::damper::DamperJob {
+            file: &args.data,
+            columns: &args.model.columns,
+            units: &args.model.units,
+            command_unit: &args.model.command_unit,
+            params: args.model.params.as_deref(),
+            validate: args.validate.as_deref(),
+            holdout: args.holdout,
+            report: args.report.as_deref(),
+            out: args.out.as_deref(),
+            force: args.force,
+            json: args.json,
+            max_rounds: args.max_rounds,
+        });
+    }
+    if args.holdout.is_some() {
+        bail!(
+            "--holdout is implemented for --rig damper; for pedal records pass --validate OTHER.csv"
+        );
+    }
     let (model, data) = load(&args.model, &args.data)?;
     let validation = match &args.validate {
         Some(p) => {

@@ -369,15 +369,7 @@ fn score(
             .collect::<Vec<_>>()
             .join(", ")
     };
-    let mag = magnitude
-        .as_ref()
-        .map(|m| {
-            format!(
-                "{} = {:.4} ± {:.4} {}",
-                m.name, m.value, m.std_error, m.unit
-            )
-        })
-        .unwrap_or_default();
+    let mag = magnitude.as_ref().map(|m| m.display()).unwrap_or_default();
     let explanation = if significant {
         format!(
             "{name}: significant, explains {:.1} % of the residual (force MAE {:.3} → {:.3} N), {mag}; evidence from {where_}",

@@ -59,6 +59,32 @@ pub struct FittedParam {
     pub std_error: f64,
 }
 
+impl FittedParam {
+    /// `name = value ± error unit` with four significant digits at any scale.
+    pub fn display(&self) -> String {
+        format!(
+            "{} = {} ± {} {}",
+            self.name,
+            significant(self.value),
+            significant(self.std_error),
+            self.unit
+        )
+    }
+}
+
+/// Four significant digits: plain notation from 0.01 to 1e6, scientific outside.
+pub fn significant(x: f64) -> String {
+    let a = x.abs();
+    if a == 0.0 || !a.is_finite() {
+        format!("{x}")
+    } else if (0.01..1e6).contains(&a) {
+        let decimals = (3 - a.log10().floor() as i32).max(0) as usize;
+        format!("{x:.decimals$}")
+    } else {
+        format!("{x:.3e}")
+    }
+}
+
 #[derive(Clone, Debug, Serialize)]
 pub struct FitOutcome {
     pub params: Vec<FittedParam>,

@@ -321,12 +321,7 @@ pub fn diagnosis_section(d: &Diagnosis) -> String {
         let mag = c
             .magnitude
             .as_ref()
-            .map(|m| {
-                format!(
-                    "{} = {:.4} ± {:.4} {}",
-                    m.name, m.value, m.std_error, m.unit
-                )
-            })
+            .map(|m| m.display())
             .unwrap_or_else(|| "-".into());
         let _ = writeln!(
             md,

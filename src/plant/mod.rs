@@ -276,9 +276,10 @@ mod tests {
     use crate::params::EffectSwitches;
 
     fn press(plant: &mut Plant, to: f64, velocity: f64, dt: f64) {
-        while plant.state.displacement < to {
-            let s = (plant.state.displacement + velocity * dt).min(to);
-            plant.move_to(s, dt);
+        let from = plant.state.displacement;
+        let steps = ((to - from) / (velocity * dt)).ceil() as usize;
+        for k in 1..=steps {
+            plant.move_to((from + k as f64 * velocity * dt).min(to), dt);
         }
     }
 
