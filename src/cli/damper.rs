@@ -111,7 +111,8 @@ pub fn calibrate(job: &DamperJob) -> Result<()> {
         println!("{}", calibration.final_diagnosis.summary);
     }
     if let Some(out) = job.out {
-        let file = super::simulate::create_output(out, job.force)?;
+        let file =
+            crate::measurement::data::create_output(out, job.force).map_err(|e| anyhow!(e))?;
         let text = calibration.model.parameter_file(Some(format!(
             "calibrated on {} by mrpedal calibrate --rig damper",
             data.source

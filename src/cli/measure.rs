@@ -15,7 +15,7 @@ use crate::measurement::pedal::PedalModel;
 use crate::measurement::report;
 use crate::measurement::synth::{self, SynthSpec};
 use crate::measurement::{Drive, Measurement, ModelUnderTest};
-use crate::params::{EffectSwitches, ParameterFile, RigNoise, SystemParams};
+use crate::params::{EffectSwitches, RigNoise};
 
 /// Model options shared by compare, diagnose, fit and calibrate.
 #[derive(clap::Args, Clone, Debug)]
@@ -163,26 +163,16 @@ pub fn build_model(
 ) -> Result<Box<dyn ModelUnderTest>> {
     match args.rig.as_str() {
         "pedal" => {
-            let mut params = match &args.params {
-                Some(p) => ParameterFile::load(p)?,
-                None => SystemParams::default(),
-            };
-            if let Some(list) = &args.effects {
-                let effects = Effect::parse_list(list).map_err(|e| anyhow!("--effects: {e}"))?;
-                params.plant.effects = EffectSwitches::only(&effects);
-            }
-            let mode = match (&args.controller, data.and_then(|d| d.meta("controller"))) {
-                (Some(m), _) => Some(m.as_str()),
-                (None, meta) => meta,
-            };
-            if let Some(m) = mode {
-                params.controller.mode = ControllerMode::from_name(m).ok_or_else(|| {
-                    anyhow!(
-                        "unknown controller `{m}`; known: {}",
-                        ControllerMode::ALL.map(|m| m.name()).join(", ")
-                    )
-                })?;
-            }
+            // The controller the rig ran: from the options, else from the record's metadata.
+            let mode = args
+                .controller
+                .as_deref()
+                .or_else(|| data.and_then(|d| d.meta("controller")));
+            let mut params = super::simulate::model_params(
+                args.params.as_deref(),
+                mode,
+                args.effects.as_deref(),
+            )?;
             params.noise = RigNoise::off();
             Ok(Box::new(PedalModel::new(params)))
         }

@@ -5,6 +5,8 @@ use std::path::Path;
 
 use anyhow::{Context, Result, bail};
 
+use crate::measurement::data::create_output;
+
 use crate::controller::ControllerMode;
 use crate::effects::Effect;
 use crate::params::{EffectSwitches, ParameterFile, RigNoise, SystemParams};
@@ -60,14 +62,6 @@ pub fn parse_mode(name: &str) -> Result<ControllerMode> {
     })
 }
 
-/// Opens `path` for writing; refuses to replace an existing file unless `force`.
-pub fn create_output(path: &Path, force: bool) -> Result<std::fs::File> {
-    if path.exists() && !force {
-        bail!("{} exists; pass --force to overwrite it", path.display());
-    }
-    std::fs::File::create(path).with_context(|| format!("cannot create {}", path.display()))
-}
-
 pub fn run(args: SimulateArgs) -> Result<()> {
     let scenario =
         scenario::by_name(&args.scenario, args.seed.unwrap_or(0)).with_context(|| {
@@ -105,7 +99,7 @@ pub fn run(args: SimulateArgs) -> Result<()> {
         other => bail!("unknown vehicle `{other}`; use bench or quarter-car"),
     });
     let recording = sim::run(&scenario, &options)?;
-    let file = create_output(&args.out, args.force)?;
+    let file = create_output(&args.out, args.force).map_err(anyhow::Error::msg)?;
     let metadata = [
         ("scenario", scenario.name.clone()),
         ("description", scenario.description.clone()),
