@@ -1,17 +1,16 @@
 #!/usr/bin/env bash
 # Runs every test of the project on a fresh machine: installs what the tests
-# need (Debian's libclang-dev for the `fmi` crate's bindgen, a project-local
+# need (the Debian packages of .ci/system-packages.sh, a project-local
 # Python virtual environment with fmpy and pytest), builds the FMU, runs the
 # Rust tests and the Python tests. Fails when any test fails.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
-if ! ls /usr/lib/llvm-*/lib/libclang*.so* >/dev/null 2>&1; then
-    echo "== installing libclang-dev (bindgen of the fmi crate needs it)"
-    if [ "$(id -u)" = 0 ]; then SUDO=""; else SUDO="sudo"; fi
-    $SUDO apt-get update -qq
-    DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq libclang-dev >/dev/null
-fi
+# Debian packages (libclang-dev for the fmi crate's bindgen, ...): one helper,
+# shared with .ci/run, detects each by what is really loaded.
+# shellcheck source=../.ci/system-packages.sh
+source .ci/system-packages.sh
+ensure_system_packages
 
 if [ -d tests/python ]; then
     if [ ! -x .venv/bin/python ]; then

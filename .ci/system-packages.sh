@@ -1,0 +1,71 @@
+#!/usr/bin/env bash
+# The Debian packages the build and the tests need, each detected by what is
+# really used rather than by a loose file glob. Sourced by `.ci/run` and
+# `tests/run_all.sh` so that the two can never disagree; run directly it
+# installs whatever is missing (`bash .ci/system-packages.sh`).
+#
+# Why the care: the machine image ships `libclang-cpp.so.14` but not libclang
+# itself, so a glob like `libclang*.so*` answers "present" while bindgen (the
+# `fmi` crate's build) finds nothing to load.
+
+# The directories clang-sys searches on Debian, unless LIBCLANG_PATH is set.
+libclang_search_dirs() {
+    if [ -n "${LIBCLANG_PATH:-}" ]; then
+        echo "$LIBCLANG_PATH"
+        return
+    fi
+    local d
+    for d in /usr/lib/llvm-*/lib /usr/lib/x86_64-linux-gnu /usr/lib/aarch64-linux-gnu /usr/lib /usr/local/lib; do
+        [ -d "$d" ] && echo "$d"
+    done
+}
+
+# True when one of the directories (default: libclang_search_dirs) holds a
+# library bindgen can load: `libclang.so`, `libclang.so.N`, `libclang-N.so`
+# or `libclang-N.so.M`. `libclang-cpp.so.*` is the C++ library, not libclang.
+libclang_present() {
+    local dirs=("$@") d f name
+    if [ ${#dirs[@]} -eq 0 ]; then
+        mapfile -t dirs < <(libclang_search_dirs)
+    fi
+    for d in "${dirs[@]}"; do
+        for f in "$d"/libclang.so "$d"/libclang.so.* "$d"/libclang-[0-9]*.so "$d"/libclang-[0-9]*.so.*; do
+            [ -e "$f" ] || continue
+            name=${f##*/}
+            case "$name" in
+                libclang.so | libclang.so.[0-9]* | libclang-[0-9]*.so | libclang-[0-9]*.so.[0-9]*) return 0 ;;
+            esac
+        done
+    done
+    return 1
+}
+
+# apt-get install as root, or through sudo.
+apt_install() {
+    local sudo=""
+    [ "$(id -u)" = 0 ] || sudo="sudo"
+    if [ -z "${_APT_UPDATED:-}" ]; then
+        $sudo apt-get update -qq
+        _APT_UPDATED=1
+    fi
+    echo "== installing Debian packages: $*"
+    DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq --no-install-recommends "$@" >/dev/null
+}
+
+# Install what the build and the tests need and is not there; fail if it is
+# still missing afterwards (a silent half-install is what this file prevents).
+ensure_system_packages() {
+    local missing=()
+    libclang_present || missing+=(libclang-dev)
+    [ ${#missing[@]} -eq 0 ] || apt_install "${missing[@]}"
+    if ! libclang_present; then
+        echo "error: libclang (libclang.so or libclang-N.so) still not found after installing libclang-dev;" \
+            "set LIBCLANG_PATH to the directory that holds it" >&2
+        return 1
+    fi
+}
+
+if [ "${BASH_SOURCE[0]}" = "$0" ]; then
+    set -euo pipefail
+    ensure_system_packages
+fi
