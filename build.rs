@@ -2,23 +2,20 @@
 //!
 //! On every build of the package (`cargo build`, `cargo test`, ...) this
 //! script runs a nested `cargo build --lib --release --no-default-features`
-//! of the same package into `target/fmu-build`, then zips the cdylib with the
-//! model description (generated from `src/fmi/variables.rs`, the same table
-//! the library uses at run time) and the documentation. The nested build is
-//! marked with `MRPEDAL_FMU_NESTED` so it does not recurse, and runs without
-//! the outer build's `CARGO_*` variables. `rerun-if-changed` covers every
-//! input (sources, manifest, lock file, documentation template), and the
-//! nested cargo decides itself what to rebuild: the FMU cannot be stale.
+//! of the same package into `target/fmu-build`, loads the cdylib it built and
+//! asks it for its model description and documentation page (exported
+//! functions `mrpedal_fmu_*`, as cargo-fmi extracts metadata from the built
+//! library), then zips the three. The XML therefore comes from the very
+//! binary it is packed with. The nested build is marked with
+//! `MRPEDAL_FMU_NESTED` so it does not recurse, runs without the outer
+//! build's `CARGO_*` variables except the job server's, and cargo decides
+//! itself what to rebuild: `rerun-if-changed` covers every input, so the FMU
+//! cannot be stale.
 
+use std::ffi::{CStr, c_char};
 use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::process::Command;
-
-#[allow(dead_code, clippy::too_many_arguments)]
-mod description {
-    include!("src/fmi/variables.rs");
-    include!("src/fmi/xml.rs");
-}
 
 const NESTED: &str = "MRPEDAL_FMU_NESTED";
 
@@ -27,25 +24,18 @@ fn main() {
         println!("cargo:rerun-if-changed={input}");
     }
     println!("cargo:rerun-if-env-changed={NESTED}");
-    if std::env::var_os(NESTED).is_some() {
-        return;
-    }
     let manifest_dir = PathBuf::from(std::env::var("CARGO_MANIFEST_DIR").expect("cargo sets it"));
     let target_dir = target_dir(&manifest_dir);
     let fmu_dir = target_dir.join("fmu");
     let fmu = fmu_dir.join("MRBrakePedal.fmu");
     // Tests find the archive through this.
     println!("cargo:rustc-env=MRPEDAL_FMU={}", fmu.display());
+    if std::env::var_os(NESTED).is_some() {
+        return;
+    }
 
     let library = nested_build(&manifest_dir, &target_dir.join("fmu-build"));
-    let version = std::env::var("CARGO_PKG_VERSION").expect("cargo sets it");
-    let (xml, guid) = description::model_description(&version);
-    let template = std::fs::read_to_string(manifest_dir.join("fmu/documentation/index.html"))
-        .expect("fmu/documentation/index.html");
-    let html = template
-        .replace("@VERSION@", &version)
-        .replace("@GUID@", &guid)
-        .replace("@VARIABLES@", &variables_html());
+    let (xml, html) = texts_from(&library);
     let binary = std::fs::read(&library).expect("the nested build's cdylib");
     std::fs::create_dir_all(&fmu_dir).expect("target/fmu");
     let partial = fmu_dir.join(format!("MRBrakePedal.fmu.{}.part", std::process::id()));
@@ -85,8 +75,9 @@ fn nested_build(manifest_dir: &Path, target: &Path) -> PathBuf {
         .arg(target);
     for (key, _) in std::env::vars_os() {
         let key = key.to_string_lossy();
-        // CARGO_HOME says where the registry is: the nested cargo needs it.
-        if (key.starts_with("CARGO_") && key != "CARGO_HOME")
+        // CARGO_HOME says where the registry is; CARGO_MAKEFLAGS hands over
+        // the outer build's job server, so both builds share the cores.
+        if (key.starts_with("CARGO_") && key != "CARGO_HOME" && key != "CARGO_MAKEFLAGS")
             || key.starts_with("RUSTC_")
             || key == "RUSTC_WRAPPER"
             || key == "RUSTC_WORKSPACE_WRAPPER"
@@ -144,74 +135,21 @@ fn pack(path: &Path, xml: &str, binary: &[u8], html: &str) {
     zip.finish().expect("finish the archive");
 }
 
-fn variables_html() -> String {
-    use description::{Causality, Kind, Variability};
-    let mut rows = String::new();
-    for (vr, v) in description::variables().iter().enumerate() {
-        let causality = match v.causality {
-            Causality::Input => "input",
-            Causality::Output => "output",
-            Causality::Parameter => "parameter",
+/// The model description and the documentation page the library reports.
+fn texts_from(library: &Path) -> (String, String) {
+    type Text = unsafe extern "C" fn() -> *const c_char;
+    // SAFETY: the library this package just built; its initialisers are
+    // Rust statics, and the two functions return NUL-terminated strings
+    // owned by the library, copied before it is unloaded.
+    unsafe {
+        let lib = libloading::Library::new(library).expect("load the nested build's cdylib");
+        let text = |symbol: &[u8]| -> String {
+            let f: libloading::Symbol<Text> = lib.get(symbol).expect("an mrpedal_fmu_* export");
+            CStr::from_ptr(f()).to_str().expect("UTF-8").to_owned()
         };
-        let variability = match v.variability {
-            Variability::Fixed => "fixed",
-            Variability::Tunable => "tunable",
-            Variability::Discrete => "discrete",
-            Variability::Continuous => "continuous",
-        };
-        let (kind, unit, start, range) = match v.kind {
-            Kind::Real {
-                unit,
-                start,
-                min,
-                max,
-                ..
-            } => (
-                "Real",
-                unit.to_string(),
-                start
-                    .map(|s| s.to_string())
-                    .unwrap_or("(calculated)".into()),
-                format!("{min} … {max}"),
-            ),
-            Kind::Integer { start, min, max } => (
-                "Integer",
-                String::new(),
-                start.to_string(),
-                format!("{min} … {max}"),
-            ),
-            Kind::Boolean { start } => (
-                "Boolean",
-                String::new(),
-                start
-                    .map(|s| s.to_string())
-                    .unwrap_or("(calculated)".into()),
-                String::new(),
-            ),
-            Kind::Enumeration { start } => (
-                "Enumeration",
-                String::new(),
-                description::CONTROLLER_MODES[(start - 1) as usize]
-                    .0
-                    .to_string(),
-                "1 … 5".into(),
-            ),
-            Kind::String { start } => (
-                "String",
-                String::new(),
-                format!("\"{start}\""),
-                String::new(),
-            ),
-        };
-        let description = v
-            .description
-            .replace('&', "&amp;")
-            .replace('<', "&lt;")
-            .replace('>', "&gt;");
-        rows.push_str(&format!(
-            "<tr><td>{vr}</td><td><code>{}</code></td><td>{causality}</td><td>{variability}</td><td>{kind}</td><td>{unit}</td><td>{start}</td><td>{range}</td><td>{description}</td></tr>\n",
-            v.name
-        ));
+        (
+            text(b"mrpedal_fmu_model_description"),
+            text(b"mrpedal_fmu_documentation"),
+        )
     }
-    rows
 }

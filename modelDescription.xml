@@ -2,7 +2,7 @@
 <fmiModelDescription
   fmiVersion="2.0"
   modelName="MRBrakePedal"
-  guid="{c675b9ac-dcac-d155-0f12-3fc670623ff0}"
+  guid="{c751ab90-e4ef-d0e9-40a5-b085d40801a8}"
   description="Magnetorheological-damper brake pedal simulator for brake-by-wire cars (Wang et al.): pedal, gears, overrunning clutch, disk MR damper, PWM-driven coil, sensors and the RTZRC controller with its comparison modes"
   author="mrpedal developers"
   version="0.1.0"
@@ -92,7 +92,7 @@
     </Unit>
   </UnitDefinitions>
   <TypeDefinitions>
-    <SimpleType name="ControllerMode" description="controller of the pedal simulator (MODEL.md section 6)">
+    <SimpleType name="ControllerMode" description="controller of the pedal simulator (docs/model.md section 6)">
       <Enumeration>
         <Item name="open-loop" value="1" description="without control algorithm: duty from Eq. 14 directly, no RTZ, no current tracking"/>
         <Item name="rtzrc" value="2" description="the paper's controller: return-to-zero (Eq. 15) plus real-time current tracking (Eq. 12)"/>
@@ -223,7 +223,7 @@
     <ScalarVariable
       name="controller_mode"
       valueReference="12"
-      description="which controller runs: open-loop, rtzrc (the paper's), pid, rtz-only, tracking-only"
+      description="which controller runs: open-loop, rtzrc, pid, rtz-only, tracking-only (docs/model.md §6)"
       causality="parameter"
       variability="fixed">
       <Enumeration declaredType="ControllerMode" start="2" min="1" max="5"/>
@@ -664,7 +664,7 @@
     <ScalarVariable
       name="enable_spring"
       valueReference="61"
-      description="switch the torsion return spring on (F = k*s, both directions, Eq. 5-8)"
+      description="switch on: torsion return spring on the pedal shaft, F = k·s, in both directions (Eq. 5-8)"
       causality="parameter"
       variability="fixed">
       <Boolean start="true"/>
@@ -673,7 +673,7 @@
     <ScalarVariable
       name="enable_friction"
       valueReference="62"
-      description="switch the Coulomb friction of bearings and rotary rings on (about 16 N, Fig. 5(a))"
+      description="switch on: Coulomb friction of bearings and rotary rings, opposing motion in both directions, rate-independent pre-sliding (Fig. 5(a))"
       causality="parameter"
       variability="fixed">
       <Boolean start="true"/>
@@ -682,7 +682,7 @@
     <ScalarVariable
       name="enable_viscous"
       valueReference="63"
-      description="switch the viscous torque of the MR fluid on (Eq. 3, second term)"
+      description="switch on: viscous torque of the MR fluid while the clutch is engaged, the second term of Eq. 3"
       causality="parameter"
       variability="fixed">
       <Boolean start="true"/>
@@ -691,7 +691,7 @@
     <ScalarVariable
       name="enable_coil_lag"
       valueReference="64"
-      description="switch the L/R lag of the coil current on (Eq. 9-10); off: I = U*d/R at once"
+      description="switch on: L/R lag of the coil current behind the PWM average voltage (Eq. 9-10); off: I = U·d/R at once"
       causality="parameter"
       variability="fixed">
       <Boolean start="true"/>
@@ -700,7 +700,7 @@
     <ScalarVariable
       name="enable_hysteresis"
       valueReference="65"
-      description="switch the magnetic hysteresis on (falling-current force above rising, no remanence)"
+      description="switch on: magnetic hysteresis: force on falling current above rising current, no remanence at 0 A (Fig. 5(c), Fig. 7)"
       causality="parameter"
       variability="fixed">
       <Boolean start="true"/>
@@ -709,7 +709,7 @@
     <ScalarVariable
       name="enable_thermal"
       valueReference="66"
-      description="switch the coil resistance rise with Joule heating on (copper, first-order thermal mass)"
+      description="switch on: coil resistance rising with Joule heating (copper, first-order thermal mass)"
       causality="parameter"
       variability="fixed">
       <Boolean start="false"/>
@@ -718,7 +718,7 @@
     <ScalarVariable
       name="enable_inertia"
       valueReference="67"
-      description="switch the inertia of pedal, gears and rotor on"
+      description="switch on: inertia of pedal, gears and rotor as an equivalent mass at the force point; rotor only while the clutch is engaged"
       causality="parameter"
       variability="fixed">
       <Boolean start="true"/>
@@ -730,7 +730,7 @@
       description="return spring stiffness at the force point (spring effect)"
       causality="parameter"
       variability="tunable">
-      <Real unit="N/m" start="100" min="-1000000" max="1000000"/>
+      <Real unit="N/m" start="100" min="0" max="1000000"/>
     </ScalarVariable>
     <!-- index 70 -->
     <ScalarVariable
@@ -739,7 +739,7 @@
       description="sliding friction force at the pedal (friction effect)"
       causality="parameter"
       variability="tunable">
-      <Real unit="N" start="15" min="-10000" max="10000"/>
+      <Real unit="N" start="15" min="0" max="10000"/>
     </ScalarVariable>
     <!-- index 71 -->
     <ScalarVariable
@@ -757,7 +757,7 @@
       description="apparent viscosity eta of the MR fluid (viscous effect)"
       causality="parameter"
       variability="tunable">
-      <Real unit="Pa.s" start="0.24" min="-1000" max="1000"/>
+      <Real unit="Pa.s" start="0.24" min="0" max="1000"/>
     </ScalarVariable>
     <!-- index 73 -->
     <ScalarVariable
@@ -820,7 +820,7 @@
       description="pedal arm and shaft as an equivalent mass at the force point (inertia effect)"
       causality="parameter"
       variability="tunable">
-      <Real unit="kg" start="0.22" min="-1000" max="1000"/>
+      <Real unit="kg" start="0.22" min="0" max="1000"/>
     </ScalarVariable>
     <!-- index 80 -->
     <ScalarVariable
@@ -829,7 +829,7 @@
       description="rotor and gears as an equivalent mass at the force point while the clutch is engaged (inertia effect)"
       causality="parameter"
       variability="tunable">
-      <Real unit="kg" start="0.33" min="-1000" max="1000"/>
+      <Real unit="kg" start="0.33" min="0" max="1000"/>
     </ScalarVariable>
     <!-- index 81 -->
     <ScalarVariable

@@ -1,13 +1,14 @@
-//! The catalogue of switchable physical effects (MODEL.md §9).
+//! The catalogue of switchable physical effects (docs/model.md §9).
 //!
 //! Each effect is one named part of the plant that can be switched on or off
-//! independently; its parameters live in [`crate::params::PlantParams`].
-//! The catalogue here is what `mrpedal effects`, the FMU variables
-//! `enable_<effect>` and the measurement workflow all read.
+//! independently. Its switch and its parameters are entries of the parameter
+//! registry ([`crate::params::registry`]) that name the effect; the catalogue
+//! here is what `mrpedal effects`, the FMU variables `enable_<effect>` and
+//! the measurement workflow all read.
 
 use serde::{Deserialize, Serialize};
 
-use crate::params::PlantParams;
+use crate::params::registry::{self, Param};
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
@@ -19,17 +20,6 @@ pub enum Effect {
     Hysteresis,
     Thermal,
     Inertia,
-}
-
-/// One parameter of an effect, for listings and for fitting.
-#[derive(Clone, Copy, Debug)]
-pub struct EffectParameter {
-    /// Path in the parameter file, e.g. `plant.spring.stiffness`.
-    pub path: &'static str,
-    pub unit: &'static str,
-    pub description: &'static str,
-    pub get: fn(&PlantParams) -> f64,
-    pub set: fn(&mut PlantParams, f64),
 }
 
 impl Effect {
@@ -88,17 +78,9 @@ impl Effect {
         }
     }
 
-    /// The parameters that belong to this effect.
-    pub fn parameters(self) -> &'static [EffectParameter] {
-        match self {
-            Effect::Spring => &SPRING,
-            Effect::Friction => &FRICTION,
-            Effect::Viscous => &VISCOUS,
-            Effect::CoilLag => &COIL_LAG,
-            Effect::Hysteresis => &HYSTERESIS,
-            Effect::Thermal => &THERMAL,
-            Effect::Inertia => &INERTIA,
-        }
+    /// The parameters that belong to this effect (its switch excluded).
+    pub fn parameters(self) -> Vec<&'static Param> {
+        registry::effect_parameters(self).collect()
     }
 
     /// Parses a comma-separated list like `spring,friction`; `none` or an empty string is no effect, `all` every effect.
@@ -133,105 +115,6 @@ impl std::fmt::Display for Effect {
     }
 }
 
-macro_rules! param {
-    ($path:literal, $unit:literal, $desc:literal, $($field:ident).+) => {
-        EffectParameter {
-            path: $path,
-            unit: $unit,
-            description: $desc,
-            get: |p| p.$($field).+,
-            set: |p, v| p.$($field).+ = v,
-        }
-    };
-}
-
-static SPRING: [EffectParameter; 1] = [param!(
-    "plant.spring.stiffness",
-    "N/m",
-    "return spring stiffness at the force point",
-    spring.stiffness
-)];
-static FRICTION: [EffectParameter; 2] = [
-    param!(
-        "plant.friction.force",
-        "N",
-        "sliding friction force at the pedal",
-        friction.force
-    ),
-    param!(
-        "plant.friction.presliding_displacement",
-        "m",
-        "displacement over which friction builds up after a reversal",
-        friction.presliding_displacement
-    ),
-];
-static VISCOUS: [EffectParameter; 1] = [param!(
-    "plant.viscous.viscosity",
-    "Pa.s",
-    "apparent viscosity of the MR fluid",
-    viscous.viscosity
-)];
-static COIL_LAG: [EffectParameter; 1] = [param!(
-    "plant.coil.inductance",
-    "H",
-    "coil inductance (time constant L/R)",
-    coil.inductance
-)];
-static HYSTERESIS: [EffectParameter; 2] = [
-    param!(
-        "plant.hysteresis.weight",
-        "1",
-        "relative shift of the effective current between branches",
-        hysteresis.weight
-    ),
-    param!(
-        "plant.hysteresis.rate",
-        "1/A",
-        "how fast the branch changes with the current",
-        hysteresis.rate
-    ),
-];
-static THERMAL: [EffectParameter; 4] = [
-    param!(
-        "plant.thermal.temperature_coefficient",
-        "1/K",
-        "relative change of coil resistance per kelvin",
-        thermal.temperature_coefficient
-    ),
-    param!(
-        "plant.thermal.thermal_resistance",
-        "K/W",
-        "thermal resistance coil to ambient",
-        thermal.thermal_resistance
-    ),
-    param!(
-        "plant.thermal.heat_capacity",
-        "J/K",
-        "heat capacity of the coil",
-        thermal.heat_capacity
-    ),
-    param!(
-        "plant.thermal.initial_temperature_rise",
-        "K",
-        "coil temperature above the reference at the start",
-        thermal.initial_temperature_rise
-    ),
-];
-static INERTIA: [EffectParameter; 2] = [
-    param!(
-        "plant.inertia.pedal_mass",
-        "kg",
-        "pedal arm and shaft as an equivalent mass at the force point",
-        inertia.pedal_mass
-    ),
-    param!(
-        "plant.inertia.rotor_mass",
-        "kg",
-        "rotor and gears as an equivalent mass while the clutch is engaged",
-        inertia.rotor_mass
-    ),
-];
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -251,14 +134,18 @@ mod tests {
     }
 
     #[test]
-    fn parameter_accessors_reach_the_right_fields() {
-        let mut p = PlantParams::default();
+    fn catalogue_order_is_the_discriminant_order() {
+        for (k, e) in Effect::ALL.into_iter().enumerate() {
+            assert_eq!(e as usize, k, "{e}");
+        }
+    }
+
+    #[test]
+    fn every_effect_has_a_switch_and_parameters() {
         for e in Effect::ALL {
-            for param in e.parameters() {
-                let v = (param.get)(&p) * 1.5 + 0.25;
-                (param.set)(&mut p, v);
-                assert_eq!((param.get)(&p), v, "{}", param.path);
-            }
+            let switch = format!("enable_{}", e.name());
+            assert!(registry::find(&switch).is_some(), "{switch}");
+            assert!(!e.parameters().is_empty(), "{e} has no parameters");
         }
     }
 }

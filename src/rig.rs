@@ -29,11 +29,6 @@ impl Rig {
         }
     }
 
-    /// Back to the state after `new`, with the same seed.
-    pub fn reset(&mut self) {
-        *self = Self::new(self.noise);
-    }
-
     /// Take new noise levels; a new seed restarts the generator.
     pub fn set_noise(&mut self, noise: RigNoise) {
         if noise.seed != self.noise.seed {

@@ -148,7 +148,7 @@ impl PedalSystem {
             return Err(ParamError {
                 name: "controller.pwm_period".into(),
                 value: params.controller.pwm_period,
-                reason: "cannot change during a run (reset first)",
+                reason: "cannot change during a run (reset first)".into(),
             });
         }
         self.params = params;

@@ -11,7 +11,7 @@ use mrpedal::scenario;
 use mrpedal::sim::{self, RunOptions};
 
 fn mode_value(mode: ControllerMode) -> i32 {
-    mrpedal::fmi::access::mode_value(mode)
+    mode.code()
 }
 
 /// Runs `scenario` through the C API at step `h`, returning outputs at each sample.
@@ -136,11 +136,17 @@ fn the_state_machine_refuses_calls_out_of_sequence_and_logs_them() {
     // DoStep before initialization.
     assert_eq!(f.step(0.001), fmi2Error);
     assert!(f.log.last().contains("not allowed"), "{}", f.log.last());
-    // In the error state only recovery calls work.
+    // In the error state only reading, FMU states and recovery calls work.
     unsafe {
         assert_eq!(fmi2EnterInitializationMode(f.c), fmi2Error);
+        assert_eq!(fmi2SetReal(f.c, &vr("pid_kp"), 1, &2.0), fmi2Error);
+        assert_eq!(
+            fmi2SetReal(f.c, std::ptr::null(), 0, std::ptr::null()),
+            fmi2Error
+        );
         let mut state: fmi2FMUstate = std::ptr::null_mut();
-        assert_eq!(fmi2GetFMUstate(f.c, &mut state), fmi2Error);
+        assert_eq!(fmi2GetFMUstate(f.c, &mut state), fmi2OK);
+        assert_eq!(fmi2FreeFMUstate(f.c, &mut state), fmi2OK);
         assert_eq!(fmi2Reset(f.c), fmi2OK);
     }
     f.init();
@@ -167,7 +173,8 @@ fn the_state_machine_refuses_calls_out_of_sequence_and_logs_them() {
         .iter()
         .filter(|m| m.0 == fmi2Error)
         .count();
-    assert_eq!(errors, 6);
+    // Every refused call above, each logged once.
+    assert_eq!(errors, 7);
 }
 
 #[test]
@@ -445,8 +452,15 @@ fn reset_gives_a_fresh_run() {
     assert_eq!(f.set_real("pid_kp", 3.0), fmi2OK);
     drive(&mut f, 100);
     unsafe { assert_eq!(fmi2Reset(f.c), fmi2OK) };
-    assert_eq!(f.get_real("pid_kp"), 1.0);
+    // Nothing is readable before initialization (FMI 2.0 state table).
+    let mut kp = 0.0;
+    assert_eq!(
+        unsafe { fmi2GetReal(f.c, &vr("pid_kp"), 1, &mut kp) },
+        fmi2Error
+    );
+    unsafe { assert_eq!(fmi2Reset(f.c), fmi2OK) };
     f.init();
+    assert_eq!(f.get_real("pid_kp"), 1.0);
     assert_eq!(bits(&fresh), bits(&drive(&mut f, 600)));
 }
 

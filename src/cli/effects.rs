@@ -1,27 +1,27 @@
-//! `mrpedal effects`: the switchable effects of MODEL.md §9.
+//! `mrpedal effects`: the switchable effects of docs/model.md §9.
 
 use anyhow::Result;
 use serde_json::json;
 
 use crate::effects::Effect;
-use crate::params::PlantParams;
+use crate::params::SystemParams;
 
 use super::EffectsArgs;
 
 pub fn run(args: EffectsArgs) -> Result<()> {
-    let defaults = PlantParams::default();
+    let defaults = SystemParams::default();
     if args.json {
         let list: Vec<_> = Effect::ALL
             .iter()
             .map(|&e| {
                 json!({
                     "effect": e.name(),
-                    "enabled_by_default": defaults.effects.get(e),
+                    "enabled_by_default": defaults.plant.effects.get(e),
                     "description": e.description(),
                     "parameters": e.parameters().iter().map(|p| json!({
                         "name": p.path,
-                        "unit": p.unit,
-                        "default": (p.get)(&defaults),
+                        "unit": p.unit(),
+                        "default": p.get(&defaults),
                         "description": p.description,
                     })).collect::<Vec<_>>(),
                 })
@@ -31,7 +31,7 @@ pub fn run(args: EffectsArgs) -> Result<()> {
         return Ok(());
     }
     for e in Effect::ALL {
-        let state = if defaults.effects.get(e) {
+        let state = if defaults.plant.effects.get(e) {
             "on "
         } else {
             "off"
@@ -41,8 +41,8 @@ pub fn run(args: EffectsArgs) -> Result<()> {
             println!(
                 "    {:<42} {:>12} {:<5} {}",
                 p.path,
-                format!("{}", (p.get)(&defaults)),
-                p.unit,
+                format!("{}", p.get(&defaults).unwrap_or_default()),
+                p.unit(),
                 p.description
             );
         }

@@ -10,23 +10,21 @@ use crate::params::ControllerParams;
 pub use bpcc::Bpcc;
 
 /// Which controller runs (MODEL.md §6, the paper's Figs. 12–13).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize, Default)]
+///
+/// The names (`open-loop`, `rtzrc`, ...) are the kebab-case of the variants,
+/// in files, on the command line and in the FMU's enumeration.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
 pub enum ControllerMode {
     /// "Without control algorithm": duty from Eq. 14 directly, no RTZ, no tracking.
-    #[serde(rename = "open-loop")]
     OpenLoop,
     /// The paper's controller: RTZ (Eq. 15) plus real-time current tracking (Eq. 12).
-    #[default]
-    #[serde(rename = "rtzrc")]
     Rtzrc,
     /// PID on the current error, with RTZ, anti-windup and integrator reset.
-    #[serde(rename = "pid")]
     Pid,
     /// RTZ alone.
-    #[serde(rename = "rtz-only")]
     RtzOnly,
     /// Current tracking alone.
-    #[serde(rename = "tracking-only")]
     TrackingOnly,
 }
 
@@ -46,6 +44,34 @@ impl ControllerMode {
             ControllerMode::Pid => "pid",
             ControllerMode::RtzOnly => "rtz-only",
             ControllerMode::TrackingOnly => "tracking-only",
+        }
+    }
+
+    /// The FMU's code of the mode: its 1-based position in [`Self::ALL`].
+    pub fn code(self) -> i32 {
+        Self::ALL.iter().position(|&m| m == self).expect("in ALL") as i32 + 1
+    }
+
+    pub fn from_code(code: i32) -> Option<Self> {
+        usize::try_from(code - 1)
+            .ok()
+            .and_then(|k| Self::ALL.get(k).copied())
+    }
+
+    /// One line: what the mode does (docs/model.md §6).
+    pub fn description(self) -> &'static str {
+        match self {
+            ControllerMode::OpenLoop => {
+                "without control algorithm: duty from Eq. 14 directly, no RTZ, no current tracking"
+            }
+            ControllerMode::Rtzrc => {
+                "the paper's controller: return-to-zero (Eq. 15) plus real-time current tracking (Eq. 12)"
+            }
+            ControllerMode::Pid => {
+                "PID on the current error with RTZ, anti-windup and integrator reset on RTZ"
+            }
+            ControllerMode::RtzOnly => "return-to-zero alone",
+            ControllerMode::TrackingOnly => "real-time current tracking alone",
         }
     }
 
@@ -129,11 +155,6 @@ impl Controller {
             previous_error: 0.0,
             last: ControlOutput::default(),
         }
-    }
-
-    /// Forget the past (as at power-up); parameters stay.
-    pub fn reset(&mut self) {
-        *self = Self::new(self.params);
     }
 
     /// Take new tunable parameters without losing the controller's memory.
@@ -260,6 +281,7 @@ mod tests {
             assert_eq!(ControllerMode::from_name(m.name()), Some(m));
             let json = serde_json::to_string(&m).unwrap();
             assert_eq!(json, format!("\"{}\"", m.name()));
+            assert_eq!(ControllerMode::from_code(m.code()), Some(m));
         }
     }
 }

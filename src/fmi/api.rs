@@ -17,7 +17,8 @@ use std::os::raw::c_char;
 use std::panic::{AssertUnwindSafe, catch_unwind};
 use std::sync::RwLock;
 
-use super::instance::{self, Answer, Category, Instance, Logger, Machine, Refusal, Snapshot};
+use super::instance::{self, Answer, Category, Instance, Logger, Refusal, Snapshot};
+use super::states::Function;
 use super::types::*;
 
 static LIVE: RwLock<BTreeSet<usize>> = RwLock::new(BTreeSet::new());
@@ -43,11 +44,12 @@ fn panic_text(payload: &(dyn std::any::Any + Send)) -> String {
         .unwrap_or_else(|| "unknown panic".into())
 }
 
-/// Runs `f` on the live instance `c`: refusals and panics are logged and
-/// put the instance into the error state.
+/// Runs `f` on the live instance `c` if the state table allows `function`
+/// in its present state: refusals and panics are logged and put the
+/// instance into the error state.
 fn with_instance(
     c: fmi2Component,
-    function: &'static str,
+    function: Function,
     f: impl FnOnce(&mut Instance) -> Answer,
 ) -> fmi2Status {
     if !is_live(c) {
@@ -59,9 +61,12 @@ fn with_instance(
         // forbids using one instance from two threads at once.
         let inst = unsafe { &mut *p };
         if inst.logs_calls() {
-            inst.log(fmi2OK, Category::Calls, function);
+            inst.log(fmi2OK, Category::Calls, function.name());
         }
-        f(inst)
+        match function.refusal(inst.machine) {
+            Some(message) => Err(Refusal(message)),
+            None => f(inst),
+        }
     }));
     // SAFETY: as above; the closure's borrow has ended.
     let inst = unsafe { &mut *p };
@@ -69,12 +74,13 @@ fn with_instance(
         Ok(Ok(status)) => return status,
         Ok(Err(Refusal(message))) => message,
         Err(payload) => format!(
-            "{function}: internal error ({}); the instance is in the error state",
+            "{}: internal error ({}); the instance is in the error state",
+            function.name(),
             panic_text(payload.as_ref())
         ),
     };
     let _ = catch_unwind(AssertUnwindSafe(|| {
-        inst.machine = Machine::Error;
+        inst.machine = instance::Machine::Error;
         inst.log(fmi2Error, Category::Error, &outcome);
     }));
     fmi2Error
@@ -116,6 +122,27 @@ unsafe fn c_str<'a>(p: *const c_char) -> Option<&'a CStr> {
     }
 }
 
+// ---------------------------------------------------------------- packaging
+
+/// `modelDescription.xml` of this binary, for `build.rs`, which packs the
+/// FMU from the freshly built library so the archive cannot disagree with it.
+#[unsafe(no_mangle)]
+pub extern "C" fn mrpedal_fmu_model_description() -> *const c_char {
+    static XML: std::sync::LazyLock<std::ffi::CString> = std::sync::LazyLock::new(|| {
+        std::ffi::CString::new(super::model_description_xml()).unwrap_or_default()
+    });
+    XML.as_ptr()
+}
+
+/// `documentation/index.html` of this binary, for `build.rs`.
+#[unsafe(no_mangle)]
+pub extern "C" fn mrpedal_fmu_documentation() -> *const c_char {
+    static HTML: std::sync::LazyLock<std::ffi::CString> = std::sync::LazyLock::new(|| {
+        std::ffi::CString::new(super::documentation_html()).unwrap_or_default()
+    });
+    HTML.as_ptr()
+}
+
 // ---------------------------------------------------------------- common
 
 #[unsafe(no_mangle)]
@@ -135,7 +162,7 @@ pub unsafe extern "C" fn fmi2SetDebugLogging(
     nCategories: usize,
     categories: *const fmi2String,
 ) -> fmi2Status {
-    with_instance(c, "fmi2SetDebugLogging", |inst| {
+    with_instance(c, Function::fmi2SetDebugLogging, |inst| {
         let list = unsafe { slice(categories, nCategories) }
             .ok_or_else(|| null("fmi2SetDebugLogging", "categories"))?;
         let mut names = Vec::with_capacity(list.len());
@@ -234,7 +261,7 @@ pub unsafe extern "C" fn fmi2SetupExperiment(
     stopTimeDefined: fmi2Boolean,
     stopTime: fmi2Real,
 ) -> fmi2Status {
-    with_instance(c, "fmi2SetupExperiment", |inst| {
+    with_instance(c, Function::fmi2SetupExperiment, |inst| {
         inst.setup_experiment(
             (toleranceDefined != fmi2False).then_some(tolerance),
             startTime,
@@ -245,26 +272,26 @@ pub unsafe extern "C" fn fmi2SetupExperiment(
 
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2EnterInitializationMode(c: fmi2Component) -> fmi2Status {
-    with_instance(c, "fmi2EnterInitializationMode", |inst| {
+    with_instance(c, Function::fmi2EnterInitializationMode, |inst| {
         inst.enter_initialization_mode()
     })
 }
 
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2ExitInitializationMode(c: fmi2Component) -> fmi2Status {
-    with_instance(c, "fmi2ExitInitializationMode", |inst| {
+    with_instance(c, Function::fmi2ExitInitializationMode, |inst| {
         inst.exit_initialization_mode()
     })
 }
 
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2Terminate(c: fmi2Component) -> fmi2Status {
-    with_instance(c, "fmi2Terminate", |inst| inst.terminate())
+    with_instance(c, Function::fmi2Terminate, |inst| inst.terminate())
 }
 
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2Reset(c: fmi2Component) -> fmi2Status {
-    with_instance(c, "fmi2Reset", |inst| inst.reset())
+    with_instance(c, Function::fmi2Reset, |inst| inst.reset())
 }
 
 // ---------------------------------------------------------------- get / set
@@ -278,7 +305,7 @@ macro_rules! getter {
             nvr: usize,
             value: *mut $t,
         ) -> fmi2Status {
-            with_instance(c, stringify!($fname), |inst| {
+            with_instance(c, Function::$fname, |inst| {
                 let vrs =
                     unsafe { slice(vr, nvr) }.ok_or_else(|| null(stringify!($fname), "vr"))?;
                 let out = unsafe { slice_mut(value, nvr) }
@@ -301,7 +328,7 @@ pub unsafe extern "C" fn fmi2GetReal(
     nvr: usize,
     value: *mut fmi2Real,
 ) -> fmi2Status {
-    with_instance(c, "fmi2GetReal", |inst| {
+    with_instance(c, Function::fmi2GetReal, |inst| {
         let vrs = unsafe { slice(vr, nvr) }.ok_or_else(|| null("fmi2GetReal", "vr"))?;
         let out = unsafe { slice_mut(value, nvr) }.ok_or_else(|| null("fmi2GetReal", "value"))?;
         inst.get_real(vrs, out)
@@ -315,7 +342,7 @@ pub unsafe extern "C" fn fmi2GetInteger(
     nvr: usize,
     value: *mut fmi2Integer,
 ) -> fmi2Status {
-    with_instance(c, "fmi2GetInteger", |inst| {
+    with_instance(c, Function::fmi2GetInteger, |inst| {
         let vrs = unsafe { slice(vr, nvr) }.ok_or_else(|| null("fmi2GetInteger", "vr"))?;
         let out =
             unsafe { slice_mut(value, nvr) }.ok_or_else(|| null("fmi2GetInteger", "value"))?;
@@ -338,7 +365,7 @@ pub unsafe extern "C" fn fmi2GetString(
     nvr: usize,
     value: *mut fmi2String,
 ) -> fmi2Status {
-    with_instance(c, "fmi2GetString", |inst| {
+    with_instance(c, Function::fmi2GetString, |inst| {
         let vrs = unsafe { slice(vr, nvr) }.ok_or_else(|| null("fmi2GetString", "vr"))?;
         let out = unsafe { slice_mut(value, nvr) }.ok_or_else(|| null("fmi2GetString", "value"))?;
         inst.get_string(vrs, out)
@@ -352,7 +379,7 @@ pub unsafe extern "C" fn fmi2SetReal(
     nvr: usize,
     value: *const fmi2Real,
 ) -> fmi2Status {
-    with_instance(c, "fmi2SetReal", |inst| {
+    with_instance(c, Function::fmi2SetReal, |inst| {
         let vrs = unsafe { slice(vr, nvr) }.ok_or_else(|| null("fmi2SetReal", "vr"))?;
         let values = unsafe { slice(value, nvr) }.ok_or_else(|| null("fmi2SetReal", "value"))?;
         inst.set_real(vrs, values)
@@ -366,7 +393,7 @@ pub unsafe extern "C" fn fmi2SetInteger(
     nvr: usize,
     value: *const fmi2Integer,
 ) -> fmi2Status {
-    with_instance(c, "fmi2SetInteger", |inst| {
+    with_instance(c, Function::fmi2SetInteger, |inst| {
         let vrs = unsafe { slice(vr, nvr) }.ok_or_else(|| null("fmi2SetInteger", "vr"))?;
         let values = unsafe { slice(value, nvr) }.ok_or_else(|| null("fmi2SetInteger", "value"))?;
         inst.set_integer(vrs, values)
@@ -380,7 +407,7 @@ pub unsafe extern "C" fn fmi2SetBoolean(
     nvr: usize,
     value: *const fmi2Boolean,
 ) -> fmi2Status {
-    with_instance(c, "fmi2SetBoolean", |inst| {
+    with_instance(c, Function::fmi2SetBoolean, |inst| {
         let vrs = unsafe { slice(vr, nvr) }.ok_or_else(|| null("fmi2SetBoolean", "vr"))?;
         let values = unsafe { slice(value, nvr) }.ok_or_else(|| null("fmi2SetBoolean", "value"))?;
         let values: Vec<bool> = values.iter().map(|&b| b != fmi2False).collect();
@@ -395,7 +422,7 @@ pub unsafe extern "C" fn fmi2SetString(
     nvr: usize,
     value: *const fmi2String,
 ) -> fmi2Status {
-    with_instance(c, "fmi2SetString", |inst| {
+    with_instance(c, Function::fmi2SetString, |inst| {
         let vrs = unsafe { slice(vr, nvr) }.ok_or_else(|| null("fmi2SetString", "vr"))?;
         let values = unsafe { slice(value, nvr) }.ok_or_else(|| null("fmi2SetString", "value"))?;
         let values: Vec<Option<&CStr>> = values.iter().map(|&p| unsafe { c_str(p) }).collect();
@@ -446,12 +473,7 @@ pub unsafe extern "C" fn fmi2GetFMUstate(
     c: fmi2Component,
     FMUstate: *mut fmi2FMUstate,
 ) -> fmi2Status {
-    with_instance(c, "fmi2GetFMUstate", |inst| {
-        if inst.machine == Machine::Error {
-            return Err(Refusal(
-                "fmi2GetFMUstate is not allowed in the error state".into(),
-            ));
-        }
+    with_instance(c, Function::fmi2GetFMUstate, |inst| {
         let snapshot = inst.snapshot();
         store_state(inst, "fmi2GetFMUstate", FMUstate, snapshot)
     })
@@ -459,7 +481,7 @@ pub unsafe extern "C" fn fmi2GetFMUstate(
 
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2SetFMUstate(c: fmi2Component, FMUstate: fmi2FMUstate) -> fmi2Status {
-    with_instance(c, "fmi2SetFMUstate", |inst| {
+    with_instance(c, Function::fmi2SetFMUstate, |inst| {
         owned_state(inst, "fmi2SetFMUstate", FMUstate)?;
         // SAFETY: a live Box<Snapshot> of this instance.
         let snapshot = unsafe { &*(FMUstate as *const Snapshot) }.clone();
@@ -473,7 +495,7 @@ pub unsafe extern "C" fn fmi2FreeFMUstate(
     c: fmi2Component,
     FMUstate: *mut fmi2FMUstate,
 ) -> fmi2Status {
-    with_instance(c, "fmi2FreeFMUstate", |inst| {
+    with_instance(c, Function::fmi2FreeFMUstate, |inst| {
         if FMUstate.is_null() {
             return Ok(fmi2OK);
         }
@@ -500,7 +522,7 @@ pub unsafe extern "C" fn fmi2SerializedFMUstateSize(
     FMUstate: fmi2FMUstate,
     size: *mut usize,
 ) -> fmi2Status {
-    with_instance(c, "fmi2SerializedFMUstateSize", |inst| {
+    with_instance(c, Function::fmi2SerializedFMUstateSize, |inst| {
         owned_state(inst, "fmi2SerializedFMUstateSize", FMUstate)?;
         if size.is_null() || !size.is_aligned() {
             return Err(null("fmi2SerializedFMUstateSize", "size"));
@@ -519,7 +541,7 @@ pub unsafe extern "C" fn fmi2SerializeFMUstate(
     serializedState: *mut fmi2Byte,
     size: usize,
 ) -> fmi2Status {
-    with_instance(c, "fmi2SerializeFMUstate", |inst| {
+    with_instance(c, Function::fmi2SerializeFMUstate, |inst| {
         owned_state(inst, "fmi2SerializeFMUstate", FMUstate)?;
         // SAFETY: a live Box<Snapshot> of this instance.
         let bytes = instance::serialize(unsafe { &*(FMUstate as *const Snapshot) });
@@ -543,7 +565,7 @@ pub unsafe extern "C" fn fmi2DeSerializeFMUstate(
     size: usize,
     FMUstate: *mut fmi2FMUstate,
 ) -> fmi2Status {
-    with_instance(c, "fmi2DeSerializeFMUstate", |inst| {
+    with_instance(c, Function::fmi2DeSerializeFMUstate, |inst| {
         let bytes = unsafe { slice(serializedState as *const u8, size) }
             .ok_or_else(|| null("fmi2DeSerializeFMUstate", "serializedState"))?;
         let snapshot = instance::deserialize(bytes)
@@ -562,7 +584,7 @@ pub unsafe extern "C" fn fmi2GetDirectionalDerivative(
     _dvKnown: *const fmi2Real,
     _dvUnknown: *mut fmi2Real,
 ) -> fmi2Status {
-    with_instance(c, "fmi2GetDirectionalDerivative", |_| {
+    with_instance(c, Function::fmi2GetDirectionalDerivative, |_| {
         Err(Refusal(
             "fmi2GetDirectionalDerivative: not provided (providesDirectionalDerivative=false)"
                 .into(),
@@ -580,7 +602,7 @@ pub unsafe extern "C" fn fmi2SetRealInputDerivatives(
     _order: *const fmi2Integer,
     _value: *const fmi2Real,
 ) -> fmi2Status {
-    with_instance(c, "fmi2SetRealInputDerivatives", |_| {
+    with_instance(c, Function::fmi2SetRealInputDerivatives, |_| {
         Err(Refusal(
             "fmi2SetRealInputDerivatives: not supported (canInterpolateInputs=false)".into(),
         ))
@@ -595,7 +617,7 @@ pub unsafe extern "C" fn fmi2GetRealOutputDerivatives(
     _order: *const fmi2Integer,
     _value: *mut fmi2Real,
 ) -> fmi2Status {
-    with_instance(c, "fmi2GetRealOutputDerivatives", |_| {
+    with_instance(c, Function::fmi2GetRealOutputDerivatives, |_| {
         Err(Refusal(
             "fmi2GetRealOutputDerivatives: not supported (maxOutputDerivativeOrder=0)".into(),
         ))
@@ -609,18 +631,15 @@ pub unsafe extern "C" fn fmi2DoStep(
     communicationStepSize: fmi2Real,
     _noSetFMUStatePriorToCurrentPoint: fmi2Boolean,
 ) -> fmi2Status {
-    with_instance(c, "fmi2DoStep", |inst| {
+    with_instance(c, Function::fmi2DoStep, |inst| {
         inst.do_step(currentCommunicationPoint, communicationStepSize)
     })
 }
 
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2CancelStep(c: fmi2Component) -> fmi2Status {
-    with_instance(c, "fmi2CancelStep", |_| {
-        Err(Refusal(
-            "fmi2CancelStep: no step in progress (fmi2DoStep never returns fmi2Pending)".into(),
-        ))
-    })
+    // Never allowed: fmi2DoStep never returns fmi2Pending, so no step is in progress.
+    with_instance(c, Function::fmi2CancelStep, |_| unreachable!())
 }
 
 fn status_query<T>(
@@ -630,12 +649,6 @@ fn status_query<T>(
     kind: fmi2StatusKind,
     answer: Option<T>,
 ) -> Answer {
-    if !matches!(inst.machine, Machine::StepComplete | Machine::Terminated) {
-        return Err(Refusal(format!(
-            "{function} is not allowed in state {:?}",
-            inst.machine
-        )));
-    }
     if value.is_null() || !value.is_aligned() {
         return Err(null(function, "value"));
     }
@@ -662,7 +675,7 @@ pub unsafe extern "C" fn fmi2GetStatus(
     s: fmi2StatusKind,
     value: *mut fmi2Status,
 ) -> fmi2Status {
-    with_instance(c, "fmi2GetStatus", |inst| {
+    with_instance(c, Function::fmi2GetStatus, |inst| {
         let answer = (s == fmi2DoStepStatus).then_some(fmi2OK);
         status_query(inst, "fmi2GetStatus", value, s, answer)
     })
@@ -674,7 +687,7 @@ pub unsafe extern "C" fn fmi2GetRealStatus(
     s: fmi2StatusKind,
     value: *mut fmi2Real,
 ) -> fmi2Status {
-    with_instance(c, "fmi2GetRealStatus", |inst| {
+    with_instance(c, Function::fmi2GetRealStatus, |inst| {
         let answer = (s == fmi2LastSuccessfulTime).then_some(inst.time());
         status_query(inst, "fmi2GetRealStatus", value, s, answer)
     })
@@ -686,7 +699,7 @@ pub unsafe extern "C" fn fmi2GetIntegerStatus(
     s: fmi2StatusKind,
     value: *mut fmi2Integer,
 ) -> fmi2Status {
-    with_instance(c, "fmi2GetIntegerStatus", |inst| {
+    with_instance(c, Function::fmi2GetIntegerStatus, |inst| {
         status_query(inst, "fmi2GetIntegerStatus", value, s, None)
     })
 }
@@ -697,7 +710,7 @@ pub unsafe extern "C" fn fmi2GetBooleanStatus(
     s: fmi2StatusKind,
     value: *mut fmi2Boolean,
 ) -> fmi2Status {
-    with_instance(c, "fmi2GetBooleanStatus", |inst| {
+    with_instance(c, Function::fmi2GetBooleanStatus, |inst| {
         let answer = (s == fmi2Terminated).then_some(fmi2False);
         status_query(inst, "fmi2GetBooleanStatus", value, s, answer)
     })
@@ -709,7 +722,7 @@ pub unsafe extern "C" fn fmi2GetStringStatus(
     s: fmi2StatusKind,
     value: *mut fmi2String,
 ) -> fmi2Status {
-    with_instance(c, "fmi2GetStringStatus", |inst| {
+    with_instance(c, Function::fmi2GetStringStatus, |inst| {
         status_query(inst, "fmi2GetStringStatus", value, s, None)
     })
 }
@@ -721,12 +734,8 @@ macro_rules! model_exchange_only {
         #[unsafe(no_mangle)]
         pub unsafe extern "C" fn $fname(c: fmi2Component, $($arg: $t),*) -> fmi2Status {
             $(let _ = $arg;)*
-            with_instance(c, stringify!($fname), |_| {
-                Err(Refusal(format!(
-                    "{}: a Model Exchange function; MRBrakePedal is a Co-Simulation FMU only",
-                    stringify!($fname)
-                )))
-            })
+            // The state table allows Model Exchange functions in no state.
+            with_instance(c, Function::$fname, |_| unreachable!())
         }
     };
 }

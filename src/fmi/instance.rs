@@ -1,5 +1,8 @@
-//! One FMU instance: the FMI 2.0 Co-Simulation state machine and argument
-//! checks around one [`PedalSystem`]. Safe Rust; the C boundary is `api.rs`.
+//! One FMU instance: the argument checks around one [`PedalSystem`] and the
+//! FMI semantics of each call (which variables may be set when, what a
+//! state holds). Which call is allowed in which state is `states.rs`'s
+//! table, checked before a call gets here. Safe Rust; the C boundary is
+//! `api.rs`.
 
 use std::collections::BTreeSet;
 use std::ffi::{CStr, CString};
@@ -7,24 +10,13 @@ use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 
-use super::access::{self, Mismatch};
-use super::description::{Causality, Kind, LOG_CATEGORIES, Var, VarInfo, Variability};
+use super::guid;
+pub use super::states::Machine;
 use super::types::*;
-use super::{guid, table};
+use super::variables::{Causality, Type, Var, Variability, table};
+use super::xml::{LOG_CATEGORIES, fnv1a64};
 use crate::params::{ParameterFile, SystemParams};
 use crate::system::{Outputs, PedalSystem};
-
-/// The FMI 2.0 Co-Simulation states this FMU has (it never is in stepInProgress).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
-pub enum Machine {
-    Instantiated,
-    InitializationMode,
-    StepComplete,
-    Terminated,
-    /// A call returned fmi2Error: only reading, fmi2Reset, fmi2SetFMUstate,
-    /// fmi2DeSerializeFMUstate and fmi2FreeInstance are accepted.
-    Error,
-}
 
 /// Log category indices (positions in `LOG_CATEGORIES`).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -188,24 +180,12 @@ impl Instance {
         Ok(fmi2OK)
     }
 
-    fn expect(&self, function: &str, allowed: &[Machine]) -> Result<(), Refusal> {
-        if allowed.contains(&self.machine) {
-            Ok(())
-        } else {
-            refuse(format!(
-                "{function} is not allowed in state {:?} (allowed in {:?})",
-                self.machine, allowed
-            ))
-        }
-    }
-
     pub fn setup_experiment(
         &mut self,
         tolerance: Option<f64>,
         start_time: f64,
         stop_time: Option<f64>,
     ) -> Answer {
-        self.expect("fmi2SetupExperiment", &[Machine::Instantiated])?;
         if !start_time.is_finite() {
             return refuse(format!(
                 "fmi2SetupExperiment: startTime = {start_time} is not finite"
@@ -248,14 +228,12 @@ impl Instance {
     }
 
     pub fn enter_initialization_mode(&mut self) -> Answer {
-        self.expect("fmi2EnterInitializationMode", &[Machine::Instantiated])?;
         self.dirty = true;
         self.machine = Machine::InitializationMode;
         Ok(fmi2OK)
     }
 
     pub fn exit_initialization_mode(&mut self) -> Answer {
-        self.expect("fmi2ExitInitializationMode", &[Machine::InitializationMode])?;
         self.build()
             .map_err(|Refusal(m)| Refusal(format!("fmi2ExitInitializationMode: {m}")))?;
         self.machine = Machine::StepComplete;
@@ -263,7 +241,6 @@ impl Instance {
     }
 
     pub fn terminate(&mut self) -> Answer {
-        self.expect("fmi2Terminate", &[Machine::StepComplete])?;
         self.machine = Machine::Terminated;
         Ok(fmi2OK)
     }
@@ -283,7 +260,7 @@ impl Instance {
         Ok(fmi2OK)
     }
 
-    fn info(function: &str, vr: fmi2ValueReference) -> Result<&'static VarInfo, Refusal> {
+    fn info(function: &str, vr: fmi2ValueReference) -> Result<&'static Var, Refusal> {
         table().get(vr as usize).ok_or_else(|| {
             Refusal(format!(
                 "{function}: unknown value reference {vr} (the FMU has 0..{})",
@@ -292,38 +269,24 @@ impl Instance {
         })
     }
 
-    fn wrong_type(function: &str, info: &VarInfo) -> Refusal {
-        let kind = match info.kind {
-            Kind::Real { .. } => "Real",
-            Kind::Integer { .. } => "Integer",
-            Kind::Boolean { .. } => "Boolean",
-            Kind::Enumeration { .. } => "Enumeration (use fmi2GetInteger/fmi2SetInteger)",
-            Kind::String { .. } => "String",
+    fn wrong_type(function: &str, vr: fmi2ValueReference, var: &Var) -> Refusal {
+        let hint = match var.fmi_type() {
+            Type::Enumeration => " (use fmi2GetInteger/fmi2SetInteger)",
+            _ => "",
         };
         Refusal(format!(
-            "{function}: variable `{}` (value reference {}) is of type {kind}",
-            info.name,
-            table().iter().position(|v| v == info).unwrap_or(0)
+            "{function}: variable `{}` (value reference {vr}) is of type {:?}{hint}",
+            var.name(),
+            var.fmi_type()
         ))
     }
-
-    const READABLE: [Machine; 5] = [
-        Machine::Instantiated,
-        Machine::InitializationMode,
-        Machine::StepComplete,
-        Machine::Terminated,
-        Machine::Error,
-    ];
 
     /// The outputs at the present instant (settled, cached until the next change).
     fn current_outputs(&mut self) -> Result<Outputs, Refusal> {
         if let Some(o) = self.outputs {
             return Ok(o);
         }
-        if matches!(
-            self.machine,
-            Machine::Instantiated | Machine::InitializationMode
-        ) {
+        if self.machine == Machine::InitializationMode {
             self.build()?;
         }
         let o = if self.machine == Machine::Error {
@@ -335,75 +298,73 @@ impl Instance {
         Ok(o)
     }
 
+    /// The outputs if any of `vrs` is an output (computed once per call).
+    fn outputs_for(&mut self, vrs: &[fmi2ValueReference]) -> Result<Outputs, Refusal> {
+        let any_output = vrs.iter().any(|&vr| {
+            table()
+                .get(vr as usize)
+                .is_some_and(|v| v.causality() == Causality::Output)
+        });
+        if any_output {
+            self.current_outputs()
+        } else {
+            Ok(Outputs::default())
+        }
+    }
+
     pub fn get_real(&mut self, vrs: &[fmi2ValueReference], values: &mut [f64]) -> Answer {
-        self.expect("fmi2GetReal", &Self::READABLE)?;
-        let mut outputs = None;
-        for (vr, value) in vrs.iter().zip(values.iter_mut()) {
-            let info = Self::info("fmi2GetReal", *vr)?;
-            if info.causality == Causality::Output && outputs.is_none() {
-                outputs = Some(self.current_outputs()?);
-            }
-            let o = outputs.unwrap_or_default();
-            *value = access::get_real(info.var, &self.params, &o, self.input)
-                .map_err(|Mismatch::WrongType| Self::wrong_type("fmi2GetReal", info))?;
+        let o = self.outputs_for(vrs)?;
+        for (&vr, value) in vrs.iter().zip(values.iter_mut()) {
+            let var = Self::info("fmi2GetReal", vr)?;
+            *value = var
+                .get_real(&self.params, &o, self.input)
+                .ok_or_else(|| Self::wrong_type("fmi2GetReal", vr, var))?;
         }
         Ok(fmi2OK)
     }
 
     pub fn get_integer(&mut self, vrs: &[fmi2ValueReference], values: &mut [i32]) -> Answer {
-        self.expect("fmi2GetInteger", &Self::READABLE)?;
-        for (vr, value) in vrs.iter().zip(values.iter_mut()) {
-            let info = Self::info("fmi2GetInteger", *vr)?;
-            *value = access::get_integer(info.var, &self.params)
-                .map_err(|_| Self::wrong_type("fmi2GetInteger", info))?;
+        for (&vr, value) in vrs.iter().zip(values.iter_mut()) {
+            let var = Self::info("fmi2GetInteger", vr)?;
+            *value = var
+                .get_integer(&self.params)
+                .ok_or_else(|| Self::wrong_type("fmi2GetInteger", vr, var))?;
         }
         Ok(fmi2OK)
     }
 
     pub fn get_boolean(&mut self, vrs: &[fmi2ValueReference], values: &mut [bool]) -> Answer {
-        self.expect("fmi2GetBoolean", &Self::READABLE)?;
-        let mut outputs = None;
-        for (vr, value) in vrs.iter().zip(values.iter_mut()) {
-            let info = Self::info("fmi2GetBoolean", *vr)?;
-            if info.causality == Causality::Output && outputs.is_none() {
-                outputs = Some(self.current_outputs()?);
-            }
-            *value = access::get_boolean(info.var, &self.params, &outputs.unwrap_or_default())
-                .map_err(|_| Self::wrong_type("fmi2GetBoolean", info))?;
+        let o = self.outputs_for(vrs)?;
+        for (&vr, value) in vrs.iter().zip(values.iter_mut()) {
+            let var = Self::info("fmi2GetBoolean", vr)?;
+            *value = var
+                .get_boolean(&self.params, &o)
+                .ok_or_else(|| Self::wrong_type("fmi2GetBoolean", vr, var))?;
         }
         Ok(fmi2OK)
     }
 
     /// The string values (pointers stay valid until the next call that changes them).
     pub fn get_string(&mut self, vrs: &[fmi2ValueReference], values: &mut [fmi2String]) -> Answer {
-        self.expect("fmi2GetString", &Self::READABLE)?;
-        for (vr, value) in vrs.iter().zip(values.iter_mut()) {
-            let info = Self::info("fmi2GetString", *vr)?;
-            match info.var {
+        for (&vr, value) in vrs.iter().zip(values.iter_mut()) {
+            let var = Self::info("fmi2GetString", vr)?;
+            match var {
                 Var::ParameterFile => *value = self.parameter_file.as_ptr(),
-                _ => return Err(Self::wrong_type("fmi2GetString", info)),
+                _ => return Err(Self::wrong_type("fmi2GetString", vr, var)),
             }
         }
         Ok(fmi2OK)
     }
 
-    /// May `info` be set now? The input always (before terminate); fixed parameters
-    /// before the end of initialization; tunable ones also between steps.
-    fn check_settable(&self, function: &str, info: &VarInfo) -> Result<(), Refusal> {
-        self.expect(
-            function,
-            &[
-                Machine::Instantiated,
-                Machine::InitializationMode,
-                Machine::StepComplete,
-            ],
-        )?;
-        let ok = match (info.causality, info.variability) {
+    /// May `var` be set now? The input always (before terminate); fixed
+    /// parameters before the end of initialization; tunable ones also between steps.
+    fn check_settable(&self, function: &str, var: &Var) -> Result<(), Refusal> {
+        let ok = match (var.causality(), var.variability()) {
             (Causality::Input, _) => true,
             (Causality::Output, _) => {
                 return refuse(format!(
                     "{function}: `{}` is an output and cannot be set",
-                    info.name
+                    var.name()
                 ));
             }
             (Causality::Parameter, Variability::Tunable) => true,
@@ -414,7 +375,7 @@ impl Instance {
         } else {
             refuse(format!(
                 "{function}: `{}` is a fixed parameter and can only be set before fmi2ExitInitializationMode",
-                info.name
+                var.name()
             ))
         }
     }
@@ -427,6 +388,9 @@ impl Instance {
                 .set_params(params)
                 .map_err(|e| Refusal(format!("{function}: {e}")))?;
         } else {
+            params
+                .validate()
+                .map_err(|e| Refusal(format!("{function}: {e}")))?;
             self.dirty = true;
         }
         self.params = params;
@@ -437,76 +401,82 @@ impl Instance {
     pub fn set_real(&mut self, vrs: &[fmi2ValueReference], values: &[f64]) -> Answer {
         let mut params = self.params;
         let mut input = None;
-        for (vr, &value) in vrs.iter().zip(values) {
-            let info = Self::info("fmi2SetReal", *vr)?;
-            self.check_settable("fmi2SetReal", info)?;
-            let Kind::Real { min, max, .. } = info.kind else {
-                return Err(Self::wrong_type("fmi2SetReal", info));
+        for (&vr, &value) in vrs.iter().zip(values) {
+            let var = Self::info("fmi2SetReal", vr)?;
+            self.check_settable("fmi2SetReal", var)?;
+            let Some((min, max)) = var.real_range() else {
+                return Err(Self::wrong_type("fmi2SetReal", vr, var));
             };
             if !value.is_finite() {
                 return refuse(format!(
                     "fmi2SetReal: `{}` = {value} is not a finite number",
-                    info.name
+                    var.name()
                 ));
             }
-            if info.causality == Causality::Input {
-                input = Some(value);
-                continue;
+            match var {
+                Var::Input => input = Some(value),
+                Var::Param(param) if (min..=max).contains(&value) => {
+                    param.set(&mut params, value);
+                }
+                _ => {
+                    return refuse(format!(
+                        "fmi2SetReal: `{}` = {value} is outside its range [{min}, {max}]",
+                        var.name()
+                    ));
+                }
             }
-            if !(min..=max).contains(&value) {
-                return refuse(format!(
-                    "fmi2SetReal: `{}` = {value} is outside its range [{min}, {max}]",
-                    info.name
-                ));
-            }
-            access::set_real_param(info.var, &mut params, value)
-                .map_err(|_| Self::wrong_type("fmi2SetReal", info))?;
         }
         if params != self.params {
             self.apply_params("fmi2SetReal", params)?;
         }
+        Ok(match input {
+            Some(s) => self.set_input(s),
+            None => fmi2OK,
+        })
+    }
+
+    /// The pedal displacement from now on, clamped to the stroke with a warning.
+    fn set_input(&mut self, s: f64) -> fmi2Status {
+        let max = self.params.plant.kinematics.max_displacement;
+        let clamped = s.clamp(0.0, max);
         let mut status = fmi2OK;
-        if let Some(s) = input {
-            let max = self.params.plant.kinematics.max_displacement;
-            let clamped = s.clamp(0.0, max);
-            if clamped != s {
-                status = fmi2Warning;
-                self.log(
-                    fmi2Warning,
-                    Category::Warning,
-                    &format!(
-                        "fmi2SetReal: pedal_displacement = {s} m is outside [0, {max}] m, clamped to {clamped}"
-                    ),
-                );
-            }
-            self.input = clamped;
-            if matches!(
-                self.machine,
-                Machine::Instantiated | Machine::InitializationMode
-            ) {
-                self.dirty = true;
-            } else {
-                self.system.set_pedal_displacement(clamped);
-            }
-            self.outputs = None;
+        if clamped != s {
+            status = fmi2Warning;
+            self.log(
+                fmi2Warning,
+                Category::Warning,
+                &format!(
+                    "fmi2SetReal: pedal_displacement = {s} m is outside [0, {max}] m, clamped to {clamped}"
+                ),
+            );
         }
-        Ok(status)
+        self.input = clamped;
+        if matches!(
+            self.machine,
+            Machine::Instantiated | Machine::InitializationMode
+        ) {
+            self.dirty = true;
+        } else {
+            self.system.set_pedal_displacement(clamped);
+        }
+        self.outputs = None;
+        status
     }
 
     pub fn set_integer(&mut self, vrs: &[fmi2ValueReference], values: &[i32]) -> Answer {
         let mut params = self.params;
-        for (vr, &value) in vrs.iter().zip(values) {
-            let info = Self::info("fmi2SetInteger", *vr)?;
-            self.check_settable("fmi2SetInteger", info)?;
-            match access::set_integer(info.var, &mut params, value) {
-                Ok(true) => {}
-                Ok(false) => {
+        for (&vr, &value) in vrs.iter().zip(values) {
+            let var = Self::info("fmi2SetInteger", vr)?;
+            self.check_settable("fmi2SetInteger", var)?;
+            match var.set_integer(&mut params, value) {
+                Some(true) => {}
+                Some(false) => {
                     return refuse(format!(
                         "fmi2SetInteger: `{}` = {value} is outside its range",
-                        info.name
+                        var.name()
                     ));
                 }
-                Err(_) => return Err(Self::wrong_type("fmi2SetInteger", info)),
+                None => return Err(Self::wrong_type("fmi2SetInteger", vr, var)),
             }
         }
         if params != self.params {
@@ -517,11 +487,11 @@ impl Instance {
 
     pub fn set_boolean(&mut self, vrs: &[fmi2ValueReference], values: &[bool]) -> Answer {
         let mut params = self.params;
-        for (vr, &value) in vrs.iter().zip(values) {
-            let info = Self::info("fmi2SetBoolean", *vr)?;
-            self.check_settable("fmi2SetBoolean", info)?;
-            access::set_boolean(info.var, &mut params, value)
-                .map_err(|_| Self::wrong_type("fmi2SetBoolean", info))?;
+        for (&vr, &value) in vrs.iter().zip(values) {
+            let var = Self::info("fmi2SetBoolean", vr)?;
+            self.check_settable("fmi2SetBoolean", var)?;
+            var.set_boolean(&mut params, value)
+                .ok_or_else(|| Self::wrong_type("fmi2SetBoolean", vr, var))?;
         }
         if params != self.params {
             self.apply_params("fmi2SetBoolean", params)?;
@@ -530,15 +500,15 @@ impl Instance {
     }
 
     pub fn set_string(&mut self, vrs: &[fmi2ValueReference], values: &[Option<&CStr>]) -> Answer {
-        for (vr, value) in vrs.iter().zip(values) {
-            let info = Self::info("fmi2SetString", *vr)?;
-            self.check_settable("fmi2SetString", info)?;
+        for (&vr, value) in vrs.iter().zip(values) {
+            let var = Self::info("fmi2SetString", vr)?;
+            self.check_settable("fmi2SetString", var)?;
             let Some(value) = value else {
-                return refuse(format!("fmi2SetString: value for `{}` is NULL", info.name));
+                return refuse(format!("fmi2SetString: value for `{}` is NULL", var.name()));
             };
-            match info.var {
+            match var {
                 Var::ParameterFile => self.load_parameter_file(value)?,
-                _ => return Err(Self::wrong_type("fmi2SetString", info)),
+                _ => return Err(Self::wrong_type("fmi2SetString", vr, var)),
             }
         }
         Ok(fmi2OK)
@@ -573,7 +543,6 @@ impl Instance {
     }
 
     pub fn do_step(&mut self, t: f64, h: f64) -> Answer {
-        self.expect("fmi2DoStep", &[Machine::StepComplete])?;
         if !(h.is_finite() && h > 0.0) {
             return refuse(format!(
                 "fmi2DoStep: communicationStepSize = {h} must be finite and > 0"
@@ -627,7 +596,7 @@ pub const STATE_FORMAT_VERSION: u32 = 1;
 const HEADER: usize = 8 + 4 + 8 + 8 + 8;
 
 fn guid_hash() -> u64 {
-    super::description::fnv1a64(0xcbf2_9ce4_8422_2325, guid().as_bytes())
+    fnv1a64(0xcbf2_9ce4_8422_2325, guid().as_bytes())
 }
 
 pub fn serialize(s: &Snapshot) -> Vec<u8> {
@@ -638,7 +607,7 @@ pub fn serialize(s: &Snapshot) -> Vec<u8> {
     out.extend_from_slice(&STATE_FORMAT_VERSION.to_le_bytes());
     out.extend_from_slice(&guid_hash().to_le_bytes());
     out.extend_from_slice(&(payload.len() as u64).to_le_bytes());
-    out.extend_from_slice(&super::description::fnv1a64(1, &payload).to_le_bytes());
+    out.extend_from_slice(&fnv1a64(1, &payload).to_le_bytes());
     out.extend_from_slice(&payload);
     out
 }
@@ -668,7 +637,7 @@ pub fn deserialize(bytes: &[u8]) -> Result<Snapshot, String> {
         ));
     }
     let payload = &bytes[HEADER..];
-    if word(28) != super::description::fnv1a64(1, payload) {
+    if word(28) != fnv1a64(1, payload) {
         return Err("serialized state checksum mismatch (corrupted bytes)".into());
     }
     let (snapshot, used): (Snapshot, usize) =

@@ -1,9 +1,38 @@
-// Writes `modelDescription.xml` from the table in `variables.rs`.
-//
-// Data and string handling only, no crate types: `build.rs` `include!`s this
-// file next to `variables.rs`. The GUID is a hash of the rest of the
-// document, so any change to the variables changes it, and the library (which
-// runs the same code) knows the GUID of the XML it was built with.
+//! `modelDescription.xml` and the FMU's `documentation/index.html`, written
+//! from the variable table. The GUID is a hash of the rest of the document,
+//! so any change to the variables changes it, and the library knows the GUID
+//! of the XML it was built with. `build.rs` packs exactly these texts, read
+//! from the freshly built library.
+
+use std::fmt::Write;
+
+use super::variables::{Causality, OutputValue, Type, UNITS, Var, Variability, table};
+use crate::controller::ControllerMode;
+use crate::params::SystemParams;
+use crate::params::registry::{self, Kind};
+
+pub const MODEL_NAME: &str = "MRBrakePedal";
+const MODEL_DESCRIPTION: &str = "Magnetorheological-damper brake pedal simulator for brake-by-wire cars (Wang et al.): pedal, gears, overrunning clutch, disk MR damper, PWM-driven coil, sensors and the RTZRC controller with its comparison modes";
+const DEFAULT_EXPERIMENT: (f64, f64, f64) = (0.0, 10.0, 0.001);
+const CONTROLLER_MODE_TYPE: &str = "ControllerMode";
+
+/// Log categories the FMU declares (and `fmi2SetDebugLogging` accepts).
+pub const LOG_CATEGORIES: [(&str, &str); 5] = [
+    (
+        "logStatusWarning",
+        "calls answered fmi2Warning (e.g. an input clamped to its range)",
+    ),
+    ("logStatusDiscard", "calls answered fmi2Discard"),
+    (
+        "logStatusError",
+        "calls answered fmi2Error: bad arguments, wrong call sequence",
+    ),
+    ("logStatusFatal", "calls answered fmi2Fatal"),
+    (
+        "logCalls",
+        "every FMI function call with its arguments (verbose)",
+    ),
+];
 
 /// 64-bit FNV-1a.
 pub fn fnv1a64(seed: u64, bytes: &[u8]) -> u64 {
@@ -16,22 +45,10 @@ pub fn fnv1a64(seed: u64, bytes: &[u8]) -> u64 {
 }
 
 fn escape(text: &str) -> String {
-    let mut out = String::with_capacity(text.len());
-    for c in text.chars() {
-        match c {
-            '&' => out.push_str("&amp;"),
-            '<' => out.push_str("&lt;"),
-            '>' => out.push_str("&gt;"),
-            '"' => out.push_str("&quot;"),
-            _ => out.push(c),
-        }
-    }
-    out
-}
-
-/// Shortest decimal text that reads back as the same `f64`.
-fn num(x: f64) -> String {
-    format!("{x}")
+    text.replace('&', "&amp;")
+        .replace('<', "&lt;")
+        .replace('>', "&gt;")
+        .replace('"', "&quot;")
 }
 
 const GUID_PLACEHOLDER: &str = "@GUID@";
@@ -50,132 +67,172 @@ fn guid_of(document: &str) -> String {
     )
 }
 
-/// The complete `modelDescription.xml` and its GUID; `version` is the crate version.
-pub fn model_description(version: &str) -> (String, String) {
-    let vars = variables();
-    let causality = |c: Causality| match c {
+fn causality_name(c: Causality) -> &'static str {
+    match c {
         Causality::Input => "input",
         Causality::Output => "output",
         Causality::Parameter => "parameter",
-    };
-    let variability = |v: Variability| match v {
+    }
+}
+
+fn variability_name(v: Variability) -> &'static str {
+    match v {
         Variability::Fixed => "fixed",
         Variability::Tunable => "tunable",
         Variability::Discrete => "discrete",
         Variability::Continuous => "continuous",
-    };
-    let mut x = String::new();
-    x.push_str("<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n");
-    x.push_str(&format!(
-        "<fmiModelDescription\n  fmiVersion=\"2.0\"\n  modelName=\"{MODEL_NAME}\"\n  guid=\"{GUID_PLACEHOLDER}\"\n  description=\"{}\"\n  author=\"mrpedal developers\"\n  version=\"{version}\"\n  license=\"MIT\"\n  generationTool=\"mrpedal {version} (build.rs from src/fmi/variables.rs)\"\n  variableNamingConvention=\"flat\"\n  numberOfEventIndicators=\"0\">\n",
-        escape(MODEL_DESCRIPTION)
-    ));
-    x.push_str(&format!(
-        "  <CoSimulation\n    modelIdentifier=\"{MODEL_NAME}\"\n    needsExecutionTool=\"false\"\n    canHandleVariableCommunicationStepSize=\"true\"\n    canInterpolateInputs=\"false\"\n    maxOutputDerivativeOrder=\"0\"\n    canRunAsynchronuously=\"false\"\n    canBeInstantiatedOnlyOncePerProcess=\"false\"\n    canNotUseMemoryManagementFunctions=\"true\"\n    canGetAndSetFMUstate=\"true\"\n    canSerializeFMUstate=\"true\"\n    providesDirectionalDerivative=\"false\"/>\n"
-    ));
+    }
+}
 
+/// Start value as the XML writes it; `None` for outputs (FMI 2.0 forbids
+/// a start value with initial = calculated).
+fn start(v: &Var) -> Option<String> {
+    match v {
+        Var::Input => Some("0".into()),
+        Var::Output(_) => None,
+        Var::ParameterFile => Some(String::new()),
+        Var::Param(p) => Some(match p.kind {
+            Kind::Real { default, .. } => format!("{default}"),
+            Kind::Switch { default } => default.to_string(),
+            Kind::Mode { default } => default.code().to_string(),
+            Kind::Seed { default, .. } => default.to_string(),
+        }),
+    }
+}
+
+/// The type element of one variable, e.g. `<Real unit="m" .../>`.
+fn type_element(v: &Var) -> String {
+    let start_attr = start(v)
+        .map(|s| format!(" start=\"{}\"", escape(&s)))
+        .unwrap_or_default();
+    match v.fmi_type() {
+        Type::Real => {
+            let (unit, display) = match v {
+                Var::Param(p) => match p.kind {
+                    Kind::Real {
+                        unit, display_unit, ..
+                    } => (unit, display_unit),
+                    _ => unreachable!("a Real parameter"),
+                },
+                Var::Output(o) => match o.value {
+                    OutputValue::Real { unit, .. } => (unit, registry::display_unit(unit)),
+                    OutputValue::Boolean(_) => unreachable!("a Real output"),
+                },
+                _ => ("m", Some("mm")),
+            };
+            let (min, max) = v.real_range().expect("Real variables have a range");
+            let display = display
+                .map(|d| format!(" displayUnit=\"{d}\""))
+                .unwrap_or_default();
+            format!("<Real unit=\"{unit}\"{display}{start_attr} min=\"{min}\" max=\"{max}\"/>")
+        }
+        Type::Integer => format!("<Integer{start_attr} min=\"0\" max=\"{}\"/>", i32::MAX),
+        Type::Boolean => format!("<Boolean{start_attr}/>"),
+        Type::Enumeration => format!(
+            "<Enumeration declaredType=\"{CONTROLLER_MODE_TYPE}\"{start_attr} min=\"1\" max=\"{}\"/>",
+            ControllerMode::ALL.len()
+        ),
+        Type::String => format!("<String{start_attr}/>"),
+    }
+}
+
+/// The complete `modelDescription.xml` and its GUID; `version` is the crate version.
+pub fn model_description(version: &str) -> (String, String) {
+    let mut x = String::new();
+    header(&mut x, version);
+    x.push_str("  <ModelVariables>\n");
+    for (k, v) in table().iter().enumerate() {
+        let _ = write!(
+            x,
+            "    <!-- index {} -->\n    <ScalarVariable\n      name=\"{}\"\n      valueReference=\"{k}\"\n      description=\"{}\"\n      causality=\"{}\"\n      variability=\"{}\">\n      {}\n    </ScalarVariable>\n",
+            k + 1,
+            escape(v.name()),
+            escape(v.description()),
+            causality_name(v.causality()),
+            variability_name(v.variability()),
+            type_element(v)
+        );
+    }
+    x.push_str("  </ModelVariables>\n");
+    model_structure(&mut x);
+    x.push_str("</fmiModelDescription>\n");
+    let guid = guid_of(&x);
+    (x.replacen(GUID_PLACEHOLDER, &guid, 1), guid)
+}
+
+/// Everything before `ModelVariables`: attributes, capabilities, units, types, log categories.
+fn header(x: &mut String, version: &str) {
+    let _ = write!(
+        x,
+        "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<fmiModelDescription\n  fmiVersion=\"2.0\"\n  modelName=\"{MODEL_NAME}\"\n  guid=\"{GUID_PLACEHOLDER}\"\n  description=\"{}\"\n  author=\"mrpedal developers\"\n  version=\"{version}\"\n  license=\"MIT\"\n  generationTool=\"mrpedal {version} (build.rs from src/fmi/variables.rs)\"\n  variableNamingConvention=\"flat\"\n  numberOfEventIndicators=\"0\">\n",
+        escape(MODEL_DESCRIPTION)
+    );
+    let _ = write!(
+        x,
+        "  <CoSimulation\n    modelIdentifier=\"{MODEL_NAME}\"\n    needsExecutionTool=\"false\"\n    canHandleVariableCommunicationStepSize=\"true\"\n    canInterpolateInputs=\"false\"\n    maxOutputDerivativeOrder=\"0\"\n    canRunAsynchronuously=\"false\"\n    canBeInstantiatedOnlyOncePerProcess=\"false\"\n    canNotUseMemoryManagementFunctions=\"true\"\n    canGetAndSetFMUstate=\"true\"\n    canSerializeFMUstate=\"true\"\n    providesDirectionalDerivative=\"false\"/>\n"
+    );
     x.push_str("  <UnitDefinitions>\n");
     for u in UNITS.iter() {
-        let mut base = String::new();
-        for (name, e) in u.exponents {
-            if e != 0 {
-                base.push_str(&format!(" {name}=\"{e}\""));
-            }
-        }
-        x.push_str(&format!("    <Unit name=\"{}\">\n", escape(u.name)));
-        x.push_str(&format!("      <BaseUnit{base}/>\n"));
+        let base: String = u
+            .exponents
+            .iter()
+            .filter(|(_, e)| *e != 0)
+            .map(|(name, e)| format!(" {name}=\"{e}\""))
+            .collect();
+        let _ = write!(
+            x,
+            "    <Unit name=\"{}\">\n      <BaseUnit{base}/>\n",
+            escape(u.name)
+        );
         for (name, factor) in u.display {
-            x.push_str(&format!(
-                "      <DisplayUnit name=\"{}\" factor=\"{}\"/>\n",
-                escape(name),
-                num(*factor)
-            ));
+            let _ = writeln!(
+                x,
+                "      <DisplayUnit name=\"{}\" factor=\"{factor}\"/>",
+                escape(name)
+            );
         }
         x.push_str("    </Unit>\n");
     }
-    x.push_str("  </UnitDefinitions>\n");
-
-    x.push_str("  <TypeDefinitions>\n");
-    x.push_str(&format!(
-        "    <SimpleType name=\"{CONTROLLER_MODE_TYPE}\" description=\"controller of the pedal simulator (MODEL.md section 6)\">\n      <Enumeration>\n"
-    ));
-    for (k, (name, description)) in CONTROLLER_MODES.iter().enumerate() {
-        x.push_str(&format!(
-            "        <Item name=\"{}\" value=\"{}\" description=\"{}\"/>\n",
-            escape(name),
-            k + 1,
-            escape(description)
-        ));
+    x.push_str("  </UnitDefinitions>\n  <TypeDefinitions>\n");
+    let _ = write!(
+        x,
+        "    <SimpleType name=\"{CONTROLLER_MODE_TYPE}\" description=\"controller of the pedal simulator (docs/model.md section 6)\">\n      <Enumeration>\n"
+    );
+    for mode in ControllerMode::ALL {
+        let _ = writeln!(
+            x,
+            "        <Item name=\"{}\" value=\"{}\" description=\"{}\"/>",
+            mode.name(),
+            mode.code(),
+            escape(mode.description())
+        );
     }
-    x.push_str("      </Enumeration>\n    </SimpleType>\n  </TypeDefinitions>\n");
-
-    x.push_str("  <LogCategories>\n");
+    x.push_str(
+        "      </Enumeration>\n    </SimpleType>\n  </TypeDefinitions>\n  <LogCategories>\n",
+    );
     for (name, description) in LOG_CATEGORIES {
-        x.push_str(&format!(
-            "    <Category name=\"{name}\" description=\"{}\"/>\n",
+        let _ = writeln!(
+            x,
+            "    <Category name=\"{name}\" description=\"{}\"/>",
             escape(description)
-        ));
+        );
     }
-    x.push_str("  </LogCategories>\n");
-    x.push_str(&format!(
-        "  <DefaultExperiment startTime=\"{}\" stopTime=\"{}\" stepSize=\"{}\"/>\n",
-        num(DEFAULT_START_TIME),
-        num(DEFAULT_STOP_TIME),
-        num(DEFAULT_STEP_SIZE)
-    ));
+    let (start, stop, step) = DEFAULT_EXPERIMENT;
+    let _ = writeln!(
+        x,
+        "  </LogCategories>\n  <DefaultExperiment startTime=\"{start}\" stopTime=\"{stop}\" stepSize=\"{step}\"/>"
+    );
+}
 
-    x.push_str("  <ModelVariables>\n");
-    for (k, v) in vars.iter().enumerate() {
-        x.push_str(&format!(
-            "    <!-- index {} -->\n    <ScalarVariable\n      name=\"{}\"\n      valueReference=\"{k}\"\n      description=\"{}\"\n      causality=\"{}\"\n      variability=\"{}\">\n",
-            k + 1,
-            escape(v.name),
-            escape(v.description),
-            causality(v.causality),
-            variability(v.variability)
-        ));
-        let element = match v.kind {
-            Kind::Real {
-                unit,
-                display_unit,
-                start,
-                min,
-                max,
-            } => {
-                let mut e = format!("<Real unit=\"{}\"", escape(unit));
-                if let Some(d) = display_unit {
-                    e.push_str(&format!(" displayUnit=\"{}\"", escape(d)));
-                }
-                if let Some(s) = start {
-                    e.push_str(&format!(" start=\"{}\"", num(s)));
-                }
-                e.push_str(&format!(" min=\"{}\" max=\"{}\"/>", num(min), num(max)));
-                e
-            }
-            Kind::Integer { start, min, max } => {
-                format!("<Integer start=\"{start}\" min=\"{min}\" max=\"{max}\"/>")
-            }
-            Kind::Boolean { start: Some(s) } => format!("<Boolean start=\"{s}\"/>"),
-            Kind::Boolean { start: None } => "<Boolean/>".to_string(),
-            Kind::Enumeration { start } => format!(
-                "<Enumeration declaredType=\"{CONTROLLER_MODE_TYPE}\" start=\"{start}\" min=\"1\" max=\"{}\"/>",
-                CONTROLLER_MODES.len()
-            ),
-            Kind::String { start } => format!("<String start=\"{}\"/>", escape(start)),
-        };
-        x.push_str(&format!("      {element}\n    </ScalarVariable>\n"));
-    }
-    x.push_str("  </ModelVariables>\n");
-
-    // ModelStructure: 1-based indices into ModelVariables.
-    let inputs: Vec<usize> = (0..vars.len())
-        .filter(|&k| vars[k].causality == Causality::Input)
-        .map(|k| k + 1)
-        .collect();
-    let knowns: Vec<usize> = (0..vars.len())
-        .filter(|&k| vars[k].causality != Causality::Output)
-        .map(|k| k + 1)
-        .collect();
+/// `ModelStructure`: 1-based indices into `ModelVariables`.
+fn model_structure(x: &mut String) {
+    let vars = table();
+    let indices = |keep: &dyn Fn(&Var) -> bool| -> Vec<usize> {
+        (0..vars.len())
+            .filter(|&k| keep(&vars[k]))
+            .map(|k| k + 1)
+            .collect()
+    };
     let list = |items: &[usize]| {
         items
             .iter()
@@ -183,41 +240,98 @@ pub fn model_description(version: &str) -> (String, String) {
             .collect::<Vec<_>>()
             .join(" ")
     };
+    let inputs = indices(&|v| v.causality() == Causality::Input);
+    let knowns = indices(&|v| v.causality() != Causality::Output);
+    let outputs = indices(&|v| v.causality() == Causality::Output);
     x.push_str("  <ModelStructure>\n    <Outputs>\n");
-    for (k, v) in vars.iter().enumerate() {
-        if v.causality == Causality::Output {
-            if v.feedthrough {
-                let kinds = vec!["dependent"; inputs.len()].join(" ");
-                x.push_str(&format!(
-                    "      <Unknown index=\"{}\" dependencies=\"{}\" dependenciesKind=\"{kinds}\"/>\n",
-                    k + 1,
-                    list(&inputs)
-                ));
-            } else {
-                x.push_str(&format!(
-                    "      <Unknown index=\"{}\" dependencies=\"\"/>\n",
-                    k + 1
-                ));
-            }
+    for &k in &outputs {
+        if vars[k - 1].feedthrough() {
+            let kinds = vec!["dependent"; inputs.len()].join(" ");
+            let _ = writeln!(
+                x,
+                "      <Unknown index=\"{k}\" dependencies=\"{}\" dependenciesKind=\"{kinds}\"/>",
+                list(&inputs)
+            );
+        } else {
+            let _ = writeln!(x, "      <Unknown index=\"{k}\" dependencies=\"\"/>");
         }
     }
     x.push_str("    </Outputs>\n    <InitialUnknowns>\n");
-    for (k, v) in vars.iter().enumerate() {
-        if v.causality == Causality::Output {
-            let deps: Vec<usize> = knowns
-                .iter()
-                .copied()
-                .filter(|&i| v.feedthrough || vars[i - 1].causality != Causality::Input)
-                .collect();
-            x.push_str(&format!(
-                "      <Unknown index=\"{}\" dependencies=\"{}\"/>\n",
-                k + 1,
-                list(&deps)
-            ));
-        }
+    for &k in &outputs {
+        let feedthrough = vars[k - 1].feedthrough();
+        let deps: Vec<usize> = knowns
+            .iter()
+            .copied()
+            .filter(|&i| feedthrough || vars[i - 1].causality() != Causality::Input)
+            .collect();
+        let _ = writeln!(
+            x,
+            "      <Unknown index=\"{k}\" dependencies=\"{}\"/>",
+            list(&deps)
+        );
     }
-    x.push_str("    </InitialUnknowns>\n  </ModelStructure>\n</fmiModelDescription>\n");
+    x.push_str("    </InitialUnknowns>\n  </ModelStructure>\n");
+}
 
-    let guid = guid_of(&x);
-    (x.replacen(GUID_PLACEHOLDER, &guid, 1), guid)
+/// `documentation/index.html`: the template of `fmu/documentation/` with the
+/// version, the GUID, the controller modes and the variable table filled in.
+pub fn documentation(version: &str, guid: &str) -> String {
+    let modes: String = ControllerMode::ALL
+        .map(|m| {
+            format!(
+                "<tr><td>{}</td><td>{}</td><td>{}</td></tr>\n",
+                m.code(),
+                m.name(),
+                escape(m.description())
+            )
+        })
+        .concat();
+    include_str!("../../fmu/documentation/index.html")
+        .replace("@VERSION@", version)
+        .replace("@GUID@", guid)
+        .replace("@MODES@", &modes)
+        .replace("@VARIABLES@", &variable_rows())
+}
+
+fn variable_rows() -> String {
+    let defaults = SystemParams::default();
+    let mut rows = String::new();
+    for (vr, v) in table().iter().enumerate() {
+        let start = match v {
+            Var::Output(_) => "(calculated)".to_string(),
+            Var::Param(p) if matches!(p.kind, Kind::Mode { .. }) => {
+                defaults.controller.mode.name().to_string()
+            }
+            Var::ParameterFile => "\"\"".into(),
+            _ => start(v).unwrap_or_default(),
+        };
+        let range = match v.fmi_type() {
+            Type::Real => v
+                .real_range()
+                .map(|(lo, hi)| format!("{lo} … {hi}"))
+                .unwrap_or_default(),
+            Type::Integer => format!("0 … {}", i32::MAX),
+            Type::Enumeration => format!("1 … {}", ControllerMode::ALL.len()),
+            Type::Boolean | Type::String => String::new(),
+        };
+        let unit = match v {
+            Var::Param(p) => p.unit(),
+            Var::Output(o) => match o.value {
+                OutputValue::Real { unit, .. } => unit,
+                OutputValue::Boolean(_) => "",
+            },
+            Var::Input => "m",
+            Var::ParameterFile => "",
+        };
+        let _ = writeln!(
+            rows,
+            "<tr><td>{vr}</td><td><code>{}</code></td><td>{}</td><td>{}</td><td>{:?}</td><td>{unit}</td><td>{start}</td><td>{range}</td><td>{}</td></tr>",
+            v.name(),
+            causality_name(v.causality()),
+            variability_name(v.variability()),
+            v.fmi_type(),
+            escape(v.description())
+        );
+    }
+    rows
 }

@@ -55,13 +55,7 @@ pub struct EffectInfo {
 }
 
 /// How a fitted parameter is mapped to the optimiser's unknown.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub enum Transform {
-    /// θ = x (may change sign).
-    Linear,
-    /// θ = exp(x): stays positive, steps are relative.
-    Log,
-}
+pub use crate::params::registry::Transform;
 
 /// A parameter the optimiser may move. `id` is private to the rig that made it.
 #[derive(Clone, Debug)]

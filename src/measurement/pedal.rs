@@ -5,10 +5,10 @@
 use super::data::Measurement;
 use super::model::{
     ColumnDef, Drive, EffectInfo, ModelUnderTest, ParamHandle, Prediction, Quantity, RegimeFamily,
-    Transform,
 };
 use super::regimes::{classify, local_slope};
 use crate::effects::Effect;
+use crate::params::registry::{self, Param};
 use crate::params::{ParameterFile, PlantParams, RigNoise, SystemParams};
 use crate::system::{CoilDrive, PedalSystem};
 
@@ -57,57 +57,6 @@ pub const PEDAL_COLUMNS: [ColumnDef; 7] = [
     },
 ];
 
-/// What the optimiser may move for each effect: the parameters one record can identify.
-struct FitSpec {
-    path: &'static str,
-    transform: Transform,
-    scale: f64,
-    lower: f64,
-    upper: f64,
-}
-
-fn spec(path: &'static str, transform: Transform, scale: f64, lower: f64, upper: f64) -> FitSpec {
-    FitSpec {
-        path,
-        transform,
-        scale,
-        lower,
-        upper,
-    }
-}
-
-fn fit_specs(effect: Effect) -> Vec<FitSpec> {
-    use Transform::*;
-    match effect {
-        Effect::Spring => vec![spec(
-            "plant.spring.stiffness",
-            Linear,
-            100.0,
-            -5000.0,
-            20000.0,
-        )],
-        Effect::Friction => vec![spec("plant.friction.force", Linear, 15.0, 0.0, 500.0)],
-        Effect::Viscous => vec![spec("plant.viscous.viscosity", Linear, 0.24, 0.0, 50.0)],
-        Effect::CoilLag => vec![spec("plant.coil.inductance", Log, 0.9, 0.005, 20.0)],
-        Effect::Hysteresis => vec![
-            spec("plant.hysteresis.weight", Linear, 0.06, 0.0, 0.5),
-            spec("plant.hysteresis.rate", Log, 8.0, 0.2, 500.0),
-        ],
-        // The coil starts warm or cold; heating within a record of seconds is slow.
-        Effect::Thermal => vec![spec(
-            "plant.thermal.initial_temperature_rise",
-            Linear,
-            20.0,
-            -100.0,
-            300.0,
-        )],
-        Effect::Inertia => vec![
-            spec("plant.inertia.pedal_mass", Linear, 0.22, -10.0, 100.0),
-            spec("plant.inertia.rotor_mass", Linear, 0.33, -10.0, 100.0),
-        ],
-    }
-}
-
 /// Half width of the local line that smooths the measured current in open loop, s
 /// (short against the 20 ms control period, so the steps stay sharp).
 const OPEN_LOOP_SMOOTHING: f64 = 0.003;
@@ -129,37 +78,30 @@ impl PedalModel {
         })
     }
 
-    /// (effect, index into its `parameters()`) for a rig-private id.
-    fn decode(id: usize) -> (Effect, usize) {
-        (Effect::ALL[id / 16], id % 16)
+    /// The registry entry of a rig-private id (its index in the registry).
+    fn accessor(id: usize) -> &'static Param {
+        &registry::registry()[id]
     }
 
-    fn accessor(id: usize) -> &'static crate::effects::EffectParameter {
-        let (effect, k) = Self::decode(id);
-        &effect.parameters()[k]
-    }
-
-    /// Sets a parameter by its path (`plant.spring.stiffness`), as `--effect-param` does.
+    /// Sets a real parameter by its path (`plant.spring.stiffness`, or
+    /// `spring.stiffness`) or FMI name, as `--effect-param` does.
     pub fn set_by_path(&mut self, path: &str, value: f64) -> Result<(), String> {
-        let full = if path.starts_with("plant.") {
-            path.to_string()
-        } else {
-            format!("plant.{path}")
-        };
-        for e in Effect::ALL {
-            if let Some(p) = e.parameters().iter().find(|p| p.path == full) {
-                (p.set)(&mut self.params.plant, value);
-                return Ok(());
-            }
-        }
-        Err(format!(
-            "unknown effect parameter `{path}`; known: {}",
-            Effect::ALL
-                .iter()
-                .flat_map(|e| e.parameters().iter().map(|p| p.path))
-                .collect::<Vec<_>>()
-                .join(", ")
-        ))
+        let param = registry::find(path)
+            .or_else(|| registry::find(&format!("plant.{path}")))
+            .filter(|p| p.get(&self.params).is_some())
+            .ok_or_else(|| {
+                format!(
+                    "unknown parameter `{path}`; effect parameters: {}",
+                    Effect::ALL
+                        .iter()
+                        .flat_map(|e| e.parameters())
+                        .map(|p| p.path.as_str())
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                )
+            })?;
+        param.set(&mut self.params, value);
+        Ok(())
     }
 }
 
@@ -196,32 +138,35 @@ impl ModelUnderTest for PedalModel {
         let Some(e) = Effect::from_name(effect) else {
             return Vec::new();
         };
-        let index = Effect::ALL.iter().position(|&x| x == e).unwrap_or(0);
-        fit_specs(e)
+        // The parameters one record can identify: those with fit bounds.
+        registry::registry()
             .iter()
-            .filter_map(|s| {
-                let k = e.parameters().iter().position(|p| p.path == s.path)?;
-                let p = &e.parameters()[k];
+            .enumerate()
+            .filter(|(_, p)| p.effect == Some(e))
+            .filter_map(|(id, p)| {
+                let fit = p.fit()?;
                 Some(ParamHandle {
-                    name: p.path.to_string(),
-                    unit: p.unit,
+                    name: p.path.clone(),
+                    unit: p.unit(),
                     effect: Some(e.name().to_string()),
-                    id: index * 16 + k,
-                    transform: s.transform,
-                    scale: s.scale,
-                    lower: s.lower,
-                    upper: s.upper,
+                    id,
+                    transform: fit.transform,
+                    scale: fit.scale,
+                    lower: fit.lower,
+                    upper: fit.upper,
                 })
             })
             .collect()
     }
 
     fn get(&self, param: &ParamHandle) -> f64 {
-        (Self::accessor(param.id).get)(&self.params.plant)
+        Self::accessor(param.id)
+            .get(&self.params)
+            .expect("fitted parameters are real")
     }
 
     fn set(&mut self, param: &ParamHandle, value: f64) {
-        (Self::accessor(param.id).set)(&mut self.params.plant, value);
+        Self::accessor(param.id).set(&mut self.params, value);
     }
 
     fn simulate(&self, data: &Measurement, drive: Drive) -> Result<Prediction, String> {

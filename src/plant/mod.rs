@@ -13,6 +13,7 @@ pub mod damper;
 
 use serde::{Deserialize, Serialize};
 
+use crate::effects::Effect;
 use crate::params::PlantParams;
 
 /// Displacement changes below this are no motion, m (1 pm: far below any encoder).
@@ -53,7 +54,7 @@ impl PlantState {
             friction_state: 0.0,
             current: 0.0,
             hysteresis_state: 0.0,
-            temperature_rise: if params.effects.thermal {
+            temperature_rise: if params.effects.get(Effect::Thermal) {
                 params.thermal.initial_temperature_rise
             } else {
                 0.0
@@ -110,12 +111,6 @@ impl Plant {
         }
     }
 
-    /// Back to rest at displacement `s`: no current, relaxed fluid, cold coil.
-    pub fn reset(&mut self, displacement: f64) {
-        self.state = PlantState::at_rest(displacement, &self.params);
-        self.friction_scale = 1.0;
-    }
-
     /// The pedal moves to `displacement`, `dt` seconds after the previous sample.
     ///
     /// The increment is applied exactly to the rate-independent laws; velocity
@@ -163,7 +158,7 @@ impl Plant {
     /// Coil resistance at the present temperature, Ω.
     pub fn coil_resistance(&self) -> f64 {
         let p = &self.params;
-        if p.effects.thermal {
+        if p.effects.get(Effect::Thermal) {
             p.coil.resistance
                 * (1.0 + p.thermal.temperature_coefficient * self.state.temperature_rise)
         } else {
@@ -175,7 +170,7 @@ impl Plant {
     pub fn drive_duty(&mut self, duty: f64, dt: f64) {
         let resistance = self.coil_resistance();
         let steady = self.params.coil.supply_voltage * duty.clamp(0.0, 1.0) / resistance;
-        let current = if self.params.effects.coil_lag {
+        let current = if self.params.effects.get(Effect::CoilLag) {
             let amount = dt * resistance / self.params.coil.inductance;
             if amount != self.coil_decay.0 {
                 self.coil_decay = (amount, (-amount).exp());
@@ -197,7 +192,7 @@ impl Plant {
         let resistance = self.coil_resistance();
         let st = &mut self.state;
         let change = current - st.current;
-        if p.effects.hysteresis && change != 0.0 {
+        if p.effects.get(Effect::Hysteresis) && change != 0.0 {
             // Within one update the current is monotone, so the Duhem law integrates exactly.
             st.hysteresis_state = approach(
                 st.hysteresis_state,
@@ -205,7 +200,7 @@ impl Plant {
                 p.hysteresis.rate * change.abs(),
             );
         }
-        if p.effects.thermal && dt > 0.0 {
+        if p.effects.get(Effect::Thermal) && dt > 0.0 {
             let mean_square = 0.5 * (current * current + st.current * st.current);
             let steady = mean_square * resistance * p.thermal.thermal_resistance;
             let time_constant = p.thermal.thermal_resistance * p.thermal.heat_capacity;
@@ -216,7 +211,7 @@ impl Plant {
 
     /// The current the MR fluid responds to, after magnetic hysteresis, A.
     pub fn effective_current(&self) -> f64 {
-        if self.params.effects.hysteresis {
+        if self.params.effects.get(Effect::Hysteresis) {
             self.state.current * (1.0 - self.params.hysteresis.weight * self.state.hysteresis_state)
         } else {
             self.state.current
@@ -230,22 +225,22 @@ impl Plant {
         let fx = &p.effects;
         let damper =
             damper::yield_force(&p.damper, &p.kinematics, self.effective_current()) * st.preyield;
-        let viscous = if fx.viscous && st.engaged && st.velocity > 0.0 {
+        let viscous = if fx.get(Effect::Viscous) && st.engaged && st.velocity > 0.0 {
             damper::viscous_force(&p.damper, &p.kinematics, p.viscous.viscosity, st.velocity)
         } else {
             0.0
         };
-        let friction = if fx.friction {
+        let friction = if fx.get(Effect::Friction) {
             p.friction.force * self.friction_scale * st.friction_state
         } else {
             0.0
         };
-        let spring = if fx.spring {
+        let spring = if fx.get(Effect::Spring) {
             p.spring.stiffness * st.displacement
         } else {
             0.0
         };
-        let inertia = if fx.inertia {
+        let inertia = if fx.get(Effect::Inertia) {
             let rotor = if st.engaged {
                 p.inertia.rotor_mass
             } else {

@@ -1,8 +1,12 @@
-//! Every number the simulation uses, with the defaults of `MODEL.md`.
+//! Every number the simulation uses, as one typed struct tree.
 //!
-//! One struct tree is shared by the command-line tool, the parameter files
-//! (JSON, versioned, see [`ParameterFile`]) and the FMU, so a calibrated
-//! model is the same model everywhere. All quantities are SI.
+//! The tree is shared by the command-line tool, the parameter files (JSON,
+//! versioned, see [`ParameterFile`]) and the FMU, so a calibrated model is
+//! the same model everywhere. All quantities are SI. Defaults, ranges, units
+//! and names live in the [`registry`]: this file only says where each value
+//! sits and how the parts fit together (joint checks).
+
+pub mod registry;
 
 use serde::{Deserialize, Serialize};
 
@@ -11,7 +15,7 @@ use crate::effects::Effect;
 
 /// Pedal geometry and transmission (MODEL.md §1, Eq. 1–2).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(default, deny_unknown_fields)]
+#[serde(deny_unknown_fields)]
 pub struct Kinematics {
     /// Pedal arm `r` from the shaft to the force point, m.
     pub pedal_arm: f64,
@@ -19,16 +23,6 @@ pub struct Kinematics {
     pub gear_ratio: f64,
     /// Full stroke of the pedal at the force point, m.
     pub max_displacement: f64,
-}
-
-impl Default for Kinematics {
-    fn default() -> Self {
-        Self {
-            pedal_arm: 0.150,
-            gear_ratio: 4.0,
-            max_displacement: 0.120,
-        }
-    }
 }
 
 impl Kinematics {
@@ -40,7 +34,7 @@ impl Kinematics {
 
 /// Disk MR damper (MODEL.md §2, Eq. 3–4) and the flux density curve `B(I)`.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(default, deny_unknown_fields)]
+#[serde(deny_unknown_fields)]
 pub struct Damper {
     /// Effective inner radius `R1` of the working gap, m.
     pub inner_radius: f64,
@@ -60,27 +54,9 @@ pub struct Damper {
     pub preyield_displacement: f64,
 }
 
-impl Default for Damper {
-    fn default() -> Self {
-        Self {
-            inner_radius: 0.0200,
-            outer_radius: 0.0553,
-            gap: 0.0010,
-            // Fitted (with hysteresis on, friction and spring included) so the
-            // static ascending force stays within ±3.7 % of the inverse of
-            // Eq. 14 over 0.2–1.1 A and gives 552 N at 1.1 A; about 0.35 T/A.
-            flux_saturation: 1.6,
-            flux_linear: 0.334_717,
-            flux_quadratic: 0.045_129,
-            flux_eq4_limit: 1.0,
-            preyield_displacement: 0.5e-3,
-        }
-    }
-}
-
 /// Coil circuit driven by PWM (MODEL.md §5, Eq. 9–10).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(default, deny_unknown_fields)]
+#[serde(deny_unknown_fields)]
 pub struct Coil {
     /// Supply voltage `U`, V.
     pub supply_voltage: f64,
@@ -88,16 +64,6 @@ pub struct Coil {
     pub resistance: f64,
     /// Coil inductance `L` (`τ = L/R`), H. Parameter of the `coil_lag` effect.
     pub inductance: f64,
-}
-
-impl Default for Coil {
-    fn default() -> Self {
-        Self {
-            supply_voltage: 24.0,
-            resistance: 10.0,
-            inductance: 0.9,
-        }
-    }
 }
 
 impl Coil {
@@ -109,21 +75,15 @@ impl Coil {
 
 /// Torsion return spring (MODEL.md §4, Eq. 5–8).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(default, deny_unknown_fields)]
+#[serde(deny_unknown_fields)]
 pub struct Spring {
     /// Stiffness at the pedal force point, N/m (Eq. 8: 0.015 N·m/mm at r = 0.15 m).
     pub stiffness: f64,
 }
 
-impl Default for Spring {
-    fn default() -> Self {
-        Self { stiffness: 100.0 }
-    }
-}
-
 /// Coulomb friction of bearings and rotary rings (MODEL.md §4, Fig. 5(a)).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(default, deny_unknown_fields)]
+#[serde(deny_unknown_fields)]
 pub struct Friction {
     /// Sliding friction force at the pedal, N.
     pub force: f64,
@@ -131,34 +91,17 @@ pub struct Friction {
     pub presliding_displacement: f64,
 }
 
-impl Default for Friction {
-    fn default() -> Self {
-        Self {
-            // 15 N plus the spring near the start of the stroke makes the
-            // paper's "about 16 N at 0 A".
-            force: 15.0,
-            presliding_displacement: 0.2e-3,
-        }
-    }
-}
-
 /// Viscous torque of the MR fluid (second term of Eq. 3).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(default, deny_unknown_fields)]
+#[serde(deny_unknown_fields)]
 pub struct Viscous {
     /// Apparent viscosity `η` of the MR fluid, Pa·s (SG-MRF2035: 0.24).
     pub viscosity: f64,
 }
 
-impl Default for Viscous {
-    fn default() -> Self {
-        Self { viscosity: 0.24 }
-    }
-}
-
 /// Magnetic hysteresis, rate-independent Duhem form (MODEL.md §3).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(default, deny_unknown_fields)]
+#[serde(deny_unknown_fields)]
 pub struct Hysteresis {
     /// Weight `w` in `I_eff = I·(1 − w·z)`, 1.
     pub weight: f64,
@@ -166,18 +109,9 @@ pub struct Hysteresis {
     pub rate: f64,
 }
 
-impl Default for Hysteresis {
-    fn default() -> Self {
-        Self {
-            weight: 0.06,
-            rate: 8.0,
-        }
-    }
-}
-
 /// Coil resistance rising with Joule heating (copper), first-order thermal mass.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(default, deny_unknown_fields)]
+#[serde(deny_unknown_fields)]
 pub struct Thermal {
     /// Temperature coefficient of the coil resistance, 1/K (copper 0.00393).
     pub temperature_coefficient: f64,
@@ -189,20 +123,9 @@ pub struct Thermal {
     pub initial_temperature_rise: f64,
 }
 
-impl Default for Thermal {
-    fn default() -> Self {
-        Self {
-            temperature_coefficient: 0.003_93,
-            thermal_resistance: 5.0,
-            heat_capacity: 60.0,
-            initial_temperature_rise: 0.0,
-        }
-    }
-}
-
 /// Inertia of pedal, gears and rotor, seen at the pedal force point.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(default, deny_unknown_fields)]
+#[serde(deny_unknown_fields)]
 pub struct Inertia {
     /// Pedal arm and pedal shaft as an equivalent mass at the force point, kg.
     pub pedal_mass: f64,
@@ -211,81 +134,28 @@ pub struct Inertia {
     pub rotor_mass: f64,
 }
 
-impl Default for Inertia {
-    fn default() -> Self {
-        Self {
-            pedal_mass: 0.22,
-            rotor_mass: 0.33,
-        }
-    }
-}
-
-/// Which effects of MODEL.md §9 the plant has switched on.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(default, deny_unknown_fields)]
+/// Which effects of the catalogue (docs/model.md §9) the plant has switched on.
+///
+/// In files a map `{"spring": true, ...}` with every effect named.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct EffectSwitches {
-    pub spring: bool,
-    pub friction: bool,
-    pub viscous: bool,
-    pub coil_lag: bool,
-    pub hysteresis: bool,
-    pub thermal: bool,
-    pub inertia: bool,
-}
-
-impl Default for EffectSwitches {
-    /// The pedal as built: everything on except the slow thermal drift,
-    /// which is negligible within a run of seconds from a cold coil.
-    fn default() -> Self {
-        Self {
-            spring: true,
-            friction: true,
-            viscous: true,
-            coil_lag: true,
-            hysteresis: true,
-            thermal: false,
-            inertia: true,
-        }
-    }
+    on: [bool; Effect::ALL.len()],
 }
 
 impl EffectSwitches {
     /// All effects off: the bare damper yield torque of Eq. 3's first term.
     pub fn none() -> Self {
         Self {
-            spring: false,
-            friction: false,
-            viscous: false,
-            coil_lag: false,
-            hysteresis: false,
-            thermal: false,
-            inertia: false,
+            on: [false; Effect::ALL.len()],
         }
     }
 
     pub fn get(&self, effect: Effect) -> bool {
-        match effect {
-            Effect::Spring => self.spring,
-            Effect::Friction => self.friction,
-            Effect::Viscous => self.viscous,
-            Effect::CoilLag => self.coil_lag,
-            Effect::Hysteresis => self.hysteresis,
-            Effect::Thermal => self.thermal,
-            Effect::Inertia => self.inertia,
-        }
+        self.on[effect as usize]
     }
 
     pub fn set(&mut self, effect: Effect, on: bool) {
-        let slot = match effect {
-            Effect::Spring => &mut self.spring,
-            Effect::Friction => &mut self.friction,
-            Effect::Viscous => &mut self.viscous,
-            Effect::CoilLag => &mut self.coil_lag,
-            Effect::Hysteresis => &mut self.hysteresis,
-            Effect::Thermal => &mut self.thermal,
-            Effect::Inertia => &mut self.inertia,
-        };
-        *slot = on;
+        self.on[effect as usize] = on;
     }
 
     /// Exactly the listed effects on.
@@ -303,9 +173,37 @@ impl EffectSwitches {
     }
 }
 
+impl Serialize for EffectSwitches {
+    fn serialize<S: serde::Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+        use serde::ser::SerializeMap;
+        let mut map = serializer.serialize_map(Some(Effect::ALL.len()))?;
+        for effect in Effect::ALL {
+            // The effect itself, not its name: bincode (FMU states) encodes
+            // enums by index, JSON by name.
+            map.serialize_entry(&effect, &self.get(effect))?;
+        }
+        map.end()
+    }
+}
+
+impl<'de> Deserialize<'de> for EffectSwitches {
+    fn deserialize<D: serde::Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
+        use serde::de::Error;
+        let map = std::collections::BTreeMap::<Effect, bool>::deserialize(deserializer)?;
+        let mut switches = Self::none();
+        for effect in Effect::ALL {
+            let on = map
+                .get(&effect)
+                .ok_or_else(|| D::Error::custom(format!("missing effect switch `{effect}`")))?;
+            switches.set(effect, *on);
+        }
+        Ok(switches)
+    }
+}
+
 /// The physical pedal simulator (everything but the controller and sensors).
-#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
-#[serde(default, deny_unknown_fields)]
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct PlantParams {
     pub effects: EffectSwitches,
     pub kinematics: Kinematics,
@@ -324,7 +222,7 @@ pub const BPCC_POINTS: usize = 11;
 
 /// Brake pedal characteristic curve: displacement → reference force (MODEL.md §7).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(default, deny_unknown_fields)]
+#[serde(deny_unknown_fields)]
 pub struct BpccTable {
     /// Breakpoints, m, strictly increasing.
     pub displacement: [f64; BPCC_POINTS],
@@ -332,23 +230,9 @@ pub struct BpccTable {
     pub force: [f64; BPCC_POINTS],
 }
 
-impl Default for BpccTable {
-    fn default() -> Self {
-        let mm = [
-            0.0, 10.0, 20.0, 40.0, 60.0, 70.0, 80.0, 90.0, 100.0, 110.0, 120.0,
-        ];
-        Self {
-            displacement: mm.map(|x| x * 1e-3),
-            force: [
-                10.0, 20.0, 30.0, 55.0, 90.0, 120.0, 170.0, 235.0, 310.0, 400.0, 500.0,
-            ],
-        }
-    }
-}
-
 /// PID gains of the `pid` comparison mode (MODEL.md §6).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(default, deny_unknown_fields)]
+#[serde(deny_unknown_fields)]
 pub struct PidGains {
     /// Proportional gain on the current error, A/A.
     pub kp: f64,
@@ -358,35 +242,16 @@ pub struct PidGains {
     pub kd: f64,
 }
 
-impl Default for PidGains {
-    fn default() -> Self {
-        Self {
-            kp: 1.0,
-            ki: 10.0,
-            kd: 0.0,
-        }
-    }
-}
-
 /// How the pedal simulator turns pedal displacement into the brake-by-wire
 /// demand (MODEL.md §8, Fig. 17): zero over the pedal clearance (stage OA),
 /// then linear to 1 at `full`.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(default, deny_unknown_fields)]
+#[serde(deny_unknown_fields)]
 pub struct BrakeDemandMap {
     /// Displacement where braking starts (end of the pedal clearance), m.
     pub start: f64,
     /// Displacement of full brake demand, m.
     pub full: f64,
-}
-
-impl Default for BrakeDemandMap {
-    fn default() -> Self {
-        Self {
-            start: 0.020,
-            full: 0.120,
-        }
-    }
 }
 
 impl BrakeDemandMap {
@@ -398,7 +263,7 @@ impl BrakeDemandMap {
 
 /// The controller on the data acquisition and control card (MODEL.md §6).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(default, deny_unknown_fields)]
+#[serde(deny_unknown_fields)]
 pub struct ControllerParams {
     pub mode: ControllerMode,
     /// PWM period = control period, s.
@@ -416,25 +281,9 @@ pub struct ControllerParams {
     pub brake_demand: BrakeDemandMap,
 }
 
-impl Default for ControllerParams {
-    fn default() -> Self {
-        Self {
-            mode: ControllerMode::Rtzrc,
-            pwm_period: 0.020,
-            tracking_time: 0.020,
-            rtz_deadband: 0.0,
-            pid: PidGains::default(),
-            bpcc: BpccTable::default(),
-            nominal_coil: Coil::default(),
-            encoder_counts_per_rev: 10_000.0,
-            brake_demand: BrakeDemandMap::default(),
-        }
-    }
-}
-
 /// What a real rig adds to the measurements (the virtual rig).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(default, deny_unknown_fields)]
+#[serde(deny_unknown_fields)]
 pub struct RigNoise {
     /// Standard deviation of the force sensor noise, N.
     pub force_noise: f64,
@@ -449,15 +298,9 @@ pub struct RigNoise {
 }
 
 impl RigNoise {
-    /// No noise at all (the FMU's default).
+    /// No noise at all (the default).
     pub fn off() -> Self {
-        Self {
-            force_noise: 0.0,
-            current_noise: 0.0,
-            friction_fluctuation: 0.0,
-            friction_correlation_time: 0.05,
-            seed: 1,
-        }
+        SystemParams::default().noise
     }
 
     /// Typical levels of a laboratory rig like the paper's.
@@ -466,29 +309,59 @@ impl RigNoise {
             force_noise: 1.0,
             current_noise: 0.003,
             friction_fluctuation: 0.05,
-            friction_correlation_time: 0.05,
-            seed: 1,
+            ..Self::off()
         }
-    }
-
-    pub fn is_off(&self) -> bool {
-        self.force_noise == 0.0 && self.current_noise == 0.0 && self.friction_fluctuation == 0.0
-    }
-}
-
-impl Default for RigNoise {
-    fn default() -> Self {
-        Self::off()
     }
 }
 
 /// Everything the pedal simulator system needs: plant, controller, rig.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
-#[serde(default, deny_unknown_fields)]
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct SystemParams {
     pub plant: PlantParams,
     pub controller: ControllerParams,
     pub noise: RigNoise,
+}
+
+impl Default for SystemParams {
+    /// The registry's defaults.
+    fn default() -> Self {
+        static DEFAULT: std::sync::LazyLock<SystemParams> = std::sync::LazyLock::new(|| {
+            SystemParams::deserialize(registry::default_tree())
+                .expect("the registry declares every field of SystemParams")
+        });
+        *DEFAULT
+    }
+}
+
+/// `Default` of each part: its place in `SystemParams::default()`.
+macro_rules! default_from_registry {
+    ($($part:ty => $($field:ident).+;)+) => {$(
+        impl Default for $part {
+            fn default() -> Self {
+                SystemParams::default().$($field).+
+            }
+        }
+    )+};
+}
+
+default_from_registry! {
+    PlantParams => plant;
+    EffectSwitches => plant.effects;
+    Kinematics => plant.kinematics;
+    Damper => plant.damper;
+    Coil => plant.coil;
+    Spring => plant.spring;
+    Friction => plant.friction;
+    Viscous => plant.viscous;
+    Hysteresis => plant.hysteresis;
+    Thermal => plant.thermal;
+    Inertia => plant.inertia;
+    ControllerParams => controller;
+    BpccTable => controller.bpcc;
+    PidGains => controller.pid;
+    BrakeDemandMap => controller.brake_demand;
+    RigNoise => noise;
 }
 
 /// A problem with a parameter set, naming the parameter.
@@ -497,189 +370,51 @@ pub struct SystemParams {
 pub struct ParamError {
     pub name: String,
     pub value: f64,
-    pub reason: &'static str,
+    pub reason: String,
 }
 
-fn check(name: &str, value: f64, ok: bool, reason: &'static str) -> Result<(), ParamError> {
-    if ok && value.is_finite() {
+fn require(name: &str, value: f64, ok: bool, reason: &str) -> Result<(), ParamError> {
+    if ok {
         Ok(())
     } else {
         Err(ParamError {
             name: name.to_string(),
             value,
-            reason,
+            reason: reason.to_string(),
         })
     }
 }
 
-fn positive(name: &str, value: f64) -> Result<(), ParamError> {
-    check(name, value, value > 0.0, "must be finite and > 0")
-}
-
-fn non_negative(name: &str, value: f64) -> Result<(), ParamError> {
-    check(name, value, value >= 0.0, "must be finite and >= 0")
-}
-
 impl SystemParams {
-    /// Checks every parameter; the simulation relies on this having passed.
+    /// Checks every parameter against its registry range, then the joint
+    /// conditions no single range can say; the simulation relies on this.
     pub fn validate(&self) -> Result<(), ParamError> {
-        let p = &self.plant;
-        positive("plant.kinematics.pedal_arm", p.kinematics.pedal_arm)?;
-        positive("plant.kinematics.gear_ratio", p.kinematics.gear_ratio)?;
-        positive(
-            "plant.kinematics.max_displacement",
-            p.kinematics.max_displacement,
-        )?;
-        non_negative("plant.damper.inner_radius", p.damper.inner_radius)?;
-        check(
+        for param in registry::registry() {
+            param.check(self)?;
+        }
+        let d = &self.plant.damper;
+        require(
             "plant.damper.outer_radius",
-            p.damper.outer_radius,
-            p.damper.outer_radius > p.damper.inner_radius,
-            "must be greater than inner_radius",
+            d.outer_radius,
+            d.outer_radius > d.inner_radius,
+            "must be greater than plant.damper.inner_radius",
         )?;
-        positive("plant.damper.gap", p.damper.gap)?;
-        positive("plant.damper.flux_saturation", p.damper.flux_saturation)?;
-        non_negative("plant.damper.flux_linear", p.damper.flux_linear)?;
-        non_negative("plant.damper.flux_quadratic", p.damper.flux_quadratic)?;
-        positive("plant.damper.flux_eq4_limit", p.damper.flux_eq4_limit)?;
-        positive(
-            "plant.damper.preyield_displacement",
-            p.damper.preyield_displacement,
-        )?;
-        positive("plant.coil.supply_voltage", p.coil.supply_voltage)?;
-        positive("plant.coil.resistance", p.coil.resistance)?;
-        positive("plant.coil.inductance", p.coil.inductance)?;
-        check(
-            "plant.spring.stiffness",
-            p.spring.stiffness,
-            p.spring.stiffness.is_finite(),
-            "must be finite",
-        )?;
-        check(
-            "plant.friction.force",
-            p.friction.force,
-            p.friction.force.is_finite(),
-            "must be finite",
-        )?;
-        positive(
-            "plant.friction.presliding_displacement",
-            p.friction.presliding_displacement,
-        )?;
-        check(
-            "plant.viscous.viscosity",
-            p.viscous.viscosity,
-            p.viscous.viscosity.is_finite(),
-            "must be finite",
-        )?;
-        check(
-            "plant.hysteresis.weight",
-            p.hysteresis.weight,
-            (0.0..1.0).contains(&p.hysteresis.weight),
-            "must be in [0, 1)",
-        )?;
-        non_negative("plant.hysteresis.rate", p.hysteresis.rate)?;
-        check(
-            "plant.thermal.temperature_coefficient",
-            p.thermal.temperature_coefficient,
-            p.thermal.temperature_coefficient.is_finite(),
-            "must be finite",
-        )?;
-        positive(
-            "plant.thermal.thermal_resistance",
-            p.thermal.thermal_resistance,
-        )?;
-        positive("plant.thermal.heat_capacity", p.thermal.heat_capacity)?;
-        check(
-            "plant.thermal.initial_temperature_rise",
-            p.thermal.initial_temperature_rise,
-            p.thermal.initial_temperature_rise > -200.0,
-            "must be finite and above -200 K",
-        )?;
-        check(
-            "plant.inertia.pedal_mass",
-            p.inertia.pedal_mass,
-            p.inertia.pedal_mass.is_finite(),
-            "must be finite",
-        )?;
-        check(
-            "plant.inertia.rotor_mass",
-            p.inertia.rotor_mass,
-            p.inertia.rotor_mass.is_finite(),
-            "must be finite",
-        )?;
-
-        let c = &self.controller;
-        positive("controller.pwm_period", c.pwm_period)?;
-        positive("controller.tracking_time", c.tracking_time)?;
-        non_negative("controller.rtz_deadband", c.rtz_deadband)?;
-        check(
-            "controller.pid.kp",
-            c.pid.kp,
-            c.pid.kp.is_finite(),
-            "must be finite",
-        )?;
-        check(
-            "controller.pid.ki",
-            c.pid.ki,
-            c.pid.ki.is_finite(),
-            "must be finite",
-        )?;
-        check(
-            "controller.pid.kd",
-            c.pid.kd,
-            c.pid.kd.is_finite(),
-            "must be finite",
-        )?;
-        positive(
-            "controller.nominal_coil.supply_voltage",
-            c.nominal_coil.supply_voltage,
-        )?;
-        positive(
-            "controller.nominal_coil.resistance",
-            c.nominal_coil.resistance,
-        )?;
-        positive(
-            "controller.nominal_coil.inductance",
-            c.nominal_coil.inductance,
-        )?;
-        non_negative(
-            "controller.encoder_counts_per_rev",
-            c.encoder_counts_per_rev,
-        )?;
-        for k in 0..BPCC_POINTS {
-            check(
-                &format!("controller.bpcc.force[{k}]"),
-                c.bpcc.force[k],
-                c.bpcc.force[k].is_finite(),
-                "must be finite",
-            )?;
-            let x = c.bpcc.displacement[k];
-            let ok = k == 0 || x > c.bpcc.displacement[k - 1];
-            check(
+        let bpcc = &self.controller.bpcc;
+        for k in 1..BPCC_POINTS {
+            require(
                 &format!("controller.bpcc.displacement[{k}]"),
-                x,
-                ok,
-                "breakpoints must be finite and strictly increasing",
+                bpcc.displacement[k],
+                bpcc.displacement[k] > bpcc.displacement[k - 1],
+                "breakpoints must be strictly increasing",
             )?;
         }
-
-        non_negative("controller.brake_demand.start", c.brake_demand.start)?;
-        check(
+        let demand = &self.controller.brake_demand;
+        require(
             "controller.brake_demand.full",
-            c.brake_demand.full,
-            c.brake_demand.full > c.brake_demand.start,
-            "must be greater than brake_demand.start",
-        )?;
-
-        let n = &self.noise;
-        non_negative("noise.force_noise", n.force_noise)?;
-        non_negative("noise.current_noise", n.current_noise)?;
-        non_negative("noise.friction_fluctuation", n.friction_fluctuation)?;
-        positive(
-            "noise.friction_correlation_time",
-            n.friction_correlation_time,
-        )?;
-        Ok(())
+            demand.full,
+            demand.full > demand.start,
+            "must be greater than controller.brake_demand.start",
+        )
     }
 }
 
@@ -736,11 +471,18 @@ impl ParameterFile {
 
     /// Parses and validates a parameter file's text; `path` only names it in errors.
     pub fn parse(text: &str, path: &str) -> Result<SystemParams, ParameterFileError> {
-        let file: ParameterFile =
-            serde_json::from_str(text).map_err(|source| ParameterFileError::Json {
-                path: path.to_string(),
-                source,
-            })?;
+        let json_error = |source| ParameterFileError::Json {
+            path: path.to_string(),
+            source,
+        };
+        // What the file leaves out keeps its registry default.
+        let mut tree: serde_json::Value = serde_json::from_str(text).map_err(json_error)?;
+        if let Some(given) = tree.get_mut("parameters") {
+            let mut merged = registry::default_tree().clone();
+            merge(&mut merged, given.take());
+            *given = merged;
+        }
+        let file: ParameterFile = serde_json::from_value(tree).map_err(json_error)?;
         if file.format != PARAMETER_FILE_FORMAT {
             return Err(ParameterFileError::Format {
                 path: path.to_string(),
@@ -773,6 +515,24 @@ impl ParameterFile {
 
     pub fn to_json(&self) -> String {
         serde_json::to_string_pretty(self).expect("parameters always serialize")
+    }
+}
+
+/// Overlays `given` on `base`: objects key by key, anything else replaces.
+fn merge(base: &mut serde_json::Value, given: serde_json::Value) {
+    use serde_json::Value;
+    match (base, given) {
+        (Value::Object(base), Value::Object(given)) => {
+            for (key, value) in given {
+                match base.get_mut(&key) {
+                    Some(slot) => merge(slot, value),
+                    None => {
+                        base.insert(key, value);
+                    }
+                }
+            }
+        }
+        (slot, value) => *slot = value,
     }
 }
 

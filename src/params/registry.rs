@@ -1,0 +1,709 @@
+//! The parameter registry: every parameter of [`SystemParams`] declared once,
+//! with its path in parameter files, its FMI variable name, unit, default,
+//! accepted (physical) range, fit bounds, tunability, the effect it belongs
+//! to and its description.
+//!
+//! Everything else is derived from this table: `SystemParams::default()`,
+//! `SystemParams::validate`, the effects catalogue's parameter lists, the
+//! FMU's parameter variables (names, start values, ranges, getters and
+//! setters), the parameter file's defaults and the measurement workflow's fit
+//! specs. The order is the FMU's value-reference order: append new entries
+//! at the end.
+
+use std::sync::LazyLock;
+
+use serde_json::Value;
+
+use super::SystemParams;
+use crate::controller::ControllerMode;
+use crate::effects::Effect;
+
+/// How the optimiser moves a fitted parameter.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Transform {
+    /// θ = x (may cross zero).
+    Linear,
+    /// θ = exp(x): stays positive, steps are relative.
+    Log,
+}
+
+/// Fit bounds of a parameter a measurement can identify (inside its range).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Fit {
+    pub transform: Transform,
+    /// Typical magnitude: finite-difference steps and detectability tests use it.
+    pub scale: f64,
+    pub lower: f64,
+    pub upper: f64,
+}
+
+/// Where a real parameter lives in [`SystemParams`].
+#[derive(Clone, Copy)]
+pub struct Field {
+    pub get: fn(&SystemParams) -> f64,
+    pub set: fn(&mut SystemParams, f64),
+}
+
+/// What kind of value a parameter holds.
+#[derive(Clone, Copy)]
+pub enum Kind {
+    Real {
+        unit: &'static str,
+        /// Unit a tool shows by default (e.g. mm for m).
+        display_unit: Option<&'static str>,
+        default: f64,
+        /// Accepted values, inclusive: every path into the model checks it.
+        range: (f64, f64),
+        fit: Option<Fit>,
+        field: Field,
+    },
+    /// The on/off switch of the parameter's effect.
+    Switch { default: bool },
+    /// The controller mode.
+    Mode { default: ControllerMode },
+    /// The seed of the virtual rig's random generator.
+    Seed { default: u64, max: u64 },
+}
+
+/// One parameter.
+pub struct Param {
+    /// Path in parameter files, e.g. `plant.spring.stiffness`.
+    pub path: String,
+    /// FMI variable name, e.g. `spring_stiffness`.
+    pub fmi_name: String,
+    pub kind: Kind,
+    /// May change between communication steps of a running simulation.
+    pub tunable: bool,
+    /// The effect it belongs to (its switch, or one of its magnitudes).
+    pub effect: Option<Effect>,
+    pub description: String,
+}
+
+impl std::fmt::Debug for Param {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "Param({})", self.path)
+    }
+}
+
+impl Param {
+    /// The value of a real parameter in `p`.
+    pub fn get(&self, p: &SystemParams) -> Option<f64> {
+        match self.kind {
+            Kind::Real { field, .. } => Some((field.get)(p)),
+            _ => None,
+        }
+    }
+
+    /// Writes a real parameter into `p`; false if it is not a real parameter.
+    pub fn set(&self, p: &mut SystemParams, value: f64) -> bool {
+        match self.kind {
+            Kind::Real { field, .. } => {
+                (field.set)(p, value);
+                true
+            }
+            _ => false,
+        }
+    }
+
+    pub fn unit(&self) -> &'static str {
+        match self.kind {
+            Kind::Real { unit, .. } => unit,
+            _ => "",
+        }
+    }
+
+    pub fn range(&self) -> Option<(f64, f64)> {
+        match self.kind {
+            Kind::Real { range, .. } => Some(range),
+            _ => None,
+        }
+    }
+
+    pub fn fit(&self) -> Option<Fit> {
+        match self.kind {
+            Kind::Real { fit, .. } => fit,
+            _ => None,
+        }
+    }
+
+    /// The default as JSON, for building the default parameter tree.
+    fn default_json(&self) -> Value {
+        match self.kind {
+            Kind::Real { default, .. } => Value::from(default),
+            Kind::Switch { default } => Value::from(default),
+            Kind::Mode { default } => Value::from(default.name()),
+            Kind::Seed { default, .. } => Value::from(default),
+        }
+    }
+
+    /// Checks the value this parameter has in `p` against its range.
+    pub fn check(&self, p: &SystemParams) -> Result<(), super::ParamError> {
+        let (value, ok, reason) = match self.kind {
+            Kind::Real { field, range, .. } => {
+                let v = (field.get)(p);
+                let ok = v.is_finite() && range.0 <= v && v <= range.1;
+                (v, ok, format!("must be in [{}, {}]", range.0, range.1))
+            }
+            Kind::Seed { max, .. } => {
+                let seed = p.noise.seed;
+                (seed as f64, seed <= max, format!("must be in [0, {max}]"))
+            }
+            Kind::Switch { .. } | Kind::Mode { .. } => return Ok(()),
+        };
+        if ok {
+            Ok(())
+        } else {
+            Err(super::ParamError {
+                name: self.path.clone(),
+                value,
+                reason,
+            })
+        }
+    }
+}
+
+/// Every parameter, in the FMU's value-reference order.
+pub fn registry() -> &'static [Param] {
+    static REGISTRY: LazyLock<Vec<Param>> = LazyLock::new(build);
+    &REGISTRY
+}
+
+/// A parameter by its path (`plant.spring.stiffness`) or FMI name (`spring_stiffness`).
+pub fn find(name: &str) -> Option<&'static Param> {
+    let name = name.trim();
+    registry()
+        .iter()
+        .find(|p| p.path == name || p.fmi_name == name)
+}
+
+/// The parameters of an effect (its switch excluded), in registry order.
+pub fn effect_parameters(effect: Effect) -> impl Iterator<Item = &'static Param> {
+    registry()
+        .iter()
+        .filter(move |p| p.effect == Some(effect) && matches!(p.kind, Kind::Real { .. }))
+}
+
+/// The default parameter tree: `SystemParams::default()` deserializes it,
+/// a parameter file is merged over it.
+pub(super) fn default_tree() -> &'static Value {
+    static TREE: LazyLock<Value> = LazyLock::new(|| {
+        let mut tree = Value::Object(Default::default());
+        for p in registry() {
+            insert(&mut tree, &p.path, p.default_json());
+        }
+        tree
+    });
+    &TREE
+}
+
+/// Puts `value` at a dotted path with optional `[k]` indices.
+fn insert(tree: &mut Value, path: &str, value: Value) {
+    let mut node = tree;
+    for segment in path.split('.') {
+        let (key, index) = match segment.split_once('[') {
+            Some((key, rest)) => (key, rest.trim_end_matches(']').parse::<usize>().ok()),
+            None => (segment, None),
+        };
+        let object = node.as_object_mut().expect("registry paths form a tree");
+        node = object.entry(key).or_insert(match index {
+            Some(_) => Value::Array(Vec::new()),
+            None => Value::Object(Default::default()),
+        });
+        if let Some(k) = index {
+            let array = node.as_array_mut().expect("an indexed path is an array");
+            if array.len() <= k {
+                array.resize(k + 1, Value::Null);
+            }
+            node = &mut array[k];
+        }
+    }
+    *node = value;
+}
+
+/// `field!(plant.spring.stiffness)`: the path and the accessors of a field.
+macro_rules! field {
+    ($($segment:tt)+) => {
+        (
+            stringify!($($segment)+),
+            Field {
+                get: |p| p.$($segment)+,
+                set: |p, v| p.$($segment)+ = v,
+            },
+        )
+    };
+}
+
+/// The unit a tool shows by default for a quantity in `unit`: millimetres
+/// and milliseconds read better on a pedal.
+pub fn display_unit(unit: &str) -> Option<&'static str> {
+    match unit {
+        "m" => Some("mm"),
+        "m/s" => Some("mm/s"),
+        "s" => Some("ms"),
+        _ => None,
+    }
+}
+
+/// A real parameter; `fmi_name` is the FMU variable name.
+fn real(
+    (path, field): (&str, Field),
+    fmi_name: &str,
+    unit: &'static str,
+    default: f64,
+    range: (f64, f64),
+    description: &str,
+) -> Param {
+    Param {
+        path: path.to_string(),
+        fmi_name: fmi_name.to_string(),
+        kind: Kind::Real {
+            unit,
+            display_unit: display_unit(unit),
+            default,
+            range,
+            fit: None,
+            field,
+        },
+        tunable: false,
+        effect: None,
+        description: description.to_string(),
+    }
+}
+
+impl Param {
+    fn tunable(mut self) -> Self {
+        self.tunable = true;
+        self
+    }
+
+    fn of(mut self, effect: Effect) -> Self {
+        self.effect = Some(effect);
+        self
+    }
+
+    fn fitted(mut self, transform: Transform, scale: f64, (lower, upper): (f64, f64)) -> Self {
+        if let Kind::Real { ref mut fit, .. } = self.kind {
+            *fit = Some(Fit {
+                transform,
+                scale,
+                lower,
+                upper,
+            });
+        }
+        self
+    }
+}
+
+fn switch(effect: Effect, default: bool) -> Param {
+    Param {
+        path: format!("plant.effects.{}", effect.name()),
+        fmi_name: format!("enable_{}", effect.name()),
+        kind: Kind::Switch { default },
+        tunable: false,
+        effect: Some(effect),
+        description: format!("switch on: {}", effect.description()),
+    }
+}
+
+/// The BPCC table of the paper's Fig. 6 as the controller's default (docs/model.md §7).
+const BPCC_DISPLACEMENT_MM: [f64; 11] = [
+    0.0, 10.0, 20.0, 40.0, 60.0, 70.0, 80.0, 90.0, 100.0, 110.0, 120.0,
+];
+const BPCC_FORCE_N: [f64; 11] = [
+    10.0, 20.0, 30.0, 55.0, 90.0, 120.0, 170.0, 235.0, 310.0, 400.0, 500.0,
+];
+
+/// Const-generic accessors so each breakpoint has a plain `fn` pointer.
+fn bpcc_entries() -> Vec<Param> {
+    fn displacement<const K: usize>() -> Field {
+        Field {
+            get: |p| p.controller.bpcc.displacement[K],
+            set: |p, v| p.controller.bpcc.displacement[K] = v,
+        }
+    }
+    fn force<const K: usize>() -> Field {
+        Field {
+            get: |p| p.controller.bpcc.force[K],
+            set: |p, v| p.controller.bpcc.force[K] = v,
+        }
+    }
+    macro_rules! fields {
+        ($f:ident: $($k:literal)+) => { [$($f::<$k>()),+] };
+    }
+    let displacements = fields!(displacement: 0 1 2 3 4 5 6 7 8 9 10);
+    let forces = fields!(force: 0 1 2 3 4 5 6 7 8 9 10);
+    let mut out = Vec::new();
+    for (k, field) in displacements.into_iter().enumerate() {
+        out.push(
+            real(
+                (&format!("controller.bpcc.displacement[{k}]"), field),
+                &format!("bpcc_displacement_{k}"),
+                "m",
+                BPCC_DISPLACEMENT_MM[k] * 1.0e-3,
+                (-1.0, 1.0),
+                "BPCC breakpoint: pedal displacement (strictly increasing over the table)",
+            )
+            .tunable(),
+        );
+    }
+    for (k, field) in forces.into_iter().enumerate() {
+        out.push(real(
+            (&format!("controller.bpcc.force[{k}]"), field),
+            &format!("bpcc_force_{k}"),
+            "N",
+            BPCC_FORCE_N[k],
+            (-1.0e5, 1.0e5),
+            "BPCC breakpoint: reference pedal force at the breakpoint of the same index (PCHIP-interpolated)",
+        ).tunable());
+    }
+    out
+}
+
+fn build() -> Vec<Param> {
+    let mut r = vec![Param {
+        path: "controller.mode".into(),
+        fmi_name: "controller_mode".into(),
+        kind: Kind::Mode {
+            default: ControllerMode::Rtzrc,
+        },
+        tunable: false,
+        effect: None,
+        description: format!(
+            "which controller runs: {} (docs/model.md §6)",
+            ControllerMode::ALL.map(|m| m.name()).join(", ")
+        ),
+    }];
+    r.extend(controller_timing());
+    r.extend(bpcc_entries());
+    r.extend(controller_hardware());
+    r.extend(plant_core());
+    r.extend(Effect::ALL.map(|e| switch(e, e != Effect::Thermal)));
+    r.extend(effect_magnitudes());
+    r.extend(rig_noise());
+    r
+}
+
+fn controller_timing() -> Vec<Param> {
+    vec![
+        real(
+            field!(controller.pwm_period),
+            "pwm_period",
+            "s",
+            0.020,
+            (1.0e-4, 1.0),
+            "PWM period = control period (control updates at n*pwm_period exactly)",
+        ),
+        real(
+            field!(controller.tracking_time),
+            "tracking_time",
+            "s",
+            0.020,
+            (1.0e-4, 10.0),
+            "current-tracking time tau1 of Eq. 11-12",
+        )
+        .tunable(),
+        real(
+            field!(controller.rtz_deadband),
+            "rtz_deadband",
+            "m/s",
+            0.0,
+            (0.0, 1.0),
+            "RTZ dead band on the velocity estimate: xi = 1 while v >= -deadband",
+        )
+        .tunable(),
+        real(
+            field!(controller.pid.kp),
+            "pid_kp",
+            "1",
+            1.0,
+            (-1.0e6, 1.0e6),
+            "proportional gain of the pid mode (current command per current error)",
+        )
+        .tunable(),
+        real(
+            field!(controller.pid.ki),
+            "pid_ki",
+            "1/s",
+            10.0,
+            (-1.0e6, 1.0e6),
+            "integral gain of the pid mode",
+        )
+        .tunable(),
+        real(
+            field!(controller.pid.kd),
+            "pid_kd",
+            "s",
+            0.0,
+            (-1.0e6, 1.0e6),
+            "derivative gain of the pid mode",
+        )
+        .tunable(),
+    ]
+}
+
+fn controller_hardware() -> Vec<Param> {
+    vec![
+        real(
+            field!(controller.nominal_coil.supply_voltage),
+            "controller_supply_voltage",
+            "V",
+            24.0,
+            (1.0e-3, 1.0e4),
+            "supply voltage U of the controller's nominal coil model (Eq. 12-13, d = I*R/U)",
+        ),
+        real(
+            field!(controller.nominal_coil.resistance),
+            "controller_coil_resistance",
+            "Ohm",
+            10.0,
+            (1.0e-3, 1.0e4),
+            "coil resistance R of the controller's nominal coil model",
+        ),
+        real(
+            field!(controller.nominal_coil.inductance),
+            "controller_coil_inductance",
+            "H",
+            0.9,
+            (1.0e-6, 1.0e3),
+            "coil inductance L of the controller's nominal coil model (tau = L/R)",
+        ),
+        real(
+            field!(controller.encoder_counts_per_rev),
+            "encoder_counts_per_rev",
+            "1",
+            10_000.0,
+            (0.0, 1.0e9),
+            "encoder counts per pedal-shaft revolution after quadrature; 0 = ideal encoder",
+        ),
+        real(
+            field!(controller.brake_demand.start),
+            "brake_demand_start",
+            "m",
+            0.020,
+            (0.0, 1.0),
+            "pedal displacement where the brake demand starts (end of the pedal clearance)",
+        ),
+        real(
+            field!(controller.brake_demand.full),
+            "brake_demand_full",
+            "m",
+            0.120,
+            (1.0e-6, 1.0),
+            "pedal displacement of full brake demand",
+        ),
+    ]
+}
+
+fn plant_core() -> Vec<Param> {
+    vec![
+        real(
+            field!(plant.kinematics.pedal_arm),
+            "pedal_arm",
+            "m",
+            0.150,
+            (1.0e-3, 10.0),
+            "pedal arm r from the shaft to the force point (Eq. 1-2)",
+        ),
+        real(
+            field!(plant.kinematics.gear_ratio),
+            "gear_ratio",
+            "1",
+            4.0,
+            (1.0e-3, 1.0e3),
+            "gear ratio i between pedal shaft and damper shaft (Eq. 1-2)",
+        ),
+        real(
+            field!(plant.kinematics.max_displacement),
+            "max_displacement",
+            "m",
+            0.120,
+            (1.0e-3, 10.0),
+            "full stroke of the pedal at the force point",
+        ),
+        real(
+            field!(plant.damper.inner_radius),
+            "damper_inner_radius",
+            "m",
+            0.0200,
+            (0.0, 10.0),
+            "effective inner radius R1 of the MR damper working gap (Eq. 3)",
+        ),
+        real(
+            field!(plant.damper.outer_radius),
+            "damper_outer_radius",
+            "m",
+            0.0553,
+            (1.0e-6, 10.0),
+            "effective outer radius R2 of the MR damper working gap (Eq. 3)",
+        ),
+        real(
+            field!(plant.damper.gap),
+            "damper_gap",
+            "m",
+            0.0010,
+            (1.0e-7, 1.0),
+            "working gap thickness h (Eq. 3)",
+        ),
+        // B(I) is fitted with hysteresis on (friction and spring included) so
+        // that the static ascending force stays within ±3.7 % of the inverse
+        // of Eq. 14 over 0.2–1.1 A and gives 552 N at 1.1 A: about 0.35 T/A.
+        real(
+            field!(plant.damper.flux_saturation),
+            "flux_saturation",
+            "T",
+            1.6,
+            (1.0e-6, 100.0),
+            "saturation flux density B_sat of B(I) = B_sat*tanh((a*I + b*I^2)/B_sat)",
+        ),
+        real(
+            field!(plant.damper.flux_linear),
+            "flux_linear",
+            "T/A",
+            0.334_717,
+            (0.0, 100.0),
+            "linear coefficient a of B(I)",
+        ),
+        real(
+            field!(plant.damper.flux_quadratic),
+            "flux_quadratic",
+            "T/A2",
+            0.045_129,
+            (0.0, 100.0),
+            "quadratic coefficient b of B(I)",
+        ),
+        real(
+            field!(plant.damper.flux_eq4_limit),
+            "flux_eq4_limit",
+            "T",
+            1.0,
+            (1.0e-6, 100.0),
+            "upper end of Eq. 4's validity: the flux density used in Eq. 4 is clamped here",
+        ),
+        real(
+            field!(plant.damper.preyield_displacement),
+            "preyield_displacement",
+            "m",
+            0.5e-3,
+            (1.0e-9, 1.0),
+            "pre-yield displacement s_pre of the Dahl-type pre-yield law of the damper",
+        ),
+        real(
+            field!(plant.coil.supply_voltage),
+            "supply_voltage",
+            "V",
+            24.0,
+            (1.0e-3, 1.0e4),
+            "supply voltage U of the coil driver (Eq. 9)",
+        ),
+        real(
+            field!(plant.coil.resistance),
+            "coil_resistance",
+            "Ohm",
+            10.0,
+            (1.0e-3, 1.0e4),
+            "coil resistance R at the reference temperature (Eq. 9)",
+        ),
+        real(
+            field!(plant.coil.inductance),
+            "coil_inductance",
+            "H",
+            0.9,
+            (1.0e-6, 1.0e3),
+            "coil inductance L (tau = L/R = 90 ms by default), parameter of the coil_lag effect",
+        )
+        .of(Effect::CoilLag)
+        .fitted(Transform::Log, 0.9, (0.005, 20.0)),
+    ]
+}
+
+fn effect_magnitudes() -> Vec<Param> {
+    use Effect::*;
+    use Transform::{Linear, Log};
+    vec![
+        real(field!(plant.spring.stiffness), "spring_stiffness", "N/m", 100.0, (0.0, 1.0e6),
+            "return spring stiffness at the force point (spring effect)")
+            .tunable().of(Spring).fitted(Linear, 100.0, (0.0, 20_000.0)),
+        // 15 N plus the spring near the start of the stroke is the paper's "about 16 N at 0 A".
+        real(field!(plant.friction.force), "friction_force", "N", 15.0, (0.0, 1.0e4),
+            "sliding friction force at the pedal (friction effect)")
+            .tunable().of(Friction).fitted(Linear, 15.0, (0.0, 500.0)),
+        real(field!(plant.friction.presliding_displacement), "friction_presliding_displacement", "m",
+            0.2e-3, (1.0e-9, 1.0), "displacement over which friction builds up after a reversal (friction effect)")
+            .tunable().of(Friction),
+        real(field!(plant.viscous.viscosity), "viscosity", "Pa.s", 0.24, (0.0, 1.0e3),
+            "apparent viscosity eta of the MR fluid (viscous effect)")
+            .tunable().of(Viscous).fitted(Linear, 0.24, (0.0, 50.0)),
+        real(field!(plant.hysteresis.weight), "hysteresis_weight", "1", 0.06, (0.0, 0.999),
+            "weight w of the effective current I*(1 - w*z) (hysteresis effect)")
+            .tunable().of(Hysteresis).fitted(Linear, 0.06, (0.0, 0.5)),
+        real(field!(plant.hysteresis.rate), "hysteresis_rate", "1/A", 8.0, (0.0, 1.0e4),
+            "rate kappa of the branch change with the current (hysteresis effect)")
+            .tunable().of(Hysteresis).fitted(Log, 8.0, (0.2, 500.0)),
+        real(field!(plant.thermal.temperature_coefficient), "temperature_coefficient", "1/K", 0.003_93,
+            (-1.0, 1.0), "relative change of the coil resistance per kelvin (thermal effect)")
+            .tunable().of(Thermal),
+        real(field!(plant.thermal.thermal_resistance), "thermal_resistance", "K/W", 5.0, (1.0e-6, 1.0e6),
+            "thermal resistance coil to ambient (thermal effect)").tunable().of(Thermal),
+        real(field!(plant.thermal.heat_capacity), "heat_capacity", "J/K", 60.0, (1.0e-6, 1.0e9),
+            "heat capacity of the coil (thermal effect)").tunable().of(Thermal),
+        // A record of seconds sees the coil warm or cold, hardly its heating.
+        real(field!(plant.thermal.initial_temperature_rise), "initial_temperature_rise", "K", 0.0,
+            (-199.0, 1000.0), "coil temperature above the reference at the start (thermal effect)")
+            .of(Thermal).fitted(Linear, 20.0, (-100.0, 300.0)),
+        real(field!(plant.inertia.pedal_mass), "pedal_mass", "kg", 0.22, (0.0, 1.0e3),
+            "pedal arm and shaft as an equivalent mass at the force point (inertia effect)")
+            .tunable().of(Inertia).fitted(Linear, 0.22, (0.0, 100.0)),
+        // Rotor J ≈ 4.6e-4 kg·m² times (i/r)².
+        real(field!(plant.inertia.rotor_mass), "rotor_mass", "kg", 0.33, (0.0, 1.0e3),
+            "rotor and gears as an equivalent mass at the force point while the clutch is engaged (inertia effect)")
+            .tunable().of(Inertia).fitted(Linear, 0.33, (0.0, 100.0)),
+    ]
+}
+
+fn rig_noise() -> Vec<Param> {
+    vec![
+        real(
+            field!(noise.force_noise),
+            "noise_force",
+            "N",
+            0.0,
+            (0.0, 1.0e4),
+            "standard deviation of the force sensor noise of the virtual rig (0 = off)",
+        ),
+        real(
+            field!(noise.current_noise),
+            "noise_current",
+            "A",
+            0.0,
+            (0.0, 100.0),
+            "standard deviation of the current sensor noise of the virtual rig (0 = off)",
+        ),
+        real(
+            field!(noise.friction_fluctuation),
+            "noise_friction_fluctuation",
+            "1",
+            0.0,
+            (0.0, 10.0),
+            "relative standard deviation of the friction force around its mean (0 = off)",
+        ),
+        real(
+            field!(noise.friction_correlation_time),
+            "noise_friction_correlation_time",
+            "s",
+            0.05,
+            (1.0e-6, 1.0e3),
+            "correlation time of the friction fluctuation",
+        ),
+        Param {
+            path: "noise.seed".into(),
+            fmi_name: "noise_seed".into(),
+            kind: Kind::Seed {
+                default: 1,
+                max: i32::MAX as u64,
+            },
+            tunable: false,
+            effect: None,
+            description: "seed of the virtual rig's random generator".into(),
+        },
+    ]
+}
