@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """The same fit as `mrpedal fit DATA --add spring`, done the way a Python user
 would: a NumPy/Python re-implementation of the pedal plant and the RTZRC
-controller (MODEL.md; same semantics as src/system.rs) and
+controller (docs/model.md; same semantics as src/system.rs) and
 scipy.optimize.least_squares with a finite-difference Jacobian.
 
     mrpedal synth --scenario long-intermittent --hidden spring \

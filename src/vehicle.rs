@@ -1,4 +1,4 @@
-//! The braking side of brake-by-wire (MODEL.md §8): an MR brake driven by
+//! The braking side of brake-by-wire (docs/model.md §8): an MR brake driven by
 //! the pedal simulator's brake demand, on the paper's flywheel test bench
 //! (AMRBTB, Table 1) or on a quarter-car with load transfer.
 //!

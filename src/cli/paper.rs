@@ -32,7 +32,7 @@ fn relative(model: f64, paper: f64) -> String {
     format!("{:+.0} %", 100.0 * (model - paper) / paper)
 }
 
-/// The MODEL.md §11 checks: `(what, holds)`.
+/// The docs/model.md §11 checks: `(what, holds)`.
 pub fn checks(r: &PaperResults) -> Vec<(String, bool)> {
     let mae = |m, v| r.tracking(m, v).mae_force;
     let mut out = Vec::new();
@@ -172,7 +172,7 @@ fn print_table(r: &PaperResults) {
         "  {:<42} {:>10.2} N",
         "intermittent braking (Fig. 14), RTZRC MAE", r.intermittent_mae
     );
-    println!("\nchecks (MODEL.md §11)");
+    println!("\nchecks (docs/model.md §11)");
     for (what, holds) in checks(r) {
         println!("  [{}] {what}", if holds { "ok" } else { "MISS" });
     }

@@ -1,4 +1,4 @@
-//! `mrpedal simulate`: one scenario to a CSV in the measurement format (MODEL.md §10).
+//! `mrpedal simulate`: one scenario to a CSV in the measurement format (docs/model.md §10).
 
 use std::io::Write;
 use std::path::Path;

@@ -1,4 +1,4 @@
-//! Brake pedal characteristic curve (Fig. 6, MODEL.md §7): a tunable table,
+//! Brake pedal characteristic curve (Fig. 6, docs/model.md §7): a tunable table,
 //! interpolated with a monotone piecewise cubic (PCHIP, Fritsch–Carlson).
 //!
 //! The slopes are computed once when the table changes, never per sample.

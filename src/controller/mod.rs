@@ -1,5 +1,5 @@
 //! The controller on the data acquisition and control card (Section 3,
-//! Fig. 9–10, MODEL.md §6): once per PWM period it reads the encoder and the
+//! Fig. 9–10, docs/model.md §6): once per PWM period it reads the encoder and the
 //! current sensor and sets the PWM duty.
 
 pub mod bpcc;
@@ -9,7 +9,7 @@ use serde::{Deserialize, Serialize};
 use crate::params::ControllerParams;
 pub use bpcc::Bpcc;
 
-/// Which controller runs (MODEL.md §6, the paper's Figs. 12–13).
+/// Which controller runs (docs/model.md §6, the paper's Figs. 12–13).
 ///
 /// The names (`open-loop`, `rtzrc`, ...) are the kebab-case of the variants,
 /// in files, on the command line and in the FMU's enumeration.
@@ -180,7 +180,7 @@ impl Controller {
         }
     }
 
-    /// One control update (steps 1–6 of MODEL.md §6) from the sampled
+    /// One control update (steps 1–6 of docs/model.md §6) from the sampled
     /// displacement (already through the encoder) and the measured current.
     pub fn update(&mut self, displacement: f64, measured_current: f64) -> ControlOutput {
         let p = &self.params;

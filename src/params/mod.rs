@@ -13,7 +13,7 @@ use serde::{Deserialize, Serialize};
 use crate::controller::ControllerMode;
 use crate::effects::Effect;
 
-/// Pedal geometry and transmission (MODEL.md §1, Eq. 1–2).
+/// Pedal geometry and transmission (docs/model.md §1, Eq. 1–2).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Kinematics {
@@ -32,7 +32,7 @@ impl Kinematics {
     }
 }
 
-/// Disk MR damper (MODEL.md §2, Eq. 3–4) and the flux density curve `B(I)`.
+/// Disk MR damper (docs/model.md §2, Eq. 3–4) and the flux density curve `B(I)`.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Damper {
@@ -54,7 +54,7 @@ pub struct Damper {
     pub preyield_displacement: f64,
 }
 
-/// Coil circuit driven by PWM (MODEL.md §5, Eq. 9–10).
+/// Coil circuit driven by PWM (docs/model.md §5, Eq. 9–10).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Coil {
@@ -73,7 +73,7 @@ impl Coil {
     }
 }
 
-/// Torsion return spring (MODEL.md §4, Eq. 5–8).
+/// Torsion return spring (docs/model.md §4, Eq. 5–8).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Spring {
@@ -81,7 +81,7 @@ pub struct Spring {
     pub stiffness: f64,
 }
 
-/// Coulomb friction of bearings and rotary rings (MODEL.md §4, Fig. 5(a)).
+/// Coulomb friction of bearings and rotary rings (docs/model.md §4, Fig. 5(a)).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Friction {
@@ -99,7 +99,7 @@ pub struct Viscous {
     pub viscosity: f64,
 }
 
-/// Magnetic hysteresis, rate-independent Duhem form (MODEL.md §3).
+/// Magnetic hysteresis, rate-independent Duhem form (docs/model.md §3).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Hysteresis {
@@ -220,7 +220,7 @@ pub struct PlantParams {
 /// Number of breakpoints of the BPCC table.
 pub const BPCC_POINTS: usize = 11;
 
-/// Brake pedal characteristic curve: displacement → reference force (MODEL.md §7).
+/// Brake pedal characteristic curve: displacement → reference force (docs/model.md §7).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct BpccTable {
@@ -230,7 +230,7 @@ pub struct BpccTable {
     pub force: [f64; BPCC_POINTS],
 }
 
-/// PID gains of the `pid` comparison mode (MODEL.md §6).
+/// PID gains of the `pid` comparison mode (docs/model.md §6).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct PidGains {
@@ -243,7 +243,7 @@ pub struct PidGains {
 }
 
 /// How the pedal simulator turns pedal displacement into the brake-by-wire
-/// demand (MODEL.md §8, Fig. 17): zero over the pedal clearance (stage OA),
+/// demand (docs/model.md §8, Fig. 17): zero over the pedal clearance (stage OA),
 /// then linear to 1 at `full`.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -261,7 +261,7 @@ impl BrakeDemandMap {
     }
 }
 
-/// The controller on the data acquisition and control card (MODEL.md §6).
+/// The controller on the data acquisition and control card (docs/model.md §6).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ControllerParams {
