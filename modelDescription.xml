@@ -2,7 +2,7 @@
 <fmiModelDescription
   fmiVersion="2.0"
   modelName="MRBrakePedal"
-  guid="{c751ab90-e4ef-d0e9-40a5-b085d40801a8}"
+  guid="{0a933856-1820-24ec-ccdd-b83509a16ca9}"
   description="Magnetorheological-damper brake pedal simulator for brake-by-wire cars (Wang et al.): pedal, gears, overrunning clutch, disk MR damper, PWM-driven coil, sensors and the RTZRC controller with its comparison modes"
   author="mrpedal developers"
   version="0.1.0"
@@ -388,7 +388,7 @@
       description="BPCC breakpoint: reference pedal force at the breakpoint of the same index (PCHIP-interpolated)"
       causality="parameter"
       variability="tunable">
-      <Real unit="N" start="10" min="-100000" max="100000"/>
+      <Real unit="N" start="10" min="0" max="2000"/>
     </ScalarVariable>
     <!-- index 32 -->
     <ScalarVariable
@@ -397,7 +397,7 @@
       description="BPCC breakpoint: reference pedal force at the breakpoint of the same index (PCHIP-interpolated)"
       causality="parameter"
       variability="tunable">
-      <Real unit="N" start="20" min="-100000" max="100000"/>
+      <Real unit="N" start="20" min="0" max="2000"/>
     </ScalarVariable>
     <!-- index 33 -->
     <ScalarVariable
@@ -406,7 +406,7 @@
       description="BPCC breakpoint: reference pedal force at the breakpoint of the same index (PCHIP-interpolated)"
       causality="parameter"
       variability="tunable">
-      <Real unit="N" start="30" min="-100000" max="100000"/>
+      <Real unit="N" start="30" min="0" max="2000"/>
     </ScalarVariable>
     <!-- index 34 -->
     <ScalarVariable
@@ -415,7 +415,7 @@
       description="BPCC breakpoint: reference pedal force at the breakpoint of the same index (PCHIP-interpolated)"
       causality="parameter"
       variability="tunable">
-      <Real unit="N" start="55" min="-100000" max="100000"/>
+      <Real unit="N" start="55" min="0" max="2000"/>
     </ScalarVariable>
     <!-- index 35 -->
     <ScalarVariable
@@ -424,7 +424,7 @@
       description="BPCC breakpoint: reference pedal force at the breakpoint of the same index (PCHIP-interpolated)"
       causality="parameter"
       variability="tunable">
-      <Real unit="N" start="90" min="-100000" max="100000"/>
+      <Real unit="N" start="90" min="0" max="2000"/>
     </ScalarVariable>
     <!-- index 36 -->
     <ScalarVariable
@@ -433,7 +433,7 @@
       description="BPCC breakpoint: reference pedal force at the breakpoint of the same index (PCHIP-interpolated)"
       causality="parameter"
       variability="tunable">
-      <Real unit="N" start="120" min="-100000" max="100000"/>
+      <Real unit="N" start="120" min="0" max="2000"/>
     </ScalarVariable>
     <!-- index 37 -->
     <ScalarVariable
@@ -442,7 +442,7 @@
       description="BPCC breakpoint: reference pedal force at the breakpoint of the same index (PCHIP-interpolated)"
       causality="parameter"
       variability="tunable">
-      <Real unit="N" start="170" min="-100000" max="100000"/>
+      <Real unit="N" start="170" min="0" max="2000"/>
     </ScalarVariable>
     <!-- index 38 -->
     <ScalarVariable
@@ -451,7 +451,7 @@
       description="BPCC breakpoint: reference pedal force at the breakpoint of the same index (PCHIP-interpolated)"
       causality="parameter"
       variability="tunable">
-      <Real unit="N" start="235" min="-100000" max="100000"/>
+      <Real unit="N" start="235" min="0" max="2000"/>
     </ScalarVariable>
     <!-- index 39 -->
     <ScalarVariable
@@ -460,7 +460,7 @@
       description="BPCC breakpoint: reference pedal force at the breakpoint of the same index (PCHIP-interpolated)"
       causality="parameter"
       variability="tunable">
-      <Real unit="N" start="310" min="-100000" max="100000"/>
+      <Real unit="N" start="310" min="0" max="2000"/>
     </ScalarVariable>
     <!-- index 40 -->
     <ScalarVariable
@@ -469,7 +469,7 @@
       description="BPCC breakpoint: reference pedal force at the breakpoint of the same index (PCHIP-interpolated)"
       causality="parameter"
       variability="tunable">
-      <Real unit="N" start="400" min="-100000" max="100000"/>
+      <Real unit="N" start="400" min="0" max="2000"/>
     </ScalarVariable>
     <!-- index 41 -->
     <ScalarVariable
@@ -478,7 +478,7 @@
       description="BPCC breakpoint: reference pedal force at the breakpoint of the same index (PCHIP-interpolated)"
       causality="parameter"
       variability="tunable">
-      <Real unit="N" start="500" min="-100000" max="100000"/>
+      <Real unit="N" start="500" min="0" max="2000"/>
     </ScalarVariable>
     <!-- index 42 -->
     <ScalarVariable
@@ -784,7 +784,7 @@
       description="relative change of the coil resistance per kelvin (thermal effect)"
       causality="parameter"
       variability="tunable">
-      <Real unit="1/K" start="0.00393" min="-1" max="1"/>
+      <Real unit="1/K" start="0.00393" min="0" max="0.01"/>
     </ScalarVariable>
     <!-- index 76 -->
     <ScalarVariable

@@ -16,7 +16,7 @@
 use serde::{Deserialize, Serialize};
 
 use crate::controller::{ControlOutput, Controller};
-use crate::params::{ParamError, SystemParams};
+use crate::params::{ParamError, SystemParams, shown};
 use crate::plant::{ForceBreakdown, Plant};
 use crate::rig::Rig;
 
@@ -92,6 +92,28 @@ pub struct PedalSystem {
 /// so accumulated floating-point steps (20 × 1 ms) land on the control grid.
 const TIME_EPSILON: f64 = 1e-9;
 
+/// The latest time the model represents, s (about 31 years): control
+/// instants `n·T` keep `n` far below 2^53 for any PWM period of at least
+/// 0.1 ms, and a microsecond is still resolved.
+pub const MAX_TIME: f64 = 1.0e9;
+
+/// At most this many control updates inside one [`PedalSystem::do_step`]
+/// (about 0.1 s of work): a longer step is refused, so one call's work is bounded.
+pub const MAX_UPDATES_PER_STEP: f64 = 1.0e6;
+
+/// Why a step cannot be taken.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum StepError {
+    #[error("step size {} s must be finite and > 0", shown(*.0))]
+    NotPositive(f64),
+    #[error("the step would end at {} s, beyond the {} s the model represents", shown(*.0), shown(MAX_TIME))]
+    BeyondMaxTime(f64),
+    #[error("step size {} s is below the time resolution at t = {} s", shown(*.step), shown(*.time))]
+    BelowResolution { time: f64, step: f64 },
+    #[error("step size {} s spans {} control updates, more than {} per call: split it into shorter steps", shown(*.step), shown(*.updates), shown(MAX_UPDATES_PER_STEP))]
+    TooManyUpdates { step: f64, updates: f64 },
+}
+
 impl PedalSystem {
     /// A system at rest at `start_time`, pedal at 0.
     pub fn new(params: SystemParams, start_time: f64) -> Result<Self, ParamError> {
@@ -138,6 +160,52 @@ impl PedalSystem {
 
     pub fn params(&self) -> &SystemParams {
         &self.params
+    }
+
+    /// Whether a state restored from outside (an FMU state's bytes) is one
+    /// this model can be in: valid parameters shared by all parts, finite
+    /// times, and a plant state inside its physical bounds.
+    pub fn check_state(&self) -> Result<(), String> {
+        self.params.validate().map_err(|e| e.to_string())?;
+        if self.plant.params != self.params.plant
+            || self.controller.params != self.params.controller
+            || self.rig.noise != self.params.noise
+        {
+            return Err("its parts disagree about the parameters".into());
+        }
+        let period = self.params.controller.pwm_period;
+        let times_ok = self.time.abs() <= MAX_TIME
+            && self.input_time <= self.time
+            && self.input_time.abs() <= MAX_TIME
+            && (self.control_time(self.next_control) - self.time).abs() <= period * (1.0 + 1e-6);
+        if !times_ok {
+            return Err(format!(
+                "its times (t = {}, control update {}) are inconsistent",
+                shown(self.time),
+                self.next_control
+            ));
+        }
+        let st = &self.plant.state;
+        let unit = |x: f64| (-1.0..=1.0).contains(&x);
+        let stroke = self.params.plant.kinematics.max_displacement;
+        let physical = (0.0..=stroke).contains(&st.displacement)
+            && st.velocity.is_finite()
+            && st.acceleration.is_finite()
+            && (0.0..=1.0).contains(&st.preyield)
+            && unit(st.friction_state)
+            && unit(st.hysteresis_state)
+            && st.current.abs() <= crate::params::limits::CURRENT
+            && (crate::params::limits::TEMPERATURE_RISE.0
+                ..=crate::params::limits::TEMPERATURE_RISE.1)
+                .contains(&st.temperature_rise)
+            && self.controller.state_is_finite()
+            && self.plant.friction_scale.is_finite()
+            && self.plant.friction_scale >= 0.0;
+        if physical {
+            Ok(())
+        } else {
+            Err("its plant or controller state is outside physical bounds".into())
+        }
     }
 
     /// New parameters mid-run: the state is kept, the physics and the
@@ -253,9 +321,36 @@ impl PedalSystem {
         self.time += dt;
     }
 
-    /// Advances time by `step` seconds (> 0, finite), running control updates
-    /// at their exact instants inside the step.
+    /// Whether a step of `step` seconds from now can be taken: positive,
+    /// resolved by the clock, within [`MAX_TIME`] and [`MAX_UPDATES_PER_STEP`].
+    pub fn check_step(&self, step: f64) -> Result<(), StepError> {
+        if !(step.is_finite() && step > 0.0) {
+            return Err(StepError::NotPositive(step));
+        }
+        let end = self.time + step;
+        if end > MAX_TIME {
+            return Err(StepError::BeyondMaxTime(end));
+        }
+        if ((end - self.time) - step).abs() > 1e-6 * step {
+            return Err(StepError::BelowResolution {
+                time: self.time,
+                step,
+            });
+        }
+        let updates = step / self.params.controller.pwm_period;
+        if updates > MAX_UPDATES_PER_STEP {
+            return Err(StepError::TooManyUpdates { step, updates });
+        }
+        Ok(())
+    }
+
+    /// Advances time by `step` seconds, running control updates at their
+    /// exact instants inside the step. A step that [`Self::check_step`]
+    /// refuses does nothing.
     pub fn do_step(&mut self, step: f64) {
+        if self.check_step(step).is_err() {
+            return;
+        }
         self.settle();
         let end = self.time + step;
         let period = self.params.controller.pwm_period;

@@ -1,9 +1,15 @@
 //! Randomized call sequences through the C API: valid and invalid calls in
-//! random order with random arguments (seeded, reproducible). Checks that
+//! random order with random arguments (seeded, reproducible), huge and
+//! tiny times and steps, parameter files past their bounds, forged states
+//! with recomputed checksums, stale handles, two threads. Checks that
 //! nothing crashes or panics (a caught panic would be logged as "internal
-//! error"), that every fmi2Error of a live instance is logged, and that all
-//! instances are freed at the end. Own test binary: the live-instance count
-//! is process-wide.
+//! error"), that every call returns within a bounded time, that fmi2OK never
+//! comes with a non-finite output, that every fmi2Error of a live instance
+//! is logged, and that all instances are freed at the end. Own test binary:
+//! the live-instance count is process-wide.
+//!
+//! The quick tier runs by default; `MRPEDAL_LONG_TESTS=1` runs the long
+//! tier (over a million calls).
 
 mod common;
 
@@ -36,11 +42,12 @@ impl Gen {
         self.unit() < p
     }
     fn real(&mut self) -> f64 {
-        match self.below(8) {
+        match self.below(10) {
             0 => f64::NAN,
             1 => f64::INFINITY,
             2 => -1e12,
             3 => 0.0,
+            8 => [4e17, 1e300, 5e-324, f64::MAX, 1e-300][self.below(5)],
             4 => self.unit() * 0.12,
             5 => -self.unit(),
             _ => self.unit() * 100.0,
@@ -55,7 +62,45 @@ impl Gen {
     }
 }
 
+/// Parameter files at and past the bounds: (file name, parameters).
+const PARAMETER_FILES: [(&str, &str); 4] = [
+    ("valid.json", r#"{"plant":{"friction":{"force":12.0}}}"#),
+    ("pwm.json", r#"{"controller":{"pwm_period":1e-300}}"#),
+    ("seed.json", r#"{"noise":{"seed":5000000000}}"#),
+    ("edge.json", r#"{"controller":{"pwm_period":1e-4}}"#),
+];
+
+fn parameter_files() -> (tempfile::TempDir, Vec<CString>) {
+    let dir = tempfile::tempdir().unwrap();
+    let paths = PARAMETER_FILES
+        .iter()
+        .map(|(name, body)| {
+            let path = dir.path().join(name);
+            let text =
+                format!(r#"{{"format":"mrpedal-parameters","version":1,"parameters":{body}}}"#);
+            std::fs::write(&path, text).unwrap();
+            CString::new(path.to_str().unwrap()).unwrap()
+        })
+        .collect();
+    (dir, paths)
+}
+
+/// A serialized state with bits flipped and the checksum made to match.
+fn forge(bytes: &mut [u8], g: &mut Gen) {
+    const HEADER: usize = 36;
+    if bytes.len() > HEADER {
+        let at = HEADER + g.below(bytes.len() - HEADER);
+        bytes[at] ^= 1 << g.below(8);
+        let sum = mrpedal::fmi::xml::fnv1a64(1, &bytes[HEADER..]);
+        bytes[28..36].copy_from_slice(&sum.to_le_bytes());
+    }
+}
+
+/// No call may take longer than this (the longest step allowed does 1e6 control updates).
+const CALL_LIMIT: std::time::Duration = std::time::Duration::from_secs(2);
+
 fn run(seed: u64, iterations: usize) -> (usize, usize) {
+    let (_dir, files) = parameter_files();
     let mut g = Gen(ChaCha8Rng::seed_from_u64(seed));
     let mut live: Vec<Live> = Vec::new();
     let mut freed: Vec<fmi2Component> = Vec::new();
@@ -112,7 +157,8 @@ fn run(seed: u64, iterations: usize) -> (usize, usize) {
                 freed[g.below(freed.len())]
             };
             let status = unsafe { fmi2DoStep(c, 0.0, 0.001, 1) };
-            assert!(status == fmi2Error || live.iter().any(|l| l.c == c));
+            // Handles are never reused: a freed one reaches nothing.
+            assert_eq!(status, fmi2Error);
             continue;
         }
         let k = g.below(live.len());
@@ -120,6 +166,7 @@ fn run(seed: u64, iterations: usize) -> (usize, usize) {
         let c = inst.c;
         let before = inst.log.count();
         calls += 1;
+        let started = std::time::Instant::now();
         let status = unsafe {
             match g.below(22) {
                 0 => fmi2SetupExperiment(
@@ -151,7 +198,11 @@ fn run(seed: u64, iterations: usize) -> (usize, usize) {
                     if g.chance(0.05) {
                         fmi2GetReal(c, vrs.as_ptr(), n, std::ptr::null_mut())
                     } else {
-                        fmi2GetReal(c, vrs.as_ptr(), n, values.as_mut_ptr())
+                        let s = fmi2GetReal(c, vrs.as_ptr(), n, values.as_mut_ptr());
+                        if s == fmi2OK {
+                            assert!(values.iter().all(|v| v.is_finite()), "{vrs:?}: {values:?}");
+                        }
+                        s
                     }
                 }
                 8 => {
@@ -177,10 +228,10 @@ fn run(seed: u64, iterations: usize) -> (usize, usize) {
                 10 => {
                     let vr = g.vr();
                     if g.chance(0.5) {
-                        let value = if g.chance(0.5) {
-                            c"".as_ptr()
-                        } else {
-                            c"missing.json".as_ptr()
+                        let value = match g.below(4) {
+                            0 => c"".as_ptr(),
+                            1 => c"missing.json".as_ptr(),
+                            _ => files[g.below(files.len())].as_ptr(),
                         };
                         fmi2SetString(c, &vr, 1, &value)
                     } else {
@@ -196,11 +247,12 @@ fn run(seed: u64, iterations: usize) -> (usize, usize) {
                     }
                     let before = inst.log.count();
                     let t = if g.chance(0.9) { now } else { g.real() };
-                    let h = match g.below(10) {
+                    let h = match g.below(11) {
                         0 => 0.0,
                         1 => -0.001,
                         2 => f64::NAN,
                         3 => 0.02 + g.unit() * 0.3,
+                        4 => [5e-324, 1e-9, 1e300, 1e12, 4e17][g.below(5)],
                         _ => 0.0005 + g.unit() * 0.01,
                     };
                     let status = fmi2DoStep(c, t, h, 1);
@@ -247,9 +299,11 @@ fn run(seed: u64, iterations: usize) -> (usize, usize) {
                         let s =
                             fmi2SerializeFMUstate(c, state, bytes.as_mut_ptr() as *mut i8, size);
                         assert_eq!(s, fmi2OK);
-                        if g.chance(0.5) {
+                        if g.chance(0.3) {
                             let at = g.below(bytes.len());
                             bytes[at] ^= 1 << g.below(8);
+                        } else if g.chance(0.5) {
+                            forge(&mut bytes, &mut g);
                         }
                         inst.bytes.push(bytes);
                         s
@@ -303,6 +357,11 @@ fn run(seed: u64, iterations: usize) -> (usize, usize) {
                 },
             }
         };
+        assert!(
+            started.elapsed() < CALL_LIMIT,
+            "call #{calls} took {:?}",
+            started.elapsed()
+        );
         assert!((fmi2OK..=fmi2Pending).contains(&status), "status {status}");
         if status == fmi2Error {
             errors += 1;
@@ -334,19 +393,31 @@ fn run(seed: u64, iterations: usize) -> (usize, usize) {
     for inst in live {
         unsafe { fmi2FreeInstance(inst.c) };
     }
-    assert_eq!(live_instances(), 0, "instances leaked");
     (calls, errors)
 }
 
 #[test]
 fn random_call_sequences_never_crash_and_every_refusal_is_logged() {
+    let long = std::env::var_os("MRPEDAL_LONG_TESTS").is_some();
+    let iterations = if long { 300_000 } else { 40_000 };
     let start = std::time::Instant::now();
-    let mut total = (0, 0);
-    for seed in [1, 2, 3, 20261214] {
-        let (calls, errors) = run(seed, 40_000);
-        total.0 += calls;
-        total.1 += errors;
-    }
+    // Two threads, two seeds each: instances of one thread never see the other's.
+    let threads: Vec<_> = [[1, 2], [3, 20261214]]
+        .into_iter()
+        .map(|seeds| {
+            std::thread::spawn(move || {
+                seeds
+                    .into_iter()
+                    .map(|seed| run(seed, iterations))
+                    .fold((0, 0), |a, b| (a.0 + b.0, a.1 + b.1))
+            })
+        })
+        .collect();
+    let total = threads
+        .into_iter()
+        .map(|t| t.join().expect("a thread panicked"))
+        .fold((0, 0), |a, b| (a.0 + b.0, a.1 + b.1));
+    assert_eq!(live_instances(), 0, "instances leaked");
     eprintln!(
         "{} calls, {} refused with fmi2Error, in {:.2} s",
         total.0,
@@ -354,4 +425,11 @@ fn random_call_sequences_never_crash_and_every_refusal_is_logged() {
         start.elapsed().as_secs_f64()
     );
     assert!(total.1 > 1000 && total.0 > 100_000);
+    if long {
+        assert!(
+            total.0 > 1_000_000,
+            "the long tier made only {} calls",
+            total.0
+        );
+    }
 }

@@ -1,4 +1,6 @@
-//! A simulation step allocates nothing: counted with a global allocator.
+//! A simulation step allocates nothing: counted with a global allocator,
+//! on the stepping thread only (the test harness's own threads allocate at
+//! times of their choosing, which once made this test fail on a loaded machine).
 
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::sync::atomic::{AtomicUsize, Ordering};
@@ -7,9 +9,15 @@ struct Counting;
 
 static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
 
+thread_local! {
+    static COUNTED: std::cell::Cell<bool> = const { std::cell::Cell::new(false) };
+}
+
 unsafe impl GlobalAlloc for Counting {
     unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
+        if COUNTED.get() {
+            ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
+        }
         unsafe { System.alloc(layout) }
     }
     unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
@@ -26,6 +34,7 @@ fn stepping_the_pedal_system_does_not_allocate() {
     params.noise = mrpedal::params::RigNoise::typical();
     params.plant.effects = mrpedal::params::EffectSwitches::only(&mrpedal::effects::Effect::ALL);
     let scenario = mrpedal::scenario::by_name("intermittent", 0).unwrap();
+    COUNTED.set(true);
     for mode in mrpedal::controller::ControllerMode::ALL {
         params.controller.mode = mode;
         let mut system = mrpedal::system::PedalSystem::new(params, 0.0).unwrap();

@@ -30,7 +30,8 @@ impl Bpcc {
     pub fn force(&self, s: f64) -> f64 {
         let x = &self.table.displacement;
         let y = &self.table.force;
-        if s <= x[0] {
+        // NaN included: the table's start, never an index before it.
+        if s.is_nan() || s <= x[0] {
             return y[0];
         }
         if s >= x[BPCC_POINTS - 1] {

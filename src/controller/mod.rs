@@ -157,6 +157,25 @@ impl Controller {
         }
     }
 
+    /// Whether the controller's memory holds only finite numbers (a state
+    /// restored from outside is checked with it).
+    pub fn state_is_finite(&self) -> bool {
+        let last = &self.last;
+        self.bpcc == Bpcc::new(self.params.bpcc)
+            && self.previous_displacement.is_none_or(f64::is_finite)
+            && self.integral.is_finite()
+            && self.previous_error.is_finite()
+            && [
+                last.reference_force,
+                last.velocity_estimate,
+                last.target_current,
+                last.current_command,
+                last.duty,
+            ]
+            .iter()
+            .all(|x| x.is_finite())
+    }
+
     /// Take new tunable parameters without losing the controller's memory.
     pub fn set_params(&mut self, params: ControllerParams) {
         if params.bpcc != self.params.bpcc {

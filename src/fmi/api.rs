@@ -2,38 +2,74 @@
 //! the Model Exchange ones (which answer fmi2Error with a log message).
 //!
 //! Every entry point:
-//! - accepts a component only if it is a live instance of this library
-//!   (a registry of addresses), so NULL, foreign or freed components answer
-//!   fmi2Error instead of crashing (there is no logger to tell then);
-//! - checks pointers and array sizes before building slices;
+//! - accepts a component only if it is a live instance of this library:
+//!   components and FMU states are opaque handles from a counter, never
+//!   reused while the process lives, so NULL, foreign, freed or stale
+//!   handles answer fmi2Error instead of reaching another instance;
+//! - checks the state table (`states.rs`), then pointers and array sizes
+//!   before building slices;
 //! - runs inside `catch_unwind`: no panic crosses the C boundary; a panic
-//!   puts the instance into the error state and is logged.
+//!   puts the instance into the error state and is logged through the
+//!   master's logger, never printed on the host's stderr.
 
 #![allow(non_snake_case, clippy::missing_safety_doc)]
 
-use std::collections::BTreeSet;
+use std::cell::Cell;
+use std::collections::BTreeMap;
 use std::ffi::CStr;
 use std::os::raw::c_char;
 use std::panic::{AssertUnwindSafe, catch_unwind};
-use std::sync::RwLock;
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::{Once, RwLock};
 
 use super::instance::{self, Answer, Category, Instance, Logger, Refusal, Snapshot};
 use super::states::Function;
 use super::types::*;
 
-static LIVE: RwLock<BTreeSet<usize>> = RwLock::new(BTreeSet::new());
+/// An instance owned by the registry (created by `Box::into_raw`).
+struct Owned(*mut Instance);
+// SAFETY: FMI forbids using one instance from two threads at once; the
+// registry only hands the pointer to the thread that calls with its handle.
+unsafe impl Send for Owned {}
+unsafe impl Sync for Owned {}
 
-fn is_live(c: fmi2Component) -> bool {
-    !c.is_null()
-        && LIVE
-            .read()
-            .unwrap_or_else(|e| e.into_inner())
-            .contains(&(c as usize))
+static LIVE: RwLock<BTreeMap<usize, Owned>> = RwLock::new(BTreeMap::new());
+
+/// A fresh handle for an instance or an FMU state: never 0, never reused.
+pub(crate) fn new_handle() -> usize {
+    static NEXT: AtomicUsize = AtomicUsize::new(1);
+    NEXT.fetch_add(1, Ordering::Relaxed) << 4
+}
+
+fn live(c: fmi2Component) -> Option<*mut Instance> {
+    LIVE.read()
+        .unwrap_or_else(|e| e.into_inner())
+        .get(&(c as usize))
+        .map(|owned| owned.0)
 }
 
 /// Number of live instances (for the tests: nothing leaks).
 pub fn live_instances() -> usize {
     LIVE.read().unwrap_or_else(|e| e.into_inner()).len()
+}
+
+thread_local! {
+    /// Inside an FMI call: a panic is reported through the master's logger.
+    static IN_CALL: Cell<bool> = const { Cell::new(false) };
+}
+
+/// Keeps panic messages raised inside an FMI call off the host's stderr
+/// (`with_instance` logs them); any other panic of the host prints as before.
+fn quiet_panics_inside_calls() {
+    static INSTALL: Once = Once::new();
+    INSTALL.call_once(|| {
+        let previous = std::panic::take_hook();
+        std::panic::set_hook(Box::new(move |info| {
+            if !IN_CALL.get() {
+                previous(info);
+            }
+        }));
+    });
 }
 
 fn panic_text(payload: &(dyn std::any::Any + Send)) -> String {
@@ -52,10 +88,10 @@ fn with_instance(
     function: Function,
     f: impl FnOnce(&mut Instance) -> Answer,
 ) -> fmi2Status {
-    if !is_live(c) {
+    let Some(p) = live(c) else {
         return fmi2Error;
-    }
-    let p = c as *mut Instance;
+    };
+    IN_CALL.set(true);
     let result = catch_unwind(AssertUnwindSafe(|| {
         // SAFETY: `c` is a live instance created by fmi2Instantiate; FMI
         // forbids using one instance from two threads at once.
@@ -68,6 +104,7 @@ fn with_instance(
             None => f(inst),
         }
     }));
+    IN_CALL.set(false);
     // SAFETY: as above; the closure's borrow has ended.
     let inst = unsafe { &mut *p };
     let outcome = match result {
@@ -185,6 +222,7 @@ pub unsafe extern "C" fn fmi2Instantiate(
     _visible: fmi2Boolean,
     loggingOn: fmi2Boolean,
 ) -> fmi2Component {
+    quiet_panics_inside_calls();
     let result = catch_unwind(AssertUnwindSafe(|| {
         if functions.is_null() || !functions.is_aligned() {
             return std::ptr::null_mut();
@@ -224,11 +262,11 @@ pub unsafe extern "C" fn fmi2Instantiate(
             inst.log(fmi2Error, Category::Error, &message);
             return std::ptr::null_mut();
         }
-        let p = Box::into_raw(Box::new(inst));
+        let handle = new_handle();
         LIVE.write()
             .unwrap_or_else(|e| e.into_inner())
-            .insert(p as usize);
-        p as fmi2Component
+            .insert(handle, Owned(Box::into_raw(Box::new(inst))));
+        handle as fmi2Component
     }));
     result.unwrap_or(std::ptr::null_mut())
 }
@@ -236,18 +274,13 @@ pub unsafe extern "C" fn fmi2Instantiate(
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2FreeInstance(c: fmi2Component) {
     let _ = catch_unwind(AssertUnwindSafe(|| {
-        let removed = !c.is_null()
-            && LIVE
-                .write()
-                .unwrap_or_else(|e| e.into_inner())
-                .remove(&(c as usize));
-        if removed {
+        let removed = LIVE
+            .write()
+            .unwrap_or_else(|e| e.into_inner())
+            .remove(&(c as usize));
+        if let Some(Owned(p)) = removed {
             // SAFETY: created by Box::into_raw in fmi2Instantiate, now unregistered.
-            let inst = unsafe { Box::from_raw(c as *mut Instance) };
-            for &state in &inst.states {
-                // SAFETY: every registered state is a Box<Snapshot> of this instance.
-                drop(unsafe { Box::from_raw(state as *mut Snapshot) });
-            }
+            drop(unsafe { Box::from_raw(p) });
         }
     }));
 }
@@ -432,19 +465,24 @@ pub unsafe extern "C" fn fmi2SetString(
 
 // ---------------------------------------------------------------- FMU state
 
-fn owned_state(inst: &Instance, function: &str, state: fmi2FMUstate) -> Result<(), Refusal> {
+/// The snapshot behind an FMU state handle of this instance.
+fn owned_state<'a>(
+    inst: &'a mut Instance,
+    function: &str,
+    state: fmi2FMUstate,
+) -> Result<&'a mut Snapshot, Refusal> {
     if state.is_null() {
         return Err(null(function, "FMUstate"));
     }
-    if inst.states.contains(&(state as usize)) {
-        Ok(())
-    } else {
-        Err(Refusal(format!(
+    inst.states.get_mut(&(state as usize)).ok_or_else(|| {
+        Refusal(format!(
             "{function}: FMUstate {state:p} was not created by this instance (or was freed)"
-        )))
-    }
+        ))
+    })
 }
 
+/// Stores `snapshot` under the master's `*state`: a new handle if it is NULL,
+/// else the existing state of this instance is overwritten.
 fn store_state(
     inst: &mut Instance,
     function: &str,
@@ -457,13 +495,11 @@ fn store_state(
     // SAFETY: checked non-null and aligned: the master's fmi2FMUstate variable.
     let existing = unsafe { *state };
     if existing.is_null() {
-        let p = Box::into_raw(Box::new(snapshot));
-        inst.states.insert(p as usize);
-        unsafe { *state = p as fmi2FMUstate };
+        let handle = new_handle();
+        inst.states.insert(handle, snapshot);
+        unsafe { *state = handle as fmi2FMUstate };
     } else {
-        owned_state(inst, function, existing)?;
-        // SAFETY: a live Box<Snapshot> of this instance: update it in place.
-        unsafe { *(existing as *mut Snapshot) = snapshot };
+        *owned_state(inst, function, existing)? = snapshot;
     }
     Ok(fmi2OK)
 }
@@ -482,9 +518,7 @@ pub unsafe extern "C" fn fmi2GetFMUstate(
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2SetFMUstate(c: fmi2Component, FMUstate: fmi2FMUstate) -> fmi2Status {
     with_instance(c, Function::fmi2SetFMUstate, |inst| {
-        owned_state(inst, "fmi2SetFMUstate", FMUstate)?;
-        // SAFETY: a live Box<Snapshot> of this instance.
-        let snapshot = unsafe { &*(FMUstate as *const Snapshot) }.clone();
+        let snapshot = owned_state(inst, "fmi2SetFMUstate", FMUstate)?.clone();
         inst.restore(&snapshot);
         Ok(fmi2OK)
     })
@@ -509,8 +543,6 @@ pub unsafe extern "C" fn fmi2FreeFMUstate(
         }
         owned_state(inst, "fmi2FreeFMUstate", state)?;
         inst.states.remove(&(state as usize));
-        // SAFETY: a Box<Snapshot> of this instance, now unregistered.
-        drop(unsafe { Box::from_raw(state as *mut Snapshot) });
         unsafe { *FMUstate = std::ptr::null_mut() };
         Ok(fmi2OK)
     })
@@ -523,12 +555,11 @@ pub unsafe extern "C" fn fmi2SerializedFMUstateSize(
     size: *mut usize,
 ) -> fmi2Status {
     with_instance(c, Function::fmi2SerializedFMUstateSize, |inst| {
-        owned_state(inst, "fmi2SerializedFMUstateSize", FMUstate)?;
+        let bytes = instance::serialize(owned_state(inst, "fmi2SerializedFMUstateSize", FMUstate)?);
         if size.is_null() || !size.is_aligned() {
             return Err(null("fmi2SerializedFMUstateSize", "size"));
         }
-        // SAFETY: a live Box<Snapshot> of this instance; `size` checked.
-        let bytes = instance::serialize(unsafe { &*(FMUstate as *const Snapshot) });
+        // SAFETY: `size` checked non-null and aligned.
         unsafe { *size = bytes.len() };
         Ok(fmi2OK)
     })
@@ -542,9 +573,7 @@ pub unsafe extern "C" fn fmi2SerializeFMUstate(
     size: usize,
 ) -> fmi2Status {
     with_instance(c, Function::fmi2SerializeFMUstate, |inst| {
-        owned_state(inst, "fmi2SerializeFMUstate", FMUstate)?;
-        // SAFETY: a live Box<Snapshot> of this instance.
-        let bytes = instance::serialize(unsafe { &*(FMUstate as *const Snapshot) });
+        let bytes = instance::serialize(owned_state(inst, "fmi2SerializeFMUstate", FMUstate)?);
         if size < bytes.len() {
             return Err(Refusal(format!(
                 "fmi2SerializeFMUstate: buffer of {size} bytes, the state needs {} (see fmi2SerializedFMUstateSize)",

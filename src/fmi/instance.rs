@@ -4,7 +4,7 @@
 //! table, checked before a call gets here. Safe Rust; the C boundary is
 //! `api.rs`.
 
-use std::collections::BTreeSet;
+use std::collections::BTreeMap;
 use std::ffi::{CStr, CString};
 use std::path::{Path, PathBuf};
 
@@ -13,10 +13,10 @@ use serde::{Deserialize, Serialize};
 use super::guid;
 pub use super::states::Machine;
 use super::types::*;
-use super::variables::{Causality, Type, Var, Variability, table};
+use super::variables::{Causality, Type, Var, Variability, output_out_of_range, table};
 use super::xml::{LOG_CATEGORIES, fnv1a64};
-use crate::params::{ParameterFile, SystemParams};
-use crate::system::{Outputs, PedalSystem};
+use crate::params::{ParameterFile, SystemParams, shown};
+use crate::system::{MAX_TIME, Outputs, PedalSystem};
 
 /// Log category indices (positions in `LOG_CATEGORIES`).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -72,8 +72,8 @@ pub struct Instance {
     dirty: bool,
     parameter_file: CString,
     outputs: Option<Outputs>,
-    /// The FMU states this instance handed out and has not freed (addresses of `Box<Snapshot>`).
-    pub(crate) states: BTreeSet<usize>,
+    /// The FMU states this instance handed out and has not freed, by handle.
+    pub(crate) states: BTreeMap<usize, Snapshot>,
     /// Messages logged so far (counted for the tests of "every refusal is logged").
     pub logged: u64,
 }
@@ -125,7 +125,7 @@ impl Instance {
             dirty: false,
             parameter_file: CString::default(),
             outputs: None,
-            states: BTreeSet::new(),
+            states: BTreeMap::new(),
             logged: 0,
         }
     }
@@ -186,23 +186,30 @@ impl Instance {
         start_time: f64,
         stop_time: Option<f64>,
     ) -> Answer {
-        if !start_time.is_finite() {
+        let representable = |t: f64| t.is_finite() && t.abs() <= MAX_TIME;
+        if !representable(start_time) {
             return refuse(format!(
-                "fmi2SetupExperiment: startTime = {start_time} is not finite"
+                "fmi2SetupExperiment: startTime = {} s is outside the ±{} s the model represents",
+                shown(start_time),
+                shown(MAX_TIME)
             ));
         }
         if let Some(tol) = tolerance
             && !(tol.is_finite() && tol > 0.0)
         {
             return refuse(format!(
-                "fmi2SetupExperiment: tolerance = {tol} must be finite and > 0"
+                "fmi2SetupExperiment: tolerance = {} must be finite and > 0",
+                shown(tol)
             ));
         }
         if let Some(stop) = stop_time
-            && !(stop.is_finite() && stop >= start_time)
+            && !(representable(stop) && stop >= start_time)
         {
             return refuse(format!(
-                "fmi2SetupExperiment: stopTime = {stop} must be finite and >= startTime = {start_time}"
+                "fmi2SetupExperiment: stopTime = {} s must be >= startTime = {} s and within ±{} s",
+                shown(stop),
+                shown(start_time),
+                shown(MAX_TIME)
             ));
         }
         self.start_time = start_time;
@@ -294,6 +301,17 @@ impl Instance {
         } else {
             self.system.outputs()
         };
+        // Never answer fmi2OK with a value the model description rules out.
+        if let Some((name, value, (min, max))) = output_out_of_range(&o) {
+            return refuse(format!(
+                "output `{name}` = {} is outside its declared range [{}, {}] at t = {} s: the input moved {} m in one step; use a longer step or a smoother input",
+                shown(value),
+                shown(min),
+                shown(max),
+                shown(o.time),
+                shown(self.input - o.pedal_displacement),
+            ));
+        }
         self.outputs = Some(o);
         Ok(o)
     }
@@ -409,8 +427,9 @@ impl Instance {
             };
             if !value.is_finite() {
                 return refuse(format!(
-                    "fmi2SetReal: `{}` = {value} is not a finite number",
-                    var.name()
+                    "fmi2SetReal: `{}` = {} is not a finite number",
+                    var.name(),
+                    shown(value)
                 ));
             }
             match var {
@@ -420,8 +439,11 @@ impl Instance {
                 }
                 _ => {
                     return refuse(format!(
-                        "fmi2SetReal: `{}` = {value} is outside its range [{min}, {max}]",
-                        var.name()
+                        "fmi2SetReal: `{}` = {} is outside its range [{}, {}]",
+                        var.name(),
+                        shown(value),
+                        shown(min),
+                        shown(max)
                     ));
                 }
             }
@@ -446,7 +468,10 @@ impl Instance {
                 fmi2Warning,
                 Category::Warning,
                 &format!(
-                    "fmi2SetReal: pedal_displacement = {s} m is outside [0, {max}] m, clamped to {clamped}"
+                    "fmi2SetReal: pedal_displacement = {} m is outside [0, {}] m, clamped to {}",
+                    shown(s),
+                    shown(max),
+                    shown(clamped)
                 ),
             );
         }
@@ -543,17 +568,28 @@ impl Instance {
     }
 
     pub fn do_step(&mut self, t: f64, h: f64) -> Answer {
-        if !(h.is_finite() && h > 0.0) {
-            return refuse(format!(
-                "fmi2DoStep: communicationStepSize = {h} must be finite and > 0"
-            ));
-        }
+        self.system
+            .check_step(h)
+            .map_err(|e| Refusal(format!("fmi2DoStep: communicationStepSize: {e}")))?;
         let now = self.system.time();
         if !(t.is_finite() && (t - now).abs() <= 1e-9 * now.abs().max(1.0)) {
             return refuse(format!(
-                "fmi2DoStep: currentCommunicationPoint = {t} does not match the FMU's time {now}"
+                "fmi2DoStep: currentCommunicationPoint = {} does not match the FMU's time {}",
+                shown(t),
+                shown(now)
             ));
         }
+        if let Some(stop) = self.stop_time
+            && now + h > stop + 1e-9 * stop.abs().max(1.0)
+        {
+            return refuse(format!(
+                "fmi2DoStep: the step would end at {} s, past the stopTime {} s of fmi2SetupExperiment",
+                shown(now + h),
+                shown(stop)
+            ));
+        }
+        // What the master could read now must be true before time moves on.
+        self.current_outputs()?;
         self.system.do_step(h);
         self.outputs = None;
         Ok(fmi2OK)
@@ -646,5 +682,27 @@ pub fn deserialize(bytes: &[u8]) -> Result<Snapshot, String> {
     if used != payload.len() {
         return Err("serialized state has trailing bytes".into());
     }
+    // A checksum only catches accidents: the content is input like any other.
+    snapshot
+        .check()
+        .map_err(|e| format!("serialized state is not one this FMU can be in: {e}"))?;
     Ok(snapshot)
+}
+
+impl Snapshot {
+    /// The checks every other way into the instance makes: parameters in
+    /// their ranges, a consistent system, representable times, an input on the stroke.
+    fn check(&self) -> Result<(), String> {
+        self.params.validate().map_err(|e| e.to_string())?;
+        self.system.check_state()?;
+        let stroke = self.params.plant.kinematics.max_displacement;
+        let time_ok = |t: f64| t.is_finite() && t.abs() <= MAX_TIME;
+        if !(0.0..=stroke).contains(&self.input) {
+            return Err(format!("input {} m is off the stroke", shown(self.input)));
+        }
+        if !(time_ok(self.start_time) && self.stop_time.is_none_or(time_ok)) {
+            return Err("start or stop time is not representable".into());
+        }
+        Ok(())
+    }
 }

@@ -9,8 +9,8 @@
 use std::sync::LazyLock;
 
 use crate::controller::ControllerMode;
-use crate::params::SystemParams;
 use crate::params::registry::{self, Kind, Param};
+use crate::params::{SystemParams, limits};
 use crate::system::Outputs;
 
 /// What a variable is in the model (FMI 2.0 `causality`).
@@ -84,6 +84,8 @@ pub const FIRST_EDITION_PARAMS: usize = 73;
 pub const FIRST_EDITION_OUTPUTS: usize = 11;
 
 const BIG: f64 = 1.0e9;
+const FORCE: (f64, f64) = (-limits::FORCE, limits::FORCE);
+const CURRENT: (f64, f64) = (-limits::CURRENT, limits::CURRENT);
 
 macro_rules! real_output {
     ($name:ident, $variability:ident, $unit:literal, $range:expr, $feedthrough:literal, $description:literal) => {
@@ -107,7 +109,7 @@ pub static OUTPUTS: [Output; 11] = [
         pedal_force,
         Continuous,
         "N",
-        (-BIG, BIG),
+        FORCE,
         true,
         "pedal force as the force sensor reads it"
     ),
@@ -115,7 +117,7 @@ pub static OUTPUTS: [Output; 11] = [
         coil_current,
         Continuous,
         "A",
-        (-100.0, 100.0),
+        CURRENT,
         false,
         "MR damper coil current as the current sensor reads it"
     ),
@@ -131,7 +133,7 @@ pub static OUTPUTS: [Output; 11] = [
         reference_force,
         Discrete,
         "N",
-        (-BIG, BIG),
+        FORCE,
         true,
         "reference force BPCC(s) of the last control update"
     ),
@@ -162,7 +164,7 @@ pub static OUTPUTS: [Output; 11] = [
         target_current,
         Discrete,
         "A",
-        (0.0, 100.0),
+        (0.0, limits::CURRENT),
         true,
         "theoretical current I1 = xi*Eq14(F_ref) of the last control update"
     ),
@@ -178,7 +180,7 @@ pub static OUTPUTS: [Output; 11] = [
         true_coil_current,
         Continuous,
         "A",
-        (-100.0, 100.0),
+        CURRENT,
         false,
         "true coil current (without sensor noise)"
     ),
@@ -186,7 +188,7 @@ pub static OUTPUTS: [Output; 11] = [
         coil_temperature_rise,
         Continuous,
         "K",
-        (-200.0, 1000.0),
+        limits::TEMPERATURE_RISE,
         false,
         "coil temperature above the reference temperature (thermal effect)"
     ),
@@ -215,6 +217,17 @@ pub fn value_reference(name: &str) -> Option<u32> {
         .iter()
         .position(|v| v.name() == name)
         .map(|k| k as u32)
+}
+
+/// The first output outside its declared range (or not finite): `(name, value, range)`.
+pub fn output_out_of_range(o: &Outputs) -> Option<(&'static str, f64, (f64, f64))> {
+    OUTPUTS.iter().find_map(|out| match out.value {
+        OutputValue::Real { range, get, .. } => {
+            let v = get(o);
+            (!(range.0 <= v && v <= range.1)).then_some((out.name, v, range))
+        }
+        OutputValue::Boolean(_) => None,
+    })
 }
 
 /// The input's declared range: the pedal's stroke.

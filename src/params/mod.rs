@@ -366,11 +366,21 @@ default_from_registry! {
 
 /// A problem with a parameter set, naming the parameter.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
-#[error("parameter `{name}` = {value}: {reason}")]
+#[error("parameter `{name}` = {}: {reason}", shown(*.value))]
 pub struct ParamError {
     pub name: String,
     pub value: f64,
     pub reason: String,
+}
+
+/// A number as a person reads it: plain in the usual range, else in
+/// exponent form (5e-324 would otherwise print as 330 characters).
+pub fn shown(x: f64) -> String {
+    if x == 0.0 || !x.is_finite() || (1e-4..1e15).contains(&x.abs()) {
+        format!("{x}")
+    } else {
+        format!("{x:e}")
+    }
 }
 
 fn require(name: &str, value: f64, ok: bool, reason: &str) -> Result<(), ParamError> {
@@ -414,8 +424,69 @@ impl SystemParams {
             demand.full,
             demand.full > demand.start,
             "must be greater than controller.brake_demand.start",
+        )?;
+        let counts = self.controller.encoder_counts_per_rev;
+        require(
+            "controller.encoder_counts_per_rev",
+            counts,
+            counts == 0.0 || counts >= 1.0,
+            "must be 0 (ideal encoder) or at least 1 count per revolution",
+        )?;
+        self.check_output_limits()
+    }
+
+    /// The joint conditions that keep every output inside [`limits`] whatever
+    /// the motion: the largest coil current, coil temperature and yield force
+    /// these parameters can produce.
+    fn check_output_limits(&self) -> Result<(), ParamError> {
+        let p = &self.plant;
+        let thermal = p.effects.get(Effect::Thermal);
+        // The coldest coil has the lowest resistance (docs/model.md §5).
+        let coldest = if thermal {
+            1.0 + p.thermal.temperature_coefficient * p.thermal.initial_temperature_rise.min(0.0)
+        } else {
+            1.0
+        };
+        require(
+            "plant.thermal.initial_temperature_rise",
+            p.thermal.initial_temperature_rise,
+            coldest >= 0.1,
+            "makes the coil resistance (nearly) vanish with this temperature_coefficient",
+        )?;
+        let resistance = p.coil.resistance * coldest;
+        let current = p.coil.supply_voltage / resistance;
+        require(
+            "plant.coil.supply_voltage",
+            p.coil.supply_voltage,
+            current <= limits::CURRENT,
+            "drives more than the coil_current range (100 A) through the coil resistance",
+        )?;
+        let heating = p.coil.supply_voltage.powi(2) / resistance * p.thermal.thermal_resistance;
+        require(
+            "plant.thermal.thermal_resistance",
+            p.thermal.thermal_resistance,
+            !thermal || heating <= limits::TEMPERATURE_RISE.1,
+            "lets the coil heat beyond 1000 K at full duty",
+        )?;
+        let force = crate::plant::damper::yield_force_bound(&p.damper, &p.kinematics);
+        require(
+            "plant.damper.outer_radius",
+            p.damper.outer_radius,
+            force <= limits::FORCE,
+            "with this geometry and flux the yield force can exceed the pedal_force range (1e9 N)",
         )
     }
+}
+
+/// The ranges every output stays in for every parameter set that
+/// [`SystemParams::validate`] accepts (the FMU declares them).
+pub mod limits {
+    /// Pedal force, N (either sign).
+    pub const FORCE: f64 = 1.0e9;
+    /// Coil current, A (either sign, as a sensor with noise may read it).
+    pub const CURRENT: f64 = 100.0;
+    /// Coil temperature above the reference, K.
+    pub const TEMPERATURE_RISE: (f64, f64) = (-200.0, 1000.0);
 }
 
 /// Version of the parameter-file format written by this build.

@@ -352,7 +352,8 @@ fn bpcc_entries() -> Vec<Param> {
             &format!("bpcc_force_{k}"),
             "N",
             BPCC_FORCE_N[k],
-            (-1.0e5, 1.0e5),
+            // A foot pushes, and 2000 N is beyond any driver; Eq. 14 maps it to 25 A.
+            (0.0, 2000.0),
             "BPCC breakpoint: reference pedal force at the breakpoint of the same index (PCHIP-interpolated)",
         ).tunable());
     }
@@ -640,7 +641,7 @@ fn effect_magnitudes() -> Vec<Param> {
             "rate kappa of the branch change with the current (hysteresis effect)")
             .tunable().of(Hysteresis).fitted(Log, 8.0, (0.2, 500.0)),
         real(field!(plant.thermal.temperature_coefficient), "temperature_coefficient", "1/K", 0.003_93,
-            (-1.0, 1.0), "relative change of the coil resistance per kelvin (thermal effect)")
+            (0.0, 0.01), "relative change of the coil resistance per kelvin (thermal effect)")
             .tunable().of(Thermal),
         real(field!(plant.thermal.thermal_resistance), "thermal_resistance", "K/W", 5.0, (1.0e-6, 1.0e6),
             "thermal resistance coil to ambient (thermal effect)").tunable().of(Thermal),

@@ -41,6 +41,15 @@ pub fn yield_force(damper: &Damper, kinematics: &Kinematics, effective_current: 
     kinematics.force_per_torque() * yield_torque_factor(damper) * tau
 }
 
+/// An upper bound of the yield force at the pedal for any current, N: the
+/// flux density never exceeds `min(B_sat, flux_eq4_limit)`, and Eq. 4's
+/// polynomial is bounded by the sum of its coefficients' magnitudes there.
+pub fn yield_force_bound(damper: &Damper, kinematics: &Kinematics) -> f64 {
+    let b = damper.flux_saturation.min(damper.flux_eq4_limit).max(0.0);
+    let kpa = 0.84034 + b * (57.88768 + b * (126.059485 + b * (216.76608 + b * 85.27012)));
+    kinematics.force_per_torque() * yield_torque_factor(damper) * kpa * 1000.0
+}
+
 /// Viscous force at the pedal for a pedal velocity while engaged, N (Eq. 1, 2, 3).
 pub fn viscous_force(
     damper: &Damper,
@@ -55,6 +64,16 @@ pub fn viscous_force(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_yield_force_bound_holds_for_every_current() {
+        let (d, k) = (Damper::default(), Kinematics::default());
+        let bound = yield_force_bound(&d, &k);
+        for step in 0..=200 {
+            let current = step as f64 * 0.05;
+            assert!(yield_force(&d, &k, current) <= bound, "{current} A");
+        }
+    }
 
     #[test]
     fn paper_torque_at_044_tesla_and_127_rpm() {
