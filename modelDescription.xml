@@ -2,7 +2,7 @@
 <fmiModelDescription
   fmiVersion="2.0"
   modelName="MRBrakePedal"
-  guid="{0a933856-1820-24ec-ccdd-b83509a16ca9}"
+  guid="{d5ce49e8-d774-3052-0c06-b891bfd1c4f9}"
   description="Magnetorheological-damper brake pedal simulator for brake-by-wire cars (Wang et al.): pedal, gears, overrunning clutch, disk MR damper, PWM-driven coil, sensors and the RTZRC controller with its comparison modes"
   author="mrpedal developers"
   version="0.1.0"
@@ -91,17 +91,6 @@
       <BaseUnit s="-1"/>
     </Unit>
   </UnitDefinitions>
-  <TypeDefinitions>
-    <SimpleType name="ControllerMode" description="controller of the pedal simulator (docs/model.md section 6)">
-      <Enumeration>
-        <Item name="open-loop" value="1" description="without control algorithm: duty from Eq. 14 directly, no RTZ, no current tracking"/>
-        <Item name="rtzrc" value="2" description="the paper's controller: return-to-zero (Eq. 15) plus real-time current tracking (Eq. 12)"/>
-        <Item name="pid" value="3" description="PID on the current error with RTZ, anti-windup and integrator reset on RTZ"/>
-        <Item name="rtz-only" value="4" description="return-to-zero alone"/>
-        <Item name="tracking-only" value="5" description="real-time current tracking alone"/>
-      </Enumeration>
-    </SimpleType>
-  </TypeDefinitions>
   <LogCategories>
     <Category name="logStatusWarning" description="calls answered fmi2Warning (e.g. an input clamped to its range)"/>
     <Category name="logStatusDiscard" description="calls answered fmi2Discard"/>
@@ -223,10 +212,10 @@
     <ScalarVariable
       name="controller_mode"
       valueReference="12"
-      description="which controller runs: open-loop, rtzrc, pid, rtz-only, tracking-only (docs/model.md §6)"
+      description="which controller runs: 1 open-loop, 2 rtzrc, 3 pid, 4 rtz-only, 5 tracking-only (docs/model.md §6)"
       causality="parameter"
       variability="fixed">
-      <Enumeration declaredType="ControllerMode" start="2" min="1" max="5"/>
+      <Integer start="2" min="1" max="5"/>
     </ScalarVariable>
     <!-- index 14 -->
     <ScalarVariable

@@ -285,9 +285,38 @@ fn bad_arguments_are_refused_with_a_message() {
     let mut g = Fmu::instantiate(false);
     assert_eq!(g.set_integer("controller_mode", 9), fmi2Error);
     assert!(g.log.last().contains("outside its range"));
-    // A displacement outside the stroke is clamped with a warning.
-    assert_eq!(f.set_real("pedal_displacement", 0.2), fmi2Warning);
+    // A displacement outside the stroke is clamped, with fmi2OK and a logged warning.
+    assert_eq!(f.set_real("pedal_displacement", 0.2), fmi2OK);
     assert_eq!(f.get_real("pedal_displacement"), 0.120);
+}
+
+#[test]
+fn an_excursion_past_the_stroke_logs_one_warning_and_stops_no_master() {
+    let mut f = Fmu::instantiate(true);
+    f.init();
+    let warnings = |f: &Fmu| {
+        f.log
+            .messages
+            .lock()
+            .unwrap()
+            .iter()
+            .filter(|m| m.0 == fmi2Warning)
+            .count()
+    };
+    for k in 0..20 {
+        assert_eq!(
+            f.set_real("pedal_displacement", 0.121 + 1e-4 * k as f64),
+            fmi2OK
+        );
+        assert_eq!(f.step(0.001), fmi2OK);
+    }
+    assert_eq!(warnings(&f), 1, "{}", f.log.last());
+    assert!(f.log.last().contains("clamped"), "{}", f.log.last());
+    // Back on the stroke, then out again: a second excursion, a second warning.
+    assert_eq!(f.set_real("pedal_displacement", 0.1), fmi2OK);
+    assert_eq!(f.step(0.001), fmi2OK);
+    assert_eq!(f.set_real("pedal_displacement", -0.01), fmi2OK);
+    assert_eq!(warnings(&f), 2);
 }
 
 #[test]
@@ -554,13 +583,15 @@ fn a_parameter_file_loads_into_the_fmu() {
 #[test]
 fn logging_honours_logging_on_and_categories() {
     let mut quiet = Fmu::ready();
-    assert_eq!(quiet.set_real("pedal_displacement", -1.0), fmi2Warning);
+    assert_eq!(quiet.set_real("pedal_displacement", -1.0), fmi2OK);
     assert_eq!(quiet.log.count(), 0);
     let mut f = Fmu::instantiate(true);
     f.init();
     let before = f.log.count();
-    assert_eq!(f.set_real("pedal_displacement", -1.0), fmi2Warning);
+    assert_eq!(f.set_real("pedal_displacement", -1.0), fmi2OK);
     assert_eq!(f.log.count(), before + 1);
+    // Back on the stroke: the next excursion is a new one.
+    assert_eq!(f.set_real("pedal_displacement", 0.0), fmi2OK);
     unsafe {
         let names = [c"logStatusError".as_ptr()];
         assert_eq!(
@@ -569,7 +600,7 @@ fn logging_honours_logging_on_and_categories() {
         );
     }
     let before = f.log.count();
-    assert_eq!(f.set_real("pedal_displacement", -1.0), fmi2Warning);
+    assert_eq!(f.set_real("pedal_displacement", -1.0), fmi2OK);
     assert_eq!(f.log.count(), before);
     unsafe {
         assert_eq!(

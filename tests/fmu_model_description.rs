@@ -95,7 +95,7 @@ fn start_values_are_the_core_defaults() {
                     "{name} start outside range"
                 );
             }
-            Type::Integer | Type::Enumeration => {
+            Type::Integer => {
                 assert_eq!(v.get_integer(&p), Some(start.parse().unwrap()), "{name}")
             }
             Type::Boolean => {

@@ -13,7 +13,7 @@ use serde::{Deserialize, Serialize};
 use super::guid;
 pub use super::states::Machine;
 use super::types::*;
-use super::variables::{Causality, Type, Var, Variability, output_out_of_range, table};
+use super::variables::{Causality, Var, Variability, output_out_of_range, table};
 use super::xml::{LOG_CATEGORIES, fnv1a64};
 use crate::params::{ParameterFile, SystemParams, shown};
 use crate::system::{MAX_TIME, Outputs, PedalSystem};
@@ -65,6 +65,8 @@ pub struct Instance {
     pub(crate) machine: Machine,
     params: SystemParams,
     input: f64,
+    /// The last input was outside the stroke (its warning is logged).
+    input_clamped: bool,
     start_time: f64,
     stop_time: Option<f64>,
     system: PedalSystem,
@@ -119,6 +121,7 @@ impl Instance {
             machine: Machine::Instantiated,
             params,
             input: 0.0,
+            input_clamped: false,
             start_time: 0.0,
             stop_time: None,
             system: PedalSystem::new(params, 0.0).expect("default parameters are valid"),
@@ -277,12 +280,8 @@ impl Instance {
     }
 
     fn wrong_type(function: &str, vr: fmi2ValueReference, var: &Var) -> Refusal {
-        let hint = match var.fmi_type() {
-            Type::Enumeration => " (use fmi2GetInteger/fmi2SetInteger)",
-            _ => "",
-        };
         Refusal(format!(
-            "{function}: variable `{}` (value reference {vr}) is of type {:?}{hint}",
+            "{function}: variable `{}` (value reference {vr}) is of type {:?}",
             var.name(),
             var.fmi_type()
         ))
@@ -457,24 +456,29 @@ impl Instance {
         })
     }
 
-    /// The pedal displacement from now on, clamped to the stroke with a warning.
+    /// The pedal displacement from now on, clamped to the stroke.
+    ///
+    /// A driver model that overshoots the stroke a little is no error: the
+    /// call answers fmi2OK (OMSimulator aborts on an fmi2Warning from
+    /// fmi2SetReal), and one warning is logged per excursion, not per step.
     fn set_input(&mut self, s: f64) -> fmi2Status {
         let max = self.params.plant.kinematics.max_displacement;
         let clamped = s.clamp(0.0, max);
-        let mut status = fmi2OK;
-        if clamped != s {
-            status = fmi2Warning;
+        let outside = clamped != s;
+        if outside && !self.input_clamped {
             self.log(
                 fmi2Warning,
                 Category::Warning,
                 &format!(
-                    "fmi2SetReal: pedal_displacement = {} m is outside [0, {}] m, clamped to {}",
+                    "fmi2SetReal: pedal_displacement = {} m is outside [0, {}] m, clamped to {}; \
+                     further values are clamped without a message until the input is back on the stroke",
                     shown(s),
                     shown(max),
                     shown(clamped)
                 ),
             );
         }
+        self.input_clamped = outside;
         self.input = clamped;
         if matches!(
             self.machine,
@@ -485,7 +489,7 @@ impl Instance {
             self.system.set_pedal_displacement(clamped);
         }
         self.outputs = None;
-        status
+        fmi2OK
     }
 
     pub fn set_integer(&mut self, vrs: &[fmi2ValueReference], values: &[i32]) -> Answer {

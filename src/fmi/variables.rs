@@ -38,7 +38,6 @@ pub enum Type {
     Real,
     Integer,
     Boolean,
-    Enumeration,
     String,
 }
 
@@ -285,7 +284,9 @@ impl Var {
             Var::Param(p) => match p.kind {
                 Kind::Real { .. } => Type::Real,
                 Kind::Switch { .. } => Type::Boolean,
-                Kind::Mode { .. } => Type::Enumeration,
+                // An Integer, not an Enumeration: libcosim and ecos ignore
+                // FMI 2.0 Enumeration variables, so no master could set it.
+                Kind::Mode { .. } => Type::Integer,
                 Kind::Seed { .. } => Type::Integer,
             },
             Var::ParameterFile => Type::String,
@@ -323,7 +324,19 @@ impl Var {
         }
     }
 
-    /// Integer and Enumeration variables.
+    /// Declared range of an Integer variable.
+    pub fn integer_range(&self) -> Option<(i32, i32)> {
+        match self {
+            Var::Param(p) => match p.kind {
+                Kind::Mode { .. } => Some((1, ControllerMode::ALL.len() as i32)),
+                Kind::Seed { max, .. } => Some((0, max.min(i32::MAX as u64) as i32)),
+                _ => None,
+            },
+            _ => None,
+        }
+    }
+
+    /// Integer variables.
     pub fn get_integer(&self, p: &SystemParams) -> Option<i32> {
         match self {
             Var::Param(param) => match param.kind {
@@ -336,7 +349,7 @@ impl Var {
         }
     }
 
-    /// Writes an Integer or Enumeration parameter; `Some(false)` for a value outside its range.
+    /// Writes an Integer parameter; `Some(false)` for a value outside its range.
     pub fn set_integer(&self, p: &mut SystemParams, value: i32) -> Option<bool> {
         let Var::Param(param) = self else { return None };
         match param.kind {

@@ -14,7 +14,6 @@ use crate::params::registry::{self, Kind};
 pub const MODEL_NAME: &str = "MRBrakePedal";
 const MODEL_DESCRIPTION: &str = "Magnetorheological-damper brake pedal simulator for brake-by-wire cars (Wang et al.): pedal, gears, overrunning clutch, disk MR damper, PWM-driven coil, sensors and the RTZRC controller with its comparison modes";
 const DEFAULT_EXPERIMENT: (f64, f64, f64) = (0.0, 10.0, 0.001);
-const CONTROLLER_MODE_TYPE: &str = "ControllerMode";
 
 /// Log categories the FMU declares (and `fmi2SetDebugLogging` accepts).
 pub const LOG_CATEGORIES: [(&str, &str); 5] = [
@@ -126,12 +125,11 @@ fn type_element(v: &Var) -> String {
                 .unwrap_or_default();
             format!("<Real unit=\"{unit}\"{display}{start_attr} min=\"{min}\" max=\"{max}\"/>")
         }
-        Type::Integer => format!("<Integer{start_attr} min=\"0\" max=\"{}\"/>", i32::MAX),
+        Type::Integer => {
+            let (min, max) = v.integer_range().expect("Integer variables have a range");
+            format!("<Integer{start_attr} min=\"{min}\" max=\"{max}\"/>")
+        }
         Type::Boolean => format!("<Boolean{start_attr}/>"),
-        Type::Enumeration => format!(
-            "<Enumeration declaredType=\"{CONTROLLER_MODE_TYPE}\"{start_attr} min=\"1\" max=\"{}\"/>",
-            ControllerMode::ALL.len()
-        ),
         Type::String => format!("<String{start_attr}/>"),
     }
 }
@@ -193,23 +191,7 @@ fn header(x: &mut String, version: &str) {
         }
         x.push_str("    </Unit>\n");
     }
-    x.push_str("  </UnitDefinitions>\n  <TypeDefinitions>\n");
-    let _ = write!(
-        x,
-        "    <SimpleType name=\"{CONTROLLER_MODE_TYPE}\" description=\"controller of the pedal simulator (docs/model.md section 6)\">\n      <Enumeration>\n"
-    );
-    for mode in ControllerMode::ALL {
-        let _ = writeln!(
-            x,
-            "        <Item name=\"{}\" value=\"{}\" description=\"{}\"/>",
-            mode.name(),
-            mode.code(),
-            escape(mode.description())
-        );
-    }
-    x.push_str(
-        "      </Enumeration>\n    </SimpleType>\n  </TypeDefinitions>\n  <LogCategories>\n",
-    );
+    x.push_str("  </UnitDefinitions>\n  <LogCategories>\n");
     for (name, description) in LOG_CATEGORIES {
         let _ = writeln!(
             x,
@@ -300,7 +282,8 @@ fn variable_rows() -> String {
         let start = match v {
             Var::Output(_) => "(calculated)".to_string(),
             Var::Param(p) if matches!(p.kind, Kind::Mode { .. }) => {
-                defaults.controller.mode.name().to_string()
+                let mode = defaults.controller.mode;
+                format!("{} ({})", mode.code(), mode.name())
             }
             Var::ParameterFile => "\"\"".into(),
             _ => start(v).unwrap_or_default(),
@@ -310,8 +293,10 @@ fn variable_rows() -> String {
                 .real_range()
                 .map(|(lo, hi)| format!("{lo} … {hi}"))
                 .unwrap_or_default(),
-            Type::Integer => format!("0 … {}", i32::MAX),
-            Type::Enumeration => format!("1 … {}", ControllerMode::ALL.len()),
+            Type::Integer => v
+                .integer_range()
+                .map(|(lo, hi)| format!("{lo} … {hi}"))
+                .unwrap_or_default(),
             Type::Boolean | Type::String => String::new(),
         };
         let unit = match v {

@@ -371,7 +371,9 @@ fn build() -> Vec<Param> {
         effect: None,
         description: format!(
             "which controller runs: {} (docs/model.md §6)",
-            ControllerMode::ALL.map(|m| m.name()).join(", ")
+            ControllerMode::ALL
+                .map(|m| format!("{} {}", m.code(), m.name()))
+                .join(", ")
         ),
     }];
     r.extend(controller_timing());

@@ -34,10 +34,13 @@ def test_model_description(model):
     assert names['pedal_displacement'].unit == 'm'
     assert names['pedal_displacement'].displayUnit == 'mm'
     assert names['rtz_active'].type == 'Boolean'
+    # An Integer with the codes in its description: libcosim and ecos skip
+    # FMI 2.0 Enumeration variables, so an Enumeration could not be set there.
     mode = names['controller_mode']
-    assert mode.type == 'Enumeration'
-    assert [i.name for i in mode.declaredType.items] == \
-        ['open-loop', 'rtzrc', 'pid', 'rtz-only', 'tracking-only']
+    assert mode.type == 'Integer'
+    assert (mode.min, mode.max, mode.start) == ('1', '5', '2')
+    for code, name in enumerate(['open-loop', 'rtzrc', 'pid', 'rtz-only', 'tracking-only'], 1):
+        assert f'{code} {name}' in mode.description
     assert names['pid_kp'].variability == 'tunable'
     assert names['pwm_period'].variability == 'fixed'
     assert len(model.outputs) == sum(v.causality == 'output' for v in model.modelVariables)
