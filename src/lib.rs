@@ -25,6 +25,7 @@ pub mod scenario;
 pub mod sim;
 pub mod system;
 pub mod vehicle;
+pub mod versioned;
 
 #[cfg(feature = "cli")]
 pub mod cli;
