@@ -32,3 +32,6 @@ pub mod cli;
 // Needs csv, nalgebra and plotters, which only the `cli` feature brings.
 #[cfg(feature = "cli")]
 pub mod measurement;
+// Needs plotters (the `cli` feature).
+#[cfg(feature = "cli")]
+pub mod plot;
