@@ -6,8 +6,9 @@
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use mrpedal::effects::Effect;
+use mrpedal::measurement::calibrate::calibrate;
 use mrpedal::measurement::diagnose::{self, Options};
-use mrpedal::measurement::pedal::PedalModel;
+use mrpedal::measurement::rigs::pedal::PedalModel;
 use mrpedal::measurement::synth::{self, SynthSpec};
 use mrpedal::measurement::{Measurement, ModelUnderTest};
 use mrpedal::params::{EffectSwitches, SystemParams};
@@ -54,8 +55,7 @@ fn benches(c: &mut Criterion) {
     g.bench_function("calibrate_60s_two_rounds", |b| {
         b.iter(|| {
             let cal =
-                diagnose::calibrate(&start, &data2, None, &Options::default(), 4, None, |_| {})
-                    .unwrap();
+                calibrate(&start, &data2, None, &Options::default(), 4, None, |_| {}).unwrap();
             assert_eq!(cal.added.len(), 2, "{:?}", cal.added);
             cal
         })

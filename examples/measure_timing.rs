@@ -1,7 +1,8 @@
 //! One-shot timings of the benchmark's two workloads (the criterion bench repeats them).
 use mrpedal::effects::Effect;
+use mrpedal::measurement::calibrate::calibrate;
 use mrpedal::measurement::diagnose::{self, Options};
-use mrpedal::measurement::pedal::PedalModel;
+use mrpedal::measurement::rigs::pedal::PedalModel;
 use mrpedal::measurement::synth::{self, SynthSpec};
 use mrpedal::params::{EffectSwitches, SystemParams};
 
@@ -11,7 +12,7 @@ fn main() {
     spec.effect_params = vec![("friction.force".into(), 18.0)];
     let data = synth::synthesize_scenario(&spec, &synth::long_scenario(60.0)).unwrap();
     let bare = PedalModel::new(SystemParams {
-        plant: mrpedal::measurement::pedal::plant_with(&[]),
+        plant: mrpedal::measurement::rigs::pedal::plant_with(&[]),
         ..Default::default()
     });
     let t = std::time::Instant::now();
@@ -50,7 +51,7 @@ fn main() {
         count.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
     };
     let t = std::time::Instant::now();
-    let cal = diagnose::calibrate(
+    let cal = calibrate(
         &start,
         &data2,
         None,

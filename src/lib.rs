@@ -13,8 +13,6 @@
 //! and the FMI 2.0 Co-Simulation FMU (module `fmi`) both drive it.
 
 pub mod controller;
-#[cfg(feature = "cli")]
-pub mod damper_rig;
 pub mod effects;
 pub mod experiments;
 pub mod fmi;

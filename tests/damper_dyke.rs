@@ -1,4 +1,4 @@
-//! Issue 5: the calibrate loop on real measurements of an MR damper
+//! The calibrate loop on real measurements of an MR damper
 //! (Dyke's white-noise tests, `../shared/data/dyke-mr-damper/train.csv`).
 //!
 //! The last 20 % of the record are held out: the loop never sees them, and
@@ -8,9 +8,10 @@
 
 use std::path::PathBuf;
 
-use mrpedal::damper_rig::DamperRigModel;
+use mrpedal::measurement::calibrate::calibrate;
 use mrpedal::measurement::data::{ReadOptions, read_csv};
-use mrpedal::measurement::diagnose::{self, Options};
+use mrpedal::measurement::diagnose::Options;
+use mrpedal::measurement::rigs::damper::{CommandUnit, DamperRigModel};
 use mrpedal::measurement::{Drive, ModelUnderTest};
 
 fn data_file() -> Option<PathBuf> {
@@ -34,7 +35,7 @@ fn data_file() -> Option<PathBuf> {
 #[test]
 fn calibrate_on_dyke_adds_lag_and_hysteresis_and_the_error_falls() {
     let Some(path) = data_file() else { return };
-    let model = DamperRigModel::bingham("V").unwrap();
+    let model = DamperRigModel::bingham(CommandUnit::Volt);
     let mut read = ReadOptions::new(model.columns());
     for (k, v) in [
         ("time", "t"),
@@ -61,9 +62,9 @@ fn calibrate_on_dyke_adds_lag_and_hysteresis_and_the_error_falls() {
         ..Options::default()
     };
     let started = std::time::Instant::now();
-    let (bingham, _) = diagnose::refit(&model, &fit_part, &options, None).unwrap();
-    let calibration = diagnose::calibrate(
-        bingham.as_ref(),
+    // Round 0 is Bingham's model, fitted: the loop fits a rig's core parameters first.
+    let calibration = calibrate(
+        &model,
         &fit_part,
         Some(&held_out),
         &options,
@@ -77,7 +78,7 @@ fn calibrate_on_dyke_adds_lag_and_hysteresis_and_the_error_falls() {
         eprintln!(
             "round {}: {:<22} fit RMSE {:7.1} N, held-out RMSE {:7.1} N  ({})",
             r.round,
-            r.added.as_deref().unwrap_or("bingham (fitted)"),
+            r.label(),
             r.rmse_force,
             r.validation_rmse_force.unwrap_or(f64::NAN),
             r.why

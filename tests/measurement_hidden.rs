@@ -1,4 +1,4 @@
-//! Hidden-effect tests of the measurement workflow (issue 4), on synthetic
+//! Hidden-effect tests of the measurement workflow, on synthetic
 //! data from the virtual rig (`RigNoise::typical()`: force 1 N, current
 //! 0.003 A, friction ±5 %).
 //!
@@ -9,9 +9,10 @@
 //! thermal (ΔR < 1 % within a record of seconds).
 
 use mrpedal::effects::Effect;
+use mrpedal::measurement::calibrate::calibrate;
 use mrpedal::measurement::diagnose::{self, Options};
 use mrpedal::measurement::fit::{self, Problem, Weights};
-use mrpedal::measurement::pedal::PedalModel;
+use mrpedal::measurement::rigs::pedal::PedalModel;
 use mrpedal::measurement::synth::{SynthSpec, synthesize, synthesize_scenario};
 use mrpedal::measurement::{Drive, Measurement, ModelUnderTest};
 use mrpedal::params::{EffectSwitches, RigNoise, SystemParams};
@@ -60,7 +61,11 @@ fn check_detectable(hidden: Effect, truth: &[(&str, f64)]) {
 
     // fit --add <hidden>
     let mut m2 = model.clone();
-    m2.set_enabled(hidden.name(), true).unwrap();
+    m2.set_enabled(PedalModel::effect_id(hidden), true);
+    assert_eq!(
+        m2.effect(hidden.name()).unwrap(),
+        PedalModel::effect_id(hidden)
+    );
     let problem = Problem {
         data: &m,
         drive: Drive::ClosedLoop,
@@ -191,8 +196,7 @@ fn two_hidden_effects_found_in_two_rounds() {
     ] {
         let (m, floor) = data("intermittent", &hidden, &truth, 5);
         let model = model_with(&as_built_without(&hidden));
-        let cal =
-            diagnose::calibrate(&model, &m, None, &Options::default(), 4, None, |_| {}).unwrap();
+        let cal = calibrate(&model, &m, None, &Options::default(), 4, None, |_| {}).unwrap();
         let mut found = cal.added.clone();
         found.sort();
         let mut want: Vec<String> = hidden.iter().map(|e| e.name().to_string()).collect();

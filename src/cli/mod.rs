@@ -4,7 +4,6 @@ use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
 
-pub mod damper;
 pub mod effects;
 pub mod measure;
 pub mod paper;

@@ -8,6 +8,7 @@ use std::collections::BTreeMap;
 use std::io::Write;
 use std::path::Path;
 
+use super::error::{MeasurementError, Result};
 use super::model::{ColumnDef, Quantity};
 
 /// A record: time and named channels, all SI, all the same length.
@@ -37,9 +38,13 @@ impl Measurement {
     }
 
     /// A channel the caller cannot do without.
-    pub fn require(&self, name: &str) -> Result<&[f64], String> {
-        self.channel(name)
-            .ok_or_else(|| format!("{}: no column `{name}`", self.source))
+    pub fn require(&self, name: &str) -> Result<&[f64], DataError> {
+        self.channel(name).ok_or_else(|| DataError {
+            file: self.source.clone(),
+            line: None,
+            column: Some(name.to_string()),
+            message: "the record has no such column (map it with --column)".into(),
+        })
     }
 
     pub fn meta(&self, key: &str) -> Option<&str> {
@@ -119,16 +124,19 @@ impl ReadOptions {
     }
 
     /// Parses `NAME=VALUE` items of `--column` / `--unit`.
-    pub fn parse_mapping(items: &[String], what: &str) -> Result<BTreeMap<String, String>, String> {
+    pub fn parse_mapping(items: &[String], what: &str) -> Result<BTreeMap<String, String>> {
         let mut out = BTreeMap::new();
         for item in items {
-            let (k, v) = item
+            let pair = item
                 .split_once('=')
-                .ok_or_else(|| format!("--{what} `{item}`: expected NAME=VALUE"))?;
-            let (k, v) = (k.trim(), v.trim());
-            if k.is_empty() || v.is_empty() {
-                return Err(format!("--{what} `{item}`: expected NAME=VALUE"));
-            }
+                .map(|(k, v)| (k.trim(), v.trim()))
+                .filter(|(k, v)| !k.is_empty() && !v.is_empty());
+            let Some((k, v)) = pair else {
+                return Err(MeasurementError::option(
+                    format!("--{what} `{item}`"),
+                    "expected NAME=VALUE",
+                ));
+            };
             out.insert(k.to_string(), v.to_string());
         }
         Ok(out)
@@ -137,10 +145,9 @@ impl ReadOptions {
 
 const DEFAULT_MAX_ROWS: usize = 20_000_000;
 
-/// Factor from `unit` to SI for a quantity, or why the unit does not fit.
-pub fn unit_factor(quantity: Quantity, unit: &str) -> Result<f64, String> {
-    let u = unit.trim();
-    let table: &[(&str, f64)] = match quantity {
+/// The units a quantity may be given in, with their factors to SI.
+pub fn units_of(quantity: Quantity) -> &'static [(&'static str, f64)] {
+    match quantity {
         Quantity::Time => &[("s", 1.0), ("ms", 1e-3), ("us", 1e-6), ("min", 60.0)],
         Quantity::Length => &[
             ("m", 1.0),
@@ -166,18 +173,16 @@ pub fn unit_factor(quantity: Quantity, unit: &str) -> Result<f64, String> {
         Quantity::Voltage => &[("V", 1.0), ("mV", 1e-3)],
         Quantity::Ratio => &[("1", 1.0), ("%", 1e-2)],
         Quantity::Torque => &[("N.m", 1.0), ("Nm", 1.0), ("N*m", 1.0), ("N·m", 1.0)],
-        Quantity::Command => &[("A", 1.0), ("mA", 1e-3), ("V", 1.0), ("mV", 1e-3)],
-    };
-    table
+    }
+}
+
+/// Factor from `unit` to SI for a quantity (`None`: not a unit of it).
+pub fn unit_factor(quantity: Quantity, unit: &str) -> Option<f64> {
+    let u = unit.trim();
+    units_of(quantity)
         .iter()
         .find(|(name, _)| *name == u)
         .map(|(_, f)| *f)
-        .ok_or_else(|| {
-            format!(
-                "unit `{u}` does not parse for this column; known: {}",
-                table.iter().map(|(n, _)| *n).collect::<Vec<_>>().join(", ")
-            )
-        })
 }
 
 /// Reads a measurement file.
@@ -198,24 +203,63 @@ pub fn read_csv_bytes(
     source: &str,
     options: &ReadOptions,
 ) -> Result<Measurement, DataError> {
-    let err = |line: Option<u64>, column: Option<&str>, message: String| DataError {
-        file: source.to_string(),
-        line,
-        column: column.map(str::to_string),
-        message,
+    let at = Locator(source);
+    let mut reader = csv::ReaderBuilder::new()
+        .comment(Some(b'#'))
+        .trim(csv::Trim::All)
+        .flexible(false)
+        .from_reader(bytes);
+    let headers = match reader.headers() {
+        Ok(h) => h.clone(),
+        Err(e) => return Err(at.error(e.position().map(|p| p.line()), None, e.to_string())),
     };
+    if headers.is_empty() || (headers.len() == 1 && headers[0].is_empty()) {
+        return Err(at.error(None, None, "empty file: no header row".into()));
+    }
+    let wanted = resolve_columns(&headers, options, &at)?;
     let max_rows = if options.max_rows == 0 {
         DEFAULT_MAX_ROWS
     } else {
         options.max_rows
     };
+    let columns = read_rows(&mut reader, &headers, &wanted, max_rows, &at)?;
+    let mut time = Vec::new();
+    let mut channels = BTreeMap::new();
+    for (column, values) in wanted.into_iter().zip(columns) {
+        if column.name == "time" {
+            time = values;
+        } else {
+            channels.insert(column.name.to_string(), values);
+        }
+    }
+    Ok(Measurement {
+        source: source.to_string(),
+        metadata: read_metadata(bytes),
+        time,
+        channels,
+    })
+}
 
-    // Metadata: `# key: value` lines (the csv reader skips all `#` lines).
+/// Names the file in every error of one reading.
+struct Locator<'a>(&'a str);
+
+impl Locator<'_> {
+    fn error(&self, line: Option<u64>, column: Option<&str>, message: String) -> DataError {
+        DataError {
+            file: self.0.to_string(),
+            line,
+            column: column.map(str::to_string),
+            message,
+        }
+    }
+}
+
+/// `# key: value` lines (the csv reader skips every `#` line).
+fn read_metadata(bytes: &[u8]) -> Vec<(String, String)> {
     let mut metadata = Vec::new();
     for line in bytes.split(|&b| b == b'\n') {
         let line = String::from_utf8_lossy(line);
-        let line = line.trim();
-        if let Some(rest) = line.strip_prefix('#')
+        if let Some(rest) = line.trim().strip_prefix('#')
             && let Some((k, v)) = rest.split_once(':')
         {
             let k = k.trim();
@@ -224,91 +268,88 @@ pub fn read_csv_bytes(
             }
         }
     }
+    metadata
+}
 
-    let mut reader = csv::ReaderBuilder::new()
-        .comment(Some(b'#'))
-        .trim(csv::Trim::All)
-        .flexible(false)
-        .from_reader(bytes);
-    let headers = match reader.headers() {
-        Ok(h) => h.clone(),
-        Err(e) => return Err(err(e.position().map(|p| p.line()), None, e.to_string())),
-    };
-    if headers.is_empty() || (headers.len() == 1 && headers[0].is_empty()) {
-        return Err(err(None, None, "empty file: no header row".into()));
-    }
+/// A file column that feeds a canonical column, with its factor to SI.
+struct Wanted {
+    name: &'static str,
+    index: usize,
+    factor: f64,
+}
 
-    // Which file column feeds which canonical column, and with which factor.
-    let find = |canonical: &str| -> Option<usize> {
-        let name = options
-            .rename
-            .get(canonical)
-            .map(String::as_str)
-            .unwrap_or(canonical);
-        headers.iter().position(|h| h == name)
-    };
+/// Which file column feeds which canonical column: `time` first, then the
+/// rig's columns the file has (a missing required one is an error).
+fn resolve_columns(
+    headers: &csv::StringRecord,
+    options: &ReadOptions,
+    at: &Locator,
+) -> Result<Vec<Wanted>, DataError> {
     let header_list = headers.iter().collect::<Vec<_>>().join(", ");
     for key in options.rename.keys().chain(options.units.keys()) {
         if key != "time" && !options.columns.iter().any(|c| c.name == key) {
-            return Err(err(
-                None,
-                Some(key),
-                format!(
-                    "not a column of this rig; columns: time, {}",
-                    options
-                        .columns
-                        .iter()
-                        .map(|c| c.name)
-                        .collect::<Vec<_>>()
-                        .join(", ")
-                ),
-            ));
+            let names: Vec<&str> = options.columns.iter().map(|c| c.name).collect();
+            let message = format!(
+                "not a column of this rig; columns: time, {}",
+                names.join(", ")
+            );
+            return Err(at.error(None, Some(key), message));
         }
     }
-    let mut wanted: Vec<(String, usize, f64)> = Vec::new();
-    let all = std::iter::once(ColumnDef {
+    let time = ColumnDef {
         name: "time",
         quantity: Quantity::Time,
         required: true,
-    })
-    .chain(options.columns.iter().copied());
-    for def in all {
-        let Some(index) = find(def.name) else {
-            if def.required {
-                let shown = options.rename.get(def.name).map(String::as_str);
-                let msg = match shown {
-                    Some(n) => format!(
-                        "required column `{}` (mapped to `{n}`) is missing; the header has: {header_list}",
-                        def.name
-                    ),
-                    None => format!(
-                        "required column `{}` is missing; the header has: {header_list} (map other names with --column {}=NAME)",
-                        def.name, def.name
-                    ),
-                };
-                return Err(err(Some(1), Some(def.name), msg));
-            }
-            if options.rename.contains_key(def.name) {
-                return Err(err(
-                    Some(1),
-                    Some(def.name),
-                    format!(
-                        "mapped to `{}`, which the header does not have: {header_list}",
-                        options.rename[def.name]
-                    ),
-                ));
-            }
-            continue;
+    };
+    let mut wanted = Vec::new();
+    for def in std::iter::once(time).chain(options.columns.iter().copied()) {
+        let mapped = options.rename.get(def.name).map(String::as_str);
+        let Some(index) = headers.iter().position(|h| h == mapped.unwrap_or(def.name)) else {
+            let message = match (mapped, def.required) {
+                (Some(n), true) => format!(
+                    "required column `{}` (mapped to `{n}`) is missing; the header has: {header_list}",
+                    def.name
+                ),
+                (None, true) => format!(
+                    "required column `{}` is missing; the header has: {header_list} (map other names with --column {}=NAME)",
+                    def.name, def.name
+                ),
+                (Some(n), false) => {
+                    format!("mapped to `{n}`, which the header does not have: {header_list}")
+                }
+                (None, false) => continue,
+            };
+            return Err(at.error(Some(1), Some(def.name), message));
         };
         let factor = match options.units.get(def.name) {
-            Some(unit) => {
-                unit_factor(def.quantity, unit).map_err(|m| err(None, Some(def.name), m))?
-            }
+            Some(unit) => unit_factor(def.quantity, unit).ok_or_else(|| {
+                let known: Vec<&str> = units_of(def.quantity).iter().map(|(n, _)| *n).collect();
+                let message = format!(
+                    "unit `{}` does not parse for this column; known: {}",
+                    unit.trim(),
+                    known.join(", ")
+                );
+                at.error(None, Some(def.name), message)
+            })?,
             None => 1.0,
         };
-        wanted.push((def.name.to_string(), index, factor));
+        wanted.push(Wanted {
+            name: def.name,
+            index,
+            factor,
+        });
     }
+    Ok(wanted)
+}
 
+/// The data rows, one vector per wanted column, SI; time strictly increasing.
+fn read_rows(
+    reader: &mut csv::Reader<&[u8]>,
+    headers: &csv::StringRecord,
+    wanted: &[Wanted],
+    max_rows: usize,
+    at: &Locator,
+) -> Result<Vec<Vec<f64>>, DataError> {
     let mut columns: Vec<Vec<f64>> = vec![Vec::new(); wanted.len()];
     let mut record = csv::StringRecord::new();
     let mut rows = 0usize;
@@ -319,80 +360,68 @@ pub fn read_csv_bytes(
             Ok(true) => {}
             Err(e) => {
                 let line = e.position().map(|p| p.line());
-                return Err(err(line, None, format!("malformed CSV: {e}")));
+                return Err(at.error(line, None, format!("malformed CSV: {e}")));
             }
         }
         let line = record.position().map(|p| p.line());
         rows += 1;
         if rows > max_rows {
-            return Err(err(
-                line,
-                None,
-                format!("more than {max_rows} data rows; split the record"),
-            ));
+            let message = format!("more than {max_rows} data rows; split the record");
+            return Err(at.error(line, None, message));
         }
-        for (k, (name, index, factor)) in wanted.iter().enumerate() {
-            let cell = record.get(*index).unwrap_or("");
-            let shown_name = &headers[*index];
-            let value: f64 = cell
-                .parse()
-                .map_err(|_| err(line, Some(shown_name), format!("`{cell}` is not a number")))?;
-            if !value.is_finite() {
-                return Err(err(
-                    line,
-                    Some(shown_name),
-                    format!("`{cell}` is not a finite number"),
-                ));
-            }
-            let value = value * factor;
-            if name == "time" {
-                if let Some((t0, l0)) = previous_time {
-                    if value == t0 {
-                        return Err(err(
-                            line,
-                            Some(shown_name),
-                            format!("duplicate timestamp {cell} (same as line {l0})"),
-                        ));
-                    }
-                    if value < t0 {
-                        return Err(err(
-                            line,
-                            Some(shown_name),
-                            format!("time is not increasing: {cell} after {t0} (line {l0})"),
-                        ));
-                    }
-                }
+        for (column, values) in wanted.iter().zip(&mut columns) {
+            let cell = record.get(column.index).unwrap_or("");
+            let shown = &headers[column.index];
+            let value = parse_cell(cell, line, shown, at)? * column.factor;
+            if column.name == "time" {
+                check_time(value, previous_time, cell, line, shown, at)?;
                 previous_time = Some((value, line.unwrap_or(0)));
             }
-            columns[k].push(value);
+            values.push(value);
         }
     }
     if rows < 2 {
-        return Err(err(
-            None,
-            None,
-            format!("{rows} data rows: a record needs at least 2"),
-        ));
+        let message = format!("{rows} data rows: a record needs at least 2");
+        return Err(at.error(None, None, message));
     }
-    let mut time = Vec::new();
-    let mut channels = BTreeMap::new();
-    for ((name, _, _), values) in wanted.into_iter().zip(columns) {
-        if name == "time" {
-            time = values;
-        } else {
-            channels.insert(name, values);
-        }
+    Ok(columns)
+}
+
+fn parse_cell(cell: &str, line: Option<u64>, column: &str, at: &Locator) -> Result<f64, DataError> {
+    let value: f64 = cell
+        .parse()
+        .map_err(|_| at.error(line, Some(column), format!("`{cell}` is not a number")))?;
+    if !value.is_finite() {
+        let message = format!("`{cell}` is not a finite number");
+        return Err(at.error(line, Some(column), message));
     }
-    Ok(Measurement {
-        source: source.to_string(),
-        metadata,
-        time,
-        channels,
-    })
+    Ok(value)
+}
+
+/// Time must rise strictly: a repeated or falling stamp is a broken record.
+fn check_time(
+    value: f64,
+    previous: Option<(f64, u64)>,
+    cell: &str,
+    line: Option<u64>,
+    column: &str,
+    at: &Locator,
+) -> Result<(), DataError> {
+    let Some((t0, l0)) = previous else {
+        return Ok(());
+    };
+    let message = if value == t0 {
+        format!("duplicate timestamp {cell} (same as line {l0})")
+    } else if value < t0 {
+        format!("time is not increasing: {cell} after {t0} (line {l0})")
+    } else {
+        return Ok(());
+    };
+    Err(at.error(line, Some(column), message))
 }
 
 /// Opens `path` for writing; an existing file is only replaced with `force`.
-pub fn create_output(path: &Path, force: bool) -> Result<std::fs::File, String> {
+pub fn create_output(path: &Path, force: bool) -> Result<std::fs::File> {
     let mut options = std::fs::OpenOptions::new();
     options.write(true);
     if force {
@@ -402,28 +431,39 @@ pub fn create_output(path: &Path, force: bool) -> Result<std::fs::File, String> 
     }
     options.open(path).map_err(|e| {
         if e.kind() == std::io::ErrorKind::AlreadyExists {
-            format!(
-                "{}: already exists; pass --force to overwrite it",
-                path.display()
-            )
+            MeasurementError::Exists {
+                path: path.display().to_string(),
+            }
         } else {
-            format!("{}: {e}", path.display())
+            MeasurementError::io(path, e)
         }
     })
 }
 
+/// Refuses an existing output without `force`, before any work is done
+/// ([`create_output`] checks again, atomically, when it writes).
+pub fn guard_output(path: &Path, force: bool) -> Result<()> {
+    if path.exists() && !force {
+        return Err(MeasurementError::Exists {
+            path: path.display().to_string(),
+        });
+    }
+    Ok(())
+}
+
+/// Writes `text` to a new file (replacing one only with `force`).
+pub fn write_output(path: &Path, text: &str, force: bool) -> Result<()> {
+    let mut file = create_output(path, force)?;
+    file.write_all(text.as_bytes())
+        .map_err(|e| MeasurementError::io(path, e))
+}
+
 /// Writes a record in the measurement format: metadata, header, SI values.
 /// `order` lists the channels to write (those missing are skipped).
-pub fn write_csv(
-    data: &Measurement,
-    order: &[&str],
-    path: &Path,
-    force: bool,
-) -> Result<(), String> {
+pub fn write_csv(data: &Measurement, order: &[&str], path: &Path, force: bool) -> Result<()> {
     let file = create_output(path, force)?;
     let mut out = std::io::BufWriter::new(file);
-    let shown = path.display();
-    let io = |e: std::io::Error| format!("{shown}: {e}");
+    let io = |e: std::io::Error| MeasurementError::io(path, e);
     for (k, v) in &data.metadata {
         writeln!(out, "# {k}: {v}").map_err(io)?;
     }

@@ -10,8 +10,9 @@
 use serde::Serialize;
 
 use super::data::Measurement;
-use super::fit::{self, FitOutcome, FittedParam, Problem, Weights, channels_of};
-use super::model::{Drive, ModelUnderTest, RegimeFamily};
+use super::error::{MeasurementError, Result};
+use super::fit::{self, FitOutcome, FittedParam, Problem, Weights};
+use super::model::{Drive, EffectId, ModelUnderTest, RegimeFamily};
 use super::regimes::{ErrorStats, RegimeError, Window, breakdown, worst_windows};
 
 /// Options shared by compare, diagnose, fit and calibrate.
@@ -37,7 +38,7 @@ impl Default for Options {
 }
 
 impl Options {
-    fn weights(&self, data: &Measurement, model: &dyn ModelUnderTest) -> Weights {
+    pub(super) fn weights(&self, data: &Measurement, model: &dyn ModelUnderTest) -> Weights {
         self.weights
             .unwrap_or_else(|| Weights::estimate(data, model))
     }
@@ -68,13 +69,6 @@ pub struct Comparison {
     pub families: Vec<RegimeFamily>,
 }
 
-pub fn drive_name(d: Drive) -> &'static str {
-    match d {
-        Drive::ClosedLoop => "closed-loop",
-        Drive::OpenLoop => "open-loop",
-    }
-}
-
 /// Runs the model on the record and measures the error (an offset, if
 /// given, is added to the model force).
 pub fn compare(
@@ -82,10 +76,10 @@ pub fn compare(
     data: &Measurement,
     drive: Drive,
     force_offset: f64,
-) -> Result<Comparison, String> {
+) -> Result<Comparison> {
     let prediction = model.simulate(data, drive)?;
-    let (fc, cc) = channels_of(model);
-    let measured = data.require(fc)?;
+    let channels = model.channels();
+    let measured = data.require(channels.force)?;
     let force_model: Vec<f64> = prediction.force.iter().map(|f| f + force_offset).collect();
     let residual: Vec<f64> = force_model
         .iter()
@@ -93,9 +87,9 @@ pub fn compare(
         .map(|(m, y)| m - y)
         .collect();
     if residual.iter().any(|r| !r.is_finite()) {
-        return Err("the simulation gave a non-finite force".into());
+        return Err(MeasurementError::Diverged);
     }
-    let current = match (&prediction.current, data.channel(cc)) {
+    let current = match (&prediction.current, data.channel(channels.command)) {
         (Some(m), Some(y)) => Some(ErrorStats::of(m.iter().zip(y).map(|(a, b)| a - b))),
         _ => None,
     };
@@ -104,7 +98,7 @@ pub fn compare(
     let window = (data.duration() / 40.0).clamp(0.05, 1.0);
     Ok(Comparison {
         source: data.source.clone(),
-        drive: drive_name(drive).into(),
+        drive: drive.name().into(),
         samples: data.len(),
         duration: data.duration(),
         force: ErrorStats::of(residual.iter().copied()),
@@ -123,7 +117,10 @@ pub fn compare(
 /// The verdict on one switched-off effect.
 #[derive(Clone, Debug, Serialize)]
 pub struct Candidate {
+    /// The effect's name (`a+b` for a pair).
     pub effect: String,
+    #[serde(skip)]
+    pub effects: Vec<EffectId>,
     /// Fraction of the weighted residual cost (after refitting the existing
     /// parameters) that switching this effect on removes.
     pub explained_fraction: f64,
@@ -166,6 +163,8 @@ pub struct Diagnosis {
 #[derive(Clone, Debug, Serialize)]
 pub struct PairFinding {
     pub effects: [String; 2],
+    #[serde(skip)]
+    pub ids: [EffectId; 2],
     pub explained_fraction: f64,
     pub significant: bool,
 }
@@ -200,7 +199,7 @@ pub fn refit(
     data: &Measurement,
     options: &Options,
     progress: Option<&(dyn Fn() + Sync)>,
-) -> Result<(Box<dyn ModelUnderTest>, FitOutcome), String> {
+) -> Result<(Box<dyn ModelUnderTest>, FitOutcome)> {
     let problem = Problem {
         data,
         drive: options.drive,
@@ -251,52 +250,51 @@ fn evidence(families: &[RegimeFamily], before: &[f64], after: &[f64]) -> Vec<(St
 /// the chosen one with the full cap.
 const SCREEN_ITERATIONS: usize = 10;
 
-/// Scores one candidate effect (or several at once) against the refit model.
-fn score(
-    given: &dyn ModelUnderTest,
-    refit_model: &dyn ModelUnderTest,
-    refit_outcome: &FitOutcome,
-    effects: &[String],
-    data: &Measurement,
-    options: &Options,
-    progress: Option<&(dyn Fn() + Sync)>,
-) -> Result<Candidate, String> {
-    let mut model = refit_model.clone_box();
-    let mut start_model = given.clone_box();
-    for e in effects {
-        model.set_enabled(e, true)?;
-        start_model.set_enabled(e, true)?;
+/// The model a diagnosis starts from and its refit: what every candidate is scored against.
+struct Reference<'a> {
+    given: &'a dyn ModelUnderTest,
+    model: &'a dyn ModelUnderTest,
+    outcome: &'a FitOutcome,
+    data: &'a Measurement,
+    options: &'a Options,
+    progress: Option<&'a (dyn Fn() + Sync)>,
+}
+
+impl Reference<'_> {
+    fn mae(&self) -> f64 {
+        ErrorStats::of(self.outcome.force_residual.iter().copied()).mae
     }
-    let candidate_params: Vec<_> = effects
-        .iter()
-        .flat_map(|e| model.effect_parameters(e))
-        .collect();
-    let q = candidate_params.len();
-    let name = effects.join("+");
-    // Could the record tell? Move the candidate's parameters by their scale and look.
-    let (fc, _) = channels_of(refit_model);
-    let sigma = options.weights(data, refit_model).force_sigma;
-    let on = model.simulate(data, options.drive)?;
-    let off = refit_model.simulate(data, options.drive)?;
-    let visible = on
-        .force
-        .iter()
-        .zip(&off.force)
-        .map(|(a, b)| (a - b).abs())
-        .fold(0.0, f64::max);
-    let current_visible = match (&on.current, &off.current) {
-        (Some(a), Some(b)) => a
-            .iter()
-            .zip(b)
-            .map(|(x, y)| (x - y).abs())
-            .fold(0.0, f64::max),
-        _ => 0.0,
-    };
-    let w = options.weights(data, refit_model);
-    let identifiable = visible > 0.5 * sigma || current_visible > 0.5 * w.current_sigma;
-    if !identifiable {
-        return Ok(Candidate {
-            effect: name.clone(),
+
+    /// How much switching the candidate on at its defaults (`with`) moves the
+    /// force, N, and whether that or the current's change stands out of the noise.
+    fn visible(&self, with: &dyn ModelUnderTest) -> Result<(f64, bool)> {
+        let w = self.options.weights(self.data, self.model);
+        let on = with.simulate(self.data, self.options.drive)?;
+        let off = self.model.simulate(self.data, self.options.drive)?;
+        let largest = |a: &[f64], b: &[f64]| {
+            a.iter()
+                .zip(b)
+                .map(|(x, y)| (x - y).abs())
+                .fold(0.0, f64::max)
+        };
+        let force = largest(&on.force, &off.force);
+        let current = match (&on.current, &off.current) {
+            (Some(a), Some(b)) => largest(a, b),
+            _ => 0.0,
+        };
+        let told = force > 0.5 * w.force_sigma || current > 0.5 * w.current_sigma;
+        Ok((force, told))
+    }
+
+    /// The verdict on an effect the record does not excite.
+    fn cannot_tell(&self, name: String, effects: &[EffectId], q: usize, visible: f64) -> Candidate {
+        let sigma = self.options.weights(self.data, self.model).force_sigma;
+        Candidate {
+            explanation: format!(
+                "{name}: the data cannot tell: switching it on at its default changes the force by at most {visible:.3} N (noise {sigma:.3} N); this record does not excite it"
+            ),
+            effect: name,
+            effects: effects.to_vec(),
             explained_fraction: 0.0,
             significant: false,
             chi2: 0.0,
@@ -304,215 +302,212 @@ fn score(
             identifiable: false,
             magnitude: None,
             parameters: Vec::new(),
-            mae_force_after: ErrorStats::of(refit_outcome.force_residual.iter().copied()).mae,
+            mae_force_after: self.mae(),
             evidence: Vec::new(),
-            explanation: format!(
-                "{name}: the data cannot tell: switching it on at its default changes the force by at most {visible:.3} N (noise {sigma:.3} N); this record does not excite it"
-            ),
             warnings: Vec::new(),
             model: None,
             fit: None,
-        });
-    }
-    let mut params = model.fitted_parameters();
-    // Candidate's parameters first in the report; the existing ones are refitted with them.
-    params.sort_by_key(|p| !candidate_params.iter().any(|c| c.name == p.name));
-    let problem = Problem {
-        data,
-        drive: options.drive,
-        params,
-        force_offset: options.force_offset,
-        weights: w,
-        max_iterations: options.max_iterations.min(SCREEN_ITERATIONS),
-    };
-    // Start from the model as given: the refit without the effect may have bent the
-    // existing parameters to mimic it. Fall back to the refit's values if that start is worse.
-    let (mut fitted, mut outcome) = fit::fit(start_model.as_ref(), &problem, progress)?;
-    if outcome.cost_after > 0.999 * refit_outcome.cost_after {
-        let (f2, o2) = fit::fit(model.as_ref(), &problem, progress)?;
-        if o2.cost_after < outcome.cost_after {
-            (fitted, outcome) = (f2, o2);
         }
     }
-    let c0 = refit_outcome.cost_after;
-    let c1 = outcome.cost_after.min(c0);
-    let dof = (outcome.residual_count as f64 - problem.params.len() as f64).max(1.0);
-    let s2 = (2.0 * c1 / dof).max(1e-300);
-    let tau = outcome.correlation_time.max(refit_outcome.correlation_time);
-    let chi2 = 2.0 * (c0 - c1) / (s2 * tau);
-    let threshold = chi2_threshold(q);
-    let explained_fraction = if c0 > 0.0 { (c0 - c1) / c0 } else { 0.0 };
-    let magnitude = outcome
-        .params
-        .iter()
-        .find(|p| candidate_params.first().is_some_and(|c| c.name == p.name))
-        .cloned();
-    let families = model.regimes(data);
-    let evidence = evidence(
-        &families,
-        &refit_outcome.force_residual,
-        &outcome.force_residual,
-    );
-    // A magnitude indistinguishable from zero is no finding even if the cost moved.
-    let magnitude_clear = magnitude
-        .as_ref()
-        .is_none_or(|m| m.std_error.is_finite() && m.value.abs() > 2.0 * m.std_error);
-    let significant = chi2 > threshold && magnitude_clear && explained_fraction > 1e-3;
-    let mae_after = ErrorStats::of(outcome.force_residual.iter().copied()).mae;
-    let where_ = if evidence.is_empty() {
-        "spread over the whole record".to_string()
-    } else {
-        evidence
+
+    /// The joint refit with the candidate on. It starts from the model as given:
+    /// the refit without the effect may have bent the existing parameters to
+    /// mimic it; the refit's values are the fallback if that start is worse.
+    fn joint_fit(
+        &self,
+        with: &dyn ModelUnderTest,
+        given_with: &dyn ModelUnderTest,
+        candidate_params: &[super::model::ParamId],
+    ) -> Result<(Box<dyn ModelUnderTest>, FitOutcome)> {
+        let mut params = with.fitted_parameters();
+        // Candidate's parameters first in the report; the existing ones are refitted with them.
+        params.sort_by_key(|p| !candidate_params.contains(p));
+        let problem = Problem {
+            data: self.data,
+            drive: self.options.drive,
+            params,
+            force_offset: self.options.force_offset,
+            weights: self.options.weights(self.data, self.model),
+            max_iterations: self.options.max_iterations.min(SCREEN_ITERATIONS),
+        };
+        let (fitted, outcome) = fit::fit(given_with, &problem, self.progress)?;
+        if outcome.cost_after > 0.999 * self.outcome.cost_after {
+            let (f2, o2) = fit::fit(with, &problem, self.progress)?;
+            if o2.cost_after < outcome.cost_after {
+                return Ok((f2, o2));
+            }
+        }
+        Ok((fitted, outcome))
+    }
+
+    /// Scores one candidate effect (or several at once) against the refit model.
+    fn score(&self, effects: &[EffectId]) -> Result<Candidate> {
+        let mut with = self.model.clone_box();
+        let mut given_with = self.given.clone_box();
+        for &e in effects {
+            with.set_enabled(e, true);
+            given_with.set_enabled(e, true);
+        }
+        let candidate_params: Vec<_> = effects
             .iter()
-            .take(3)
-            .map(|(r, s)| format!("{r} ({:.0} %)", 100.0 * s))
+            .flat_map(|&e| with.effect_parameters(e))
+            .collect();
+        let q = candidate_params.len();
+        let name = effects
+            .iter()
+            .map(|&e| with.effect_name(e))
             .collect::<Vec<_>>()
-            .join(", ")
-    };
-    let mag = magnitude.as_ref().map(|m| m.display()).unwrap_or_default();
-    let explanation = if significant {
-        format!(
-            "{name}: significant, explains {:.1} % of the residual (force MAE {:.3} → {:.3} N), {mag}; evidence from {where_}",
-            100.0 * explained_fraction,
-            ErrorStats::of(refit_outcome.force_residual.iter().copied()).mae,
-            mae_after
-        )
-    } else {
-        let reason = if chi2 <= threshold {
-            format!("χ² {chi2:.1} ≤ {threshold:.1} at p = 0.001")
-        } else if !magnitude_clear {
+            .join("+");
+        // Could the record tell? Switch the candidate on at its defaults and look.
+        let (visible, told) = self.visible(with.as_ref())?;
+        if !told {
+            return Ok(self.cannot_tell(name, effects, q, visible));
+        }
+        let (fitted, outcome) =
+            self.joint_fit(with.as_ref(), given_with.as_ref(), &candidate_params)?;
+        let c0 = self.outcome.cost_after;
+        let c1 = outcome.cost_after.min(c0);
+        let fitted_count = with.fitted_parameters().len();
+        let dof = (outcome.residual_count as f64 - fitted_count as f64).max(1.0);
+        let s2 = (2.0 * c1 / dof).max(1e-300);
+        let tau = outcome.correlation_time.max(self.outcome.correlation_time);
+        let chi2 = 2.0 * (c0 - c1) / (s2 * tau);
+        let magnitude = outcome
+            .params
+            .iter()
+            .find(|p| p.param.is_some() && p.param == candidate_params.first().copied())
+            .cloned();
+        let evidence = evidence(
+            &with.regimes(self.data),
+            &self.outcome.force_residual,
+            &outcome.force_residual,
+        );
+        let mut candidate = Candidate {
+            effect: name,
+            effects: effects.to_vec(),
+            explained_fraction: if c0 > 0.0 { (c0 - c1) / c0 } else { 0.0 },
+            significant: false,
+            chi2,
+            chi2_threshold: chi2_threshold(q),
+            identifiable: true,
+            magnitude,
+            parameters: outcome.params.clone(),
+            mae_force_after: ErrorStats::of(outcome.force_residual.iter().copied()).mae,
+            evidence,
+            explanation: String::new(),
+            warnings: outcome.warnings.clone(),
+            model: Some(fitted),
+            fit: Some(outcome),
+        };
+        self.judge(&mut candidate);
+        Ok(candidate)
+    }
+
+    /// Significance and the one line that says why.
+    fn judge(&self, c: &mut Candidate) {
+        // A magnitude indistinguishable from zero is no finding even if the cost moved.
+        let magnitude_clear = c
+            .magnitude
+            .as_ref()
+            .is_none_or(|m| m.std_error.is_finite() && m.value.abs() > 2.0 * m.std_error);
+        let (chi2, threshold) = (c.chi2, c.chi2_threshold);
+        c.significant = chi2 > threshold && magnitude_clear && c.explained_fraction > 1e-3;
+        let mag = c
+            .magnitude
+            .as_ref()
+            .map(|m| m.display())
+            .unwrap_or_default();
+        c.explanation = if c.significant {
+            let where_ = if c.evidence.is_empty() {
+                "spread over the whole record".to_string()
+            } else {
+                c.evidence
+                    .iter()
+                    .take(3)
+                    .map(|(r, s)| format!("{r} ({:.0} %)", 100.0 * s))
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            };
             format!(
-                "χ² {chi2:.1} > {threshold:.1}, but the fitted magnitude is within 2 standard errors of zero"
+                "{}: significant, explains {:.1} % of the residual (force MAE {:.3} → {:.3} N), {mag}; evidence from {where_}",
+                c.effect,
+                100.0 * c.explained_fraction,
+                self.mae(),
+                c.mae_force_after
             )
         } else {
-            "it explains less than 0.1 % of the residual".to_string()
+            let reason = if chi2 <= threshold {
+                format!("χ² {chi2:.1} ≤ {threshold:.1} at p = 0.001")
+            } else if !magnitude_clear {
+                format!(
+                    "χ² {chi2:.1} > {threshold:.1}, but the fitted magnitude is within 2 standard errors of zero"
+                )
+            } else {
+                "it explains less than 0.1 % of the residual".to_string()
+            };
+            format!(
+                "{}: not significant (explains {:.2} % of the residual; {reason}), {mag}",
+                c.effect,
+                100.0 * c.explained_fraction
+            )
         };
-        format!(
-            "{name}: not significant (explains {:.2} % of the residual; {reason}), {mag}",
-            100.0 * explained_fraction
-        )
-    };
-    let _ = fc;
-    Ok(Candidate {
-        effect: name,
-        explained_fraction,
-        significant,
-        chi2,
-        chi2_threshold: threshold,
-        identifiable: true,
-        magnitude,
-        parameters: outcome.params.clone(),
-        mae_force_after: mae_after,
-        evidence,
-        explanation,
-        warnings: outcome.warnings.clone(),
-        model: Some(fitted),
-        fit: Some(outcome),
-    })
-}
-
-/// Ranks every switched-off effect of the model by what it explains.
-pub fn diagnose(
-    model: &dyn ModelUnderTest,
-    data: &Measurement,
-    options: &Options,
-    progress: Option<&(dyn Fn() + Sync)>,
-) -> Result<Diagnosis, String> {
-    diagnose_from(model, None, data, options, progress)
-}
-
-/// [`diagnose`] with the refit of the existing parameters already done (calibrate has it).
-fn diagnose_from(
-    model: &dyn ModelUnderTest,
-    known_refit: Option<(Box<dyn ModelUnderTest>, FitOutcome)>,
-    data: &Measurement,
-    options: &Options,
-    progress: Option<&(dyn Fn() + Sync)>,
-) -> Result<Diagnosis, String> {
-    let base = compare(model, data, options.drive, 0.0)?;
-    let (refit_model, refit_outcome) = match known_refit {
-        Some(r) => r,
-        None => refit(model, data, options, progress)?,
-    };
-    let off: Vec<String> = model
-        .effects()
-        .into_iter()
-        .map(|e| e.name)
-        .filter(|n| !model.is_enabled(n))
-        .collect();
-    // Candidates in parallel, two at a time (each fit parallelises its Jacobian too).
-    let mut ranking: Vec<Candidate> = Vec::new();
-    let results: Vec<Result<Candidate, String>> = std::thread::scope(|scope| {
-        let handles: Vec<_> = off
-            .iter()
-            .map(|e| {
-                let rm = refit_model.as_ref();
-                let ro = &refit_outcome;
-                scope.spawn(move || {
-                    score(
-                        model,
-                        rm,
-                        ro,
-                        std::slice::from_ref(e),
-                        data,
-                        options,
-                        progress,
-                    )
-                })
-            })
-            .collect();
-        handles
-            .into_iter()
-            .map(|h| {
-                h.join()
-                    .unwrap_or_else(|_| Err("a diagnosis thread panicked".into()))
-            })
-            .collect()
-    });
-    for r in results {
-        ranking.push(r?);
     }
-    ranking.sort_by(|a, b| {
-        b.significant
-            .cmp(&a.significant)
-            .then(b.explained_fraction.total_cmp(&a.explained_fraction))
-    });
-    // Non-additive effects: when no single one is significant, look at pairs of the best three.
-    let mut pairs = Vec::new();
-    if !ranking.iter().any(|c| c.significant) {
-        let top: Vec<String> = ranking
-            .iter()
-            .filter(|c| c.identifiable)
-            .take(3)
-            .map(|c| c.effect.clone())
-            .collect();
+
+    /// Every switched-off effect scored, in parallel (each fit parallelises
+    /// its Jacobian too), the significant first, then by what they explain.
+    fn rank(&self) -> Result<Vec<Candidate>> {
+        let off = self.given.disabled();
+        let results: Vec<Result<Candidate>> = std::thread::scope(|scope| {
+            let handles: Vec<_> = off
+                .iter()
+                .map(|e| scope.spawn(move || self.score(std::slice::from_ref(e))))
+                .collect();
+            handles
+                .into_iter()
+                .map(|h| {
+                    h.join()
+                        .unwrap_or(Err(MeasurementError::Panicked("diagnosing")))
+                })
+                .collect()
+        });
+        let mut ranking = results.into_iter().collect::<Result<Vec<_>>>()?;
+        ranking.sort_by(|a, b| {
+            b.significant
+                .cmp(&a.significant)
+                .then(b.explained_fraction.total_cmp(&a.explained_fraction))
+        });
+        Ok(ranking)
+    }
+
+    /// Non-additive effects: when no single one is significant, pairs of the
+    /// best three that explain significantly more together than alone.
+    fn pairs(&self, ranking: &[Candidate]) -> Result<Vec<PairFinding>> {
+        let mut pairs = Vec::new();
+        if ranking.iter().any(|c| c.significant) {
+            return Ok(pairs);
+        }
+        let top: Vec<&Candidate> = ranking.iter().filter(|c| c.identifiable).take(3).collect();
         for a in 0..top.len() {
             for b in a + 1..top.len() {
-                let pair = [top[a].clone(), top[b].clone()];
-                let c = score(
-                    model,
-                    refit_model.as_ref(),
-                    &refit_outcome,
-                    &pair,
-                    data,
-                    options,
-                    progress,
-                )?;
-                let single = ranking
-                    .iter()
-                    .filter(|r| r.effect == top[a] || r.effect == top[b])
-                    .map(|r| r.explained_fraction)
-                    .sum::<f64>();
+                let ids = [top[a].effects[0], top[b].effects[0]];
+                let c = self.score(&ids)?;
+                let single = top[a].explained_fraction + top[b].explained_fraction;
                 if c.significant && c.explained_fraction > 1.5 * single {
                     pairs.push(PairFinding {
-                        effects: pair,
+                        effects: [top[a].effect.clone(), top[b].effect.clone()],
+                        ids,
                         explained_fraction: c.explained_fraction,
                         significant: true,
                     });
                 }
             }
         }
+        Ok(pairs)
     }
+}
+
+/// One line: what is missing, or that nothing significant is.
+fn summary(ranking: &[Candidate], pairs: &[PairFinding]) -> String {
     let significant: Vec<&Candidate> = ranking.iter().filter(|c| c.significant).collect();
     let mut summary = match significant.first() {
         Some(top) => format!(
@@ -549,181 +544,52 @@ fn diagnose_from(
             a.effect, b.effect
         ));
     }
-    let refit = baseline_of(&refit_outcome.force_residual, refit_outcome.cost_after);
+    summary
+}
+
+/// Ranks every switched-off effect of the model by what it explains.
+pub fn diagnose(
+    model: &dyn ModelUnderTest,
+    data: &Measurement,
+    options: &Options,
+    progress: Option<&(dyn Fn() + Sync)>,
+) -> Result<Diagnosis> {
+    diagnose_from(model, None, data, options, progress)
+}
+
+/// [`diagnose`] with the refit of the existing parameters already done (calibrate has it).
+pub(super) fn diagnose_from(
+    model: &dyn ModelUnderTest,
+    known_refit: Option<(Box<dyn ModelUnderTest>, FitOutcome)>,
+    data: &Measurement,
+    options: &Options,
+    progress: Option<&(dyn Fn() + Sync)>,
+) -> Result<Diagnosis> {
+    let base = compare(model, data, options.drive, 0.0)?;
+    let (refit_model, refit_outcome) = match known_refit {
+        Some(r) => r,
+        None => refit(model, data, options, progress)?,
+    };
+    let reference = Reference {
+        given: model,
+        model: refit_model.as_ref(),
+        outcome: &refit_outcome,
+        data,
+        options,
+        progress,
+    };
+    let ranking = reference.rank()?;
+    let pairs = reference.pairs(&ranking)?;
     Ok(Diagnosis {
         baseline: Baseline {
             mae_force: base.force.mae,
             rmse_force: base.force.rmse,
             cost: refit_outcome.cost_before,
         },
-        refit,
+        refit: baseline_of(&refit_outcome.force_residual, refit_outcome.cost_after),
+        summary: summary(&ranking, &pairs),
         ranking,
-        summary,
         pairs,
         refit_model: Some(refit_model),
     })
-}
-
-/// What a calibrate round adds: effects, the fitted model, its fit, why.
-type Pick = (Vec<String>, Box<dyn ModelUnderTest>, FitOutcome, String);
-
-/// One round of the calibrate loop.
-#[derive(Clone, Debug, Serialize)]
-pub struct Round {
-    pub round: usize,
-    /// The effect added this round (`None` for round 0, the model as given).
-    pub added: Option<String>,
-    pub why: String,
-    pub mae_force: f64,
-    pub rmse_force: f64,
-    pub validation_mae_force: Option<f64>,
-    pub validation_rmse_force: Option<f64>,
-    pub parameters: Vec<FittedParam>,
-}
-
-#[derive(Debug)]
-pub struct Calibration {
-    pub rounds: Vec<Round>,
-    pub added: Vec<String>,
-    pub model: Box<dyn ModelUnderTest>,
-    pub final_diagnosis: Diagnosis,
-    pub offset: f64,
-}
-
-/// Compare → diagnose → add the top significant effect (fitted jointly) → repeat.
-pub fn calibrate(
-    model: &dyn ModelUnderTest,
-    data: &Measurement,
-    validation: Option<&Measurement>,
-    options: &Options,
-    max_rounds: usize,
-    progress: Option<&(dyn Fn() + Sync)>,
-    mut on_round: impl FnMut(&Round),
-) -> Result<Calibration, String> {
-    let validate =
-        |m: &dyn ModelUnderTest, offset: f64| -> Result<(Option<f64>, Option<f64>), String> {
-            match validation {
-                Some(v) => {
-                    let c = compare(m, v, options.drive, offset)?;
-                    Ok((Some(c.force.mae), Some(c.force.rmse)))
-                }
-                None => Ok((None, None)),
-            }
-        };
-    let base = compare(model, data, options.drive, 0.0)?;
-    let (vm, vr) = validate(model, 0.0)?;
-    let mut rounds = vec![Round {
-        round: 0,
-        added: None,
-        why: "the model as given".into(),
-        mae_force: base.force.mae,
-        rmse_force: base.force.rmse,
-        validation_mae_force: vm,
-        validation_rmse_force: vr,
-        parameters: Vec::new(),
-    }];
-    on_round(&rounds[0]);
-    let mut current = model.clone_box();
-    let mut added = Vec::new();
-    let mut offset = 0.0;
-    // The fit that produced `current` (None for the model as given).
-    let mut current_fit: Option<(Box<dyn ModelUnderTest>, FitOutcome)> = None;
-    loop {
-        let diagnosis = diagnose_from(
-            current.as_ref(),
-            current_fit.take(),
-            data,
-            options,
-            progress,
-        )?;
-        let pick: Option<Pick> = if let Some(top) = diagnosis.ranking.iter().find(|c| c.significant)
-        {
-            Some((
-                vec![top.effect.clone()],
-                top.model
-                    .clone()
-                    .ok_or("internal: fitted candidate without a model")?,
-                top.fit.clone().ok_or("internal: candidate without a fit")?,
-                top.explanation.clone(),
-            ))
-        } else if let Some(pair) = diagnosis.pairs.first() {
-            // Non-additive pair: fit both together.
-            let mut m = diagnosis
-                .refit_model
-                .clone()
-                .ok_or("internal: no refit model")?;
-            for e in &pair.effects {
-                m.set_enabled(e, true)?;
-            }
-            let (fitted, outcome) = refit(m.as_ref(), data, options, progress)?;
-            Some((
-                pair.effects.to_vec(),
-                fitted,
-                outcome,
-                format!(
-                    "{} together explain {:.1} % (neither alone is significant)",
-                    pair.effects.join(" and "),
-                    100.0 * pair.explained_fraction
-                ),
-            ))
-        } else {
-            None
-        };
-        let Some((effects, fitted, outcome, why)) = pick else {
-            return Ok(Calibration {
-                rounds,
-                added,
-                model: current,
-                final_diagnosis: diagnosis,
-                offset,
-            });
-        };
-        // Polish: the same model refitted from the user's starting values. Earlier rounds may
-        // have bent parameters to mimic the effect that was still missing then.
-        let (fitted, outcome) = {
-            let mut restart = fitted.clone_box();
-            for p in restart.fitted_parameters() {
-                restart.set(&p, model.get(&p).clamp(p.lower, p.upper));
-            }
-            let (f2, o2) = refit(restart.as_ref(), data, options, progress)?;
-            if o2.cost_after < outcome.cost_after {
-                (f2, o2)
-            } else {
-                (fitted, outcome)
-            }
-        };
-        let parameters = outcome.params.clone();
-        current_fit = Some((fitted.clone_box(), outcome));
-        offset = parameters
-            .iter()
-            .find(|p| p.name == fit::FORCE_OFFSET)
-            .map(|p| p.value)
-            .unwrap_or(0.0);
-        current = fitted;
-        let c = compare(current.as_ref(), data, options.drive, offset)?;
-        let (vm, vr) = validate(current.as_ref(), offset)?;
-        added.extend(effects.iter().cloned());
-        let round = Round {
-            round: rounds.len(),
-            added: Some(effects.join("+")),
-            why,
-            mae_force: c.force.mae,
-            rmse_force: c.force.rmse,
-            validation_mae_force: vm,
-            validation_rmse_force: vr,
-            parameters,
-        };
-        on_round(&round);
-        rounds.push(round);
-        if rounds.len() > max_rounds {
-            let final_diagnosis = diagnose(current.as_ref(), data, options, progress)?;
-            return Ok(Calibration {
-                rounds,
-                added,
-                model: current,
-                final_diagnosis,
-                offset,
-            });
-        }
-    }
 }

@@ -7,7 +7,8 @@ use nalgebra::{DMatrix, DVector};
 use serde::Serialize;
 
 use super::data::Measurement;
-use super::model::{Drive, ModelUnderTest, ParamHandle, Prediction, Transform};
+use super::error::{MeasurementError, Result};
+use super::model::{Channels, Drive, ModelUnderTest, ParamId, ParamInfo, Prediction, Transform};
 use super::regimes::white_noise_sigma;
 
 /// Residual weights: the residual of a channel is divided by its noise level.
@@ -21,15 +22,15 @@ pub struct Weights {
 
 impl Weights {
     /// Sensor noise estimated from the record itself (second differences)
-    /// on the rig's force and current (or command) channels.
+    /// on the rig's force and command channels.
     pub fn estimate(data: &Measurement, model: &dyn ModelUnderTest) -> Self {
         let floor = |y: &[f64]| {
             let rms = (y.iter().map(|v| v * v).sum::<f64>() / y.len().max(1) as f64).sqrt();
             (1e-4 * rms).max(1e-9)
         };
-        let (fc, cc) = channels_of(model);
-        let f = data.channel(fc).unwrap_or(&[]);
-        let i = data.channel(cc).unwrap_or(&[]);
+        let channels = model.channels();
+        let f = data.channel(channels.force).unwrap_or(&[]);
+        let i = data.channel(channels.command).unwrap_or(&[]);
         Self {
             force_sigma: white_noise_sigma(f).max(floor(f)),
             current_sigma: white_noise_sigma(i).max(floor(i)),
@@ -41,7 +42,7 @@ impl Weights {
 pub struct Problem<'a> {
     pub data: &'a Measurement,
     pub drive: Drive,
-    pub params: Vec<ParamHandle>,
+    pub params: Vec<ParamId>,
     /// Fit a constant force-sensor offset too.
     pub force_offset: bool,
     pub weights: Weights,
@@ -51,9 +52,12 @@ pub struct Problem<'a> {
 /// A fitted parameter with its standard error (physical units).
 #[derive(Clone, Debug, Serialize)]
 pub struct FittedParam {
-    pub name: String,
+    pub name: &'static str,
     pub unit: &'static str,
-    pub effect: Option<String>,
+    pub effect: Option<&'static str>,
+    /// The rig's handle (`None` for the force offset).
+    #[serde(skip)]
+    pub param: Option<ParamId>,
     pub start: f64,
     pub value: f64,
     pub std_error: f64,
@@ -111,14 +115,14 @@ pub struct FitOutcome {
 /// Parameter name of the force-sensor offset nuisance.
 pub const FORCE_OFFSET: &str = "nuisance.force_offset";
 
-fn to_x(p: &ParamHandle, theta: f64) -> f64 {
+fn to_x(p: &ParamInfo, theta: f64) -> f64 {
     match p.transform {
         Transform::Linear => theta / p.scale,
         Transform::Log => theta.max(p.lower.max(1e-300)).ln(),
     }
 }
 
-fn to_theta(p: &ParamHandle, x: f64) -> f64 {
+fn to_theta(p: &ParamInfo, x: f64) -> f64 {
     let theta = match p.transform {
         Transform::Linear => x * p.scale,
         Transform::Log => x.exp(),
@@ -127,10 +131,19 @@ fn to_theta(p: &ParamHandle, x: f64) -> f64 {
 }
 
 /// dθ/dx at x.
-fn dtheta_dx(p: &ParamHandle, x: f64) -> f64 {
+fn dtheta_dx(p: &ParamInfo, x: f64) -> f64 {
     match p.transform {
         Transform::Linear => p.scale,
         Transform::Log => x.exp(),
+    }
+}
+
+/// Finite-difference step in x: large enough to step over the encoder and
+/// the piecewise laws' kinks, small enough to stay local.
+fn step_for(p: &ParamInfo, x: f64) -> f64 {
+    match p.transform {
+        Transform::Linear => 1e-3 * (x.abs().max(0.1)),
+        Transform::Log => 1e-3,
     }
 }
 
@@ -140,17 +153,16 @@ pub fn weighted_residual(
     prediction: &Prediction,
     offset: f64,
     weights: &Weights,
-    force_channel: &str,
-    current_channel: &str,
+    channels: &Channels,
 ) -> Vec<f64> {
-    let f = data.channel(force_channel).unwrap_or(&[]);
+    let f = data.channel(channels.force).unwrap_or(&[]);
     let mut r: Vec<f64> = prediction
         .force
         .iter()
         .zip(f)
         .map(|(m, y)| (m + offset - y) / weights.force_sigma)
         .collect();
-    if let (Some(ic), Some(im)) = (&prediction.current, data.channel(current_channel)) {
+    if let (Some(ic), Some(im)) = (&prediction.current, data.channel(channels.command)) {
         r.extend(
             ic.iter()
                 .zip(im)
@@ -188,68 +200,396 @@ pub fn correlation_time(r: &[f64]) -> f64 {
     tau
 }
 
-/// The rig's force and current channel names.
-pub fn channels_of(model: &dyn ModelUnderTest) -> (&'static str, &'static str) {
-    let cols = model.columns();
-    let force = cols
-        .iter()
-        .find(|c| c.quantity == super::model::Quantity::Force)
-        .map(|c| c.name)
-        .unwrap_or("force");
-    let current = cols
-        .iter()
-        .find(|c| {
-            matches!(
-                c.quantity,
-                super::model::Quantity::Current | super::model::Quantity::Command
-            )
-        })
-        .map(|c| c.name)
-        .unwrap_or("coil_current");
-    (force, current)
+fn cost(r: &[f64]) -> f64 {
+    0.5 * r.iter().map(|v| v * v).sum::<f64>()
 }
 
+/// The residual function of one problem: unknowns `x` (the model's parameters
+/// in optimiser space, then the offset if any) to weighted residuals.
 struct Evaluator<'a, 'b> {
     problem: &'b Problem<'a>,
     base: &'b dyn ModelUnderTest,
-    force_channel: &'static str,
-    current_channel: &'static str,
+    info: Vec<ParamInfo>,
+    channels: Channels,
+    /// Force rows of the residual (the current rows follow).
+    force_rows: usize,
+    /// Unknowns: the parameters and the offset.
+    nx: usize,
 }
 
-impl Evaluator<'_, '_> {
-    /// Simulates at unknowns `x` (model params, then the offset if any).
-    fn eval(&self, x: &[f64]) -> Result<(Vec<f64>, Prediction), String> {
-        let mut model = self.base.clone_box();
-        for (p, &xi) in self.problem.params.iter().zip(x) {
-            model.set(p, to_theta(p, xi));
+/// Where Levenberg–Marquardt stands.
+struct State {
+    x: Vec<f64>,
+    r: Vec<f64>,
+    prediction: Prediction,
+    cost: f64,
+    jac: DMatrix<f64>,
+    lambda: f64,
+    simulations: usize,
+}
+
+/// What one Levenberg–Marquardt step did.
+struct Step {
+    improved: bool,
+    converged: bool,
+}
+
+impl<'a, 'b> Evaluator<'a, 'b> {
+    fn new(base: &'b dyn ModelUnderTest, problem: &'b Problem<'a>) -> Self {
+        let channels = base.channels();
+        Self {
+            problem,
+            base,
+            info: problem.params.iter().map(|&p| base.param(p)).collect(),
+            channels,
+            force_rows: problem
+                .data
+                .channel(channels.force)
+                .map(|f| f.len())
+                .unwrap_or(0),
+            nx: problem.params.len() + usize::from(problem.force_offset),
         }
-        let prediction = model.simulate(self.problem.data, self.problem.drive)?;
-        let offset = self.offset(x);
+    }
+
+    fn np(&self) -> usize {
+        self.problem.params.len()
+    }
+
+    /// The model with the parameters at `x`.
+    fn model_at(&self, x: &[f64]) -> Box<dyn ModelUnderTest> {
+        let mut model = self.base.clone_box();
+        for ((&p, info), &xi) in self.problem.params.iter().zip(&self.info).zip(x) {
+            model.set(p, to_theta(info, xi));
+        }
+        model
+    }
+
+    /// Simulates at unknowns `x`.
+    fn eval(&self, x: &[f64]) -> Result<(Vec<f64>, Prediction)> {
+        let prediction = self
+            .model_at(x)
+            .simulate(self.problem.data, self.problem.drive)?;
         let r = weighted_residual(
             self.problem.data,
             &prediction,
-            offset,
+            self.offset(x),
             &self.problem.weights,
-            self.force_channel,
-            self.current_channel,
+            &self.channels,
         );
         if r.iter().any(|v| !v.is_finite()) {
-            return Err("the simulation diverged (non-finite force)".into());
+            return Err(MeasurementError::Diverged);
         }
         Ok((r, prediction))
     }
 
     fn offset(&self, x: &[f64]) -> f64 {
         if self.problem.force_offset {
-            x[self.problem.params.len()] * self.problem.weights.force_sigma
+            x[self.np()] * self.problem.weights.force_sigma
         } else {
             0.0
         }
     }
+
+    /// The start: the model's values, clamped into the bounds.
+    fn start(&self) -> Result<State> {
+        let mut x: Vec<f64> = self
+            .problem
+            .params
+            .iter()
+            .zip(&self.info)
+            .map(|(&p, info)| to_x(info, self.base.get(p).clamp(info.lower, info.upper)))
+            .collect();
+        if self.problem.force_offset {
+            x.push(0.0);
+        }
+        let (r, prediction) = self.eval(&x)?;
+        Ok(State {
+            cost: cost(&r),
+            jac: DMatrix::zeros(r.len(), self.nx),
+            x,
+            r,
+            prediction,
+            lambda: 1e-3,
+            simulations: 1,
+        })
+    }
+
+    /// Forward-difference Jacobian at `x` (residual `r` there), one
+    /// simulation per parameter, columns in parallel; the offset's column is exact.
+    fn jacobian(
+        &self,
+        x: &[f64],
+        r: &[f64],
+        progress: Option<&(dyn Fn() + Sync)>,
+    ) -> Result<DMatrix<f64>> {
+        let np = self.np();
+        let threads = std::thread::available_parallelism()
+            .map(|n| n.get())
+            .unwrap_or(1)
+            .clamp(1, 4);
+        let column = |j: usize| -> Result<Vec<f64>> {
+            let step = step_for(&self.info[j], x[j]);
+            let mut xj = x.to_vec();
+            xj[j] += step;
+            let rj = self.eval(&xj)?.0;
+            if let Some(f) = progress {
+                f();
+            }
+            Ok(rj.iter().zip(r).map(|(a, b)| (a - b) / step).collect())
+        };
+        let columns: Vec<Result<Vec<f64>>> = std::thread::scope(|scope| {
+            let handles: Vec<_> = (0..threads)
+                .map(|t| {
+                    let column = &column;
+                    scope.spawn(move || {
+                        (t..np)
+                            .step_by(threads)
+                            .map(|j| (j, column(j)))
+                            .collect::<Vec<_>>()
+                    })
+                })
+                .collect();
+            let mut out: Vec<Result<Vec<f64>>> = (0..np).map(|_| Ok(Vec::new())).collect();
+            for h in handles {
+                match h.join() {
+                    Ok(done) => done.into_iter().for_each(|(j, c)| out[j] = c),
+                    Err(_) => out[0] = Err(MeasurementError::Panicked("fitting")),
+                }
+            }
+            out
+        });
+        let mut jac = DMatrix::<f64>::zeros(r.len(), self.nx);
+        for (j, col) in columns.into_iter().enumerate() {
+            jac.set_column(j, &DVector::from_vec(col?));
+        }
+        self.offset_column(&mut jac);
+        Ok(jac)
+    }
+
+    /// The offset adds to every force row: its column is 1 there, 0 on the current rows.
+    fn offset_column(&self, jac: &mut DMatrix<f64>) {
+        if self.problem.force_offset {
+            let np = self.np();
+            for i in 0..jac.nrows() {
+                jac[(i, np)] = if i < self.force_rows { 1.0 } else { 0.0 };
+            }
+        }
+    }
+
+    /// JᵀJ and Jᵀr with the active set applied: a parameter at a bound that the
+    /// descent direction pushes further out is held there (a projected step would
+    /// distort the others and stall LM).
+    fn normal_equations(&self, s: &State) -> (DMatrix<f64>, DVector<f64>) {
+        let mut jtj = s.jac.tr_mul(&s.jac);
+        let mut jtr = s.jac.tr_mul(&DVector::from_column_slice(&s.r));
+        for (k, p) in self.info.iter().enumerate() {
+            let theta = to_theta(p, s.x[k]);
+            let tol = 1e-9 * p.scale.abs().max(1e-300);
+            let at_lower = theta <= p.lower + tol && jtr[k] > 0.0;
+            let at_upper = theta >= p.upper - tol && jtr[k] < 0.0;
+            if at_lower || at_upper {
+                jtj.row_mut(k).fill(0.0);
+                jtj.column_mut(k).fill(0.0);
+                jtj[(k, k)] = 1.0;
+                jtr[k] = 0.0;
+            }
+        }
+        (jtj, jtr)
+    }
+
+    /// One step: raise λ until a step lowers the cost (at most 8 tries);
+    /// an accepted step updates the Jacobian by Broyden's rank-1 formula.
+    fn step(&self, s: &mut State) -> Step {
+        let (jtj, jtr) = self.normal_equations(s);
+        for _ in 0..8 {
+            let mut a = jtj.clone();
+            for k in 0..self.nx {
+                a[(k, k)] += s.lambda * jtj[(k, k)].max(1e-12);
+            }
+            let Some(delta) = a.cholesky().map(|ch| ch.solve(&(-&jtr))) else {
+                s.lambda *= 10.0;
+                continue;
+            };
+            let mut trial = s.x.clone();
+            for k in 0..self.nx {
+                trial[k] += delta[k];
+                if let Some(p) = self.info.get(k) {
+                    // Stay inside the bounds in x space too.
+                    trial[k] = to_x(p, to_theta(p, trial[k]));
+                }
+            }
+            s.simulations += 1;
+            let Ok((rt, pt)) = self.eval(&trial) else {
+                s.lambda *= 10.0;
+                continue;
+            };
+            let ct = cost(&rt);
+            if ct < s.cost {
+                let gain = (s.cost - ct) / s.cost.max(1e-300);
+                let step =
+                    DVector::from_iterator(self.nx, trial.iter().zip(&s.x).map(|(a, b)| a - b));
+                let dd = step.norm_squared();
+                if dd > 0.0 {
+                    // J += (Δr − J·δ)·δᵀ / (δᵀδ).
+                    let dr =
+                        DVector::from_iterator(rt.len(), rt.iter().zip(&s.r).map(|(a, b)| a - b));
+                    let u = (dr - &s.jac * &step) / dd;
+                    s.jac += u * step.transpose();
+                    self.offset_column(&mut s.jac);
+                }
+                (s.x, s.r, s.prediction, s.cost) = (trial, rt, pt, ct);
+                s.lambda = (s.lambda / 3.0).max(1e-9);
+                let largest_step = step.iter().fold(0.0f64, |m, d| m.max(d.abs()));
+                return Step {
+                    improved: true,
+                    converged: gain < 1e-5 || largest_step < 1e-4,
+                };
+            }
+            s.lambda *= 4.0;
+        }
+        Step {
+            improved: false,
+            converged: false,
+        }
+    }
+
+    /// Levenberg–Marquardt iterations: a finite-difference Jacobian every few
+    /// iterations (each costs one simulation per parameter), Broyden updates
+    /// between. Returns the iterations and whether the last Jacobian is a fresh one.
+    fn iterate(
+        &self,
+        s: &mut State,
+        progress: Option<&(dyn Fn() + Sync)>,
+    ) -> Result<(usize, bool)> {
+        let trace = std::env::var_os("MRPEDAL_FIT_TRACE").is_some();
+        let (mut iterations, mut fresh, mut need_fd, mut since_fd) = (0, false, true, 0);
+        while iterations < self.problem.max_iterations && self.nx > 0 {
+            iterations += 1;
+            if need_fd {
+                s.jac = self.jacobian(&s.x, &s.r, progress)?;
+                s.simulations += self.np();
+                // `need_fd` is set again after the step.
+                (fresh, since_fd) = (true, 0);
+            }
+            let step = self.step(s);
+            // The fresh Jacobian was taken at the point the step started from.
+            let was_fresh = fresh;
+            if trace {
+                eprintln!(
+                    "iter {iterations}: cost {:.6e} lambda {:.1e} improved {} converged {} fresh {was_fresh}",
+                    s.cost, s.lambda, step.improved, step.converged
+                );
+            }
+            if step.improved {
+                fresh = false;
+            }
+            since_fd += 1;
+            if !step.improved || step.converged {
+                if was_fresh {
+                    break;
+                }
+                // Stalled on an updated Jacobian: confirm with a fresh one before stopping.
+                need_fd = true;
+                continue;
+            }
+            need_fd = since_fd >= 4;
+        }
+        Ok((iterations, fresh))
+    }
 }
 
-fn cost(r: &[f64]) -> f64 {
-    0.5 * r.iter().map(|v| v * v).sum::<f64>()
+/// Standard errors and identifiability from the Jacobian at the optimum.
+struct Uncertainty {
+    /// Per unknown, in optimiser space (∞ where the record does not constrain it).
+    std_x: Vec<f64>,
+    max_correlation: f64,
+    correlation_time: f64,
+    warnings: Vec<String>,
+}
+
+/// s²·(JᵀJ)⁻¹, inflated by the residual's correlation time, from the
+/// normalised normal equations (their SVD also gives the correlations).
+fn uncertainty(
+    jac: &DMatrix<f64>,
+    r: &[f64],
+    cost: f64,
+    force_rows: usize,
+    names: &[&str],
+) -> Uncertainty {
+    let (n, nx) = jac.shape();
+    let nf = force_rows.min(r.len());
+    let tau = correlation_time(&r[..nf]).max(if r.len() > nf {
+        correlation_time(&r[nf..])
+    } else {
+        1.0
+    });
+    let mut out = Uncertainty {
+        std_x: vec![f64::INFINITY; nx],
+        max_correlation: 0.0,
+        correlation_time: tau,
+        warnings: Vec::new(),
+    };
+    if nx == 0 {
+        return out;
+    }
+    let s2 = 2.0 * cost / (n as f64 - nx as f64).max(1.0);
+    let jtj = jac.tr_mul(jac);
+    let norms: Vec<f64> = (0..nx).map(|k| jtj[(k, k)].sqrt()).collect();
+    for k in 0..nx {
+        if norms[k] * (s2.max(1e-300)).sqrt().recip() < 1e-6 || norms[k] == 0.0 {
+            out.warnings.push(format!(
+                "{}: the record does not constrain it (the prediction does not change with it)",
+                names[k]
+            ));
+        }
+    }
+    let scaled = DMatrix::from_fn(nx, nx, |a, b| {
+        let d = norms[a] * norms[b];
+        if d > 0.0 {
+            jtj[(a, b)] / d
+        } else if a == b {
+            1.0
+        } else {
+            0.0
+        }
+    });
+    let svd = scaled.svd(true, true);
+    let (smax, smin) = (svd.singular_values.max(), svd.singular_values.min());
+    if let Ok(inv) = svd.pseudo_inverse(smax * 1e-12) {
+        for k in 0..nx {
+            if norms[k] > 0.0 {
+                out.std_x[k] = (s2 * tau * inv[(k, k)]).sqrt() / norms[k];
+            }
+        }
+        correlations(&inv, names, &mut out);
+    }
+    if smin <= smax * 1e-10 {
+        out.warnings.push(format!(
+            "the fit is ill-conditioned (condition number {:.1e}): some parameters are not identifiable",
+            smax / smin.max(1e-300)
+        ));
+    }
+    out
+}
+
+/// The largest correlation, and a warning for each pair the record cannot tell apart.
+fn correlations(inv: &DMatrix<f64>, names: &[&str], out: &mut Uncertainty) {
+    let nx = inv.nrows();
+    for a in 0..nx {
+        for b in a + 1..nx {
+            let d = (inv[(a, a)] * inv[(b, b)]).sqrt();
+            if d > 0.0 {
+                let rho = inv[(a, b)] / d;
+                out.max_correlation = out.max_correlation.max(rho.abs());
+                if rho.abs() > 0.95 {
+                    out.warnings.push(format!(
+                        "{} and {} cannot be told apart from this record (correlation {:.3})",
+                        names[a], names[b], rho
+                    ));
+                }
+            }
+        }
+    }
 }
 
 /// Fits `problem.params` (starting from `model`'s values) and returns the
@@ -258,328 +598,55 @@ pub fn fit(
     model: &dyn ModelUnderTest,
     problem: &Problem,
     progress: Option<&(dyn Fn() + Sync)>,
-) -> Result<(Box<dyn ModelUnderTest>, FitOutcome), String> {
-    let (force_channel, current_channel) = channels_of(model);
-    let ev = Evaluator {
-        problem,
-        base: model,
-        force_channel,
-        current_channel,
-    };
-    let np = problem.params.len();
-    let nx = np + usize::from(problem.force_offset);
-    let start: Vec<f64> = problem.params.iter().map(|p| model.get(p)).collect();
-    let mut x: Vec<f64> = problem
-        .params
+) -> Result<(Box<dyn ModelUnderTest>, FitOutcome)> {
+    let ev = Evaluator::new(model, problem);
+    let mut state = ev.start()?;
+    let cost_before = state.cost;
+    let (iterations, fresh) = ev.iterate(&mut state, progress)?;
+    if !fresh && ev.nx > 0 {
+        // Uncertainties need the Jacobian at the optimum, not one a step (or a Broyden update) away.
+        state.jac = ev.jacobian(&state.x, &state.r, progress)?;
+        state.simulations += ev.np();
+    }
+    let names: Vec<&'static str> = ev
+        .info
         .iter()
-        .zip(&start)
-        .map(|(p, &v)| to_x(p, v.clamp(p.lower, p.upper)))
+        .map(|p| p.name)
+        .chain(problem.force_offset.then_some(FORCE_OFFSET))
         .collect();
-    if problem.force_offset {
-        x.push(0.0);
-    }
-    let mut simulations = 1;
-    let (mut r, mut prediction) = ev.eval(&x)?;
-    let cost_before = cost(&r);
-    let mut c = cost_before;
-    let n = r.len();
-    let mut lambda = 1e-3;
-    let mut iterations = 0;
-    let mut jac = DMatrix::<f64>::zeros(n, nx);
-    let threads = std::thread::available_parallelism()
-        .map(|n| n.get())
-        .unwrap_or(1)
-        .clamp(1, 4);
-    let offset_column = |jac: &mut DMatrix<f64>| {
-        if problem.force_offset {
-            let nf = prediction_force_rows(problem.data, force_channel);
-            for i in 0..n {
-                jac[(i, np)] = if i < nf { 1.0 } else { 0.0 };
-            }
-        }
-    };
-    let mut fresh_jacobian = false;
-    // Finite-difference Jacobian every few iterations, Broyden rank-1 updates between:
-    // each FD Jacobian costs one full simulation per parameter.
-    let mut need_fd = true;
-    let mut since_fd = 0;
-    while iterations < problem.max_iterations && nx > 0 {
-        iterations += 1;
-        if need_fd {
-            // Forward-difference Jacobian, columns in parallel (each column is one simulation).
-            let steps: Vec<f64> = (0..np)
-                .map(|j| step_for(&problem.params[j], x[j]))
-                .collect();
-            let columns: Vec<Result<Vec<f64>, String>> = std::thread::scope(|scope| {
-                let chunks: Vec<Vec<usize>> = (0..threads)
-                    .map(|t| (0..np).filter(|j| j % threads == t).collect())
-                    .collect();
-                let handles: Vec<_> = chunks
-                    .into_iter()
-                    .map(|cols| {
-                        let ev = &ev;
-                        let x = &x;
-                        let r = &r;
-                        let steps = &steps;
-                        scope.spawn(move || {
-                            cols.into_iter()
-                                .map(|j| {
-                                    let mut xj = x.clone();
-                                    xj[j] += steps[j];
-                                    let rj = ev.eval(&xj)?.0;
-                                    if let Some(f) = progress {
-                                        f();
-                                    }
-                                    Ok((
-                                        j,
-                                        rj.iter().zip(r).map(|(a, b)| (a - b) / steps[j]).collect(),
-                                    ))
-                                })
-                                .collect::<Vec<Result<(usize, Vec<f64>), String>>>()
-                        })
-                    })
-                    .collect();
-                let mut out: Vec<Result<Vec<f64>, String>> =
-                    (0..np).map(|_| Ok(Vec::new())).collect();
-                for h in handles {
-                    for item in h
-                        .join()
-                        .unwrap_or_else(|_| vec![Err("a fit thread panicked".into())])
-                    {
-                        match item {
-                            Ok((j, col)) => out[j] = Ok(col),
-                            Err(e) => out[0] = Err(e),
-                        }
-                    }
-                }
-                out
-            });
-            simulations += np;
-            for (j, col) in columns.into_iter().enumerate() {
-                let col = col?;
-                for (i, v) in col.into_iter().enumerate() {
-                    jac[(i, j)] = v;
-                }
-            }
-            offset_column(&mut jac);
-            fresh_jacobian = true;
-            need_fd = false;
-            since_fd = 0;
-        }
-        let jtj = jac.tr_mul(&jac);
-        let rv = DVector::from_column_slice(&r);
-        let mut jtr = jac.tr_mul(&rv);
-        let mut jtj = jtj;
-        // Active set: a parameter at a bound that the descent direction pushes further out
-        // is held there (a projected step would distort the others and stall LM).
-        for k in 0..np {
-            let p = &problem.params[k];
-            let theta = to_theta(p, x[k]);
-            let tol = 1e-9 * p.scale.abs().max(1e-300);
-            let at_lower = theta <= p.lower + tol && jtr[k] > 0.0;
-            let at_upper = theta >= p.upper - tol && jtr[k] < 0.0;
-            if at_lower || at_upper {
-                for j in 0..nx {
-                    jtj[(k, j)] = 0.0;
-                    jtj[(j, k)] = 0.0;
-                }
-                jtj[(k, k)] = 1.0;
-                jtr[k] = 0.0;
-            }
-        }
-        // Inner loop: raise λ until a step lowers the cost.
-        let mut improved = false;
-        let mut converged = false;
-        for _ in 0..8 {
-            let mut a = jtj.clone();
-            for k in 0..nx {
-                a[(k, k)] += lambda * jtj[(k, k)].max(1e-12);
-            }
-            let Some(delta) = a.clone().cholesky().map(|ch| ch.solve(&(-&jtr))) else {
-                lambda *= 10.0;
-                continue;
-            };
-            let mut trial = x.clone();
-            for k in 0..nx {
-                trial[k] += delta[k];
-                if k < np {
-                    // Stay inside the bounds in x space too.
-                    let p = &problem.params[k];
-                    trial[k] = to_x(p, to_theta(p, trial[k]));
-                }
-            }
-            simulations += 1;
-            let Ok((rt, pt)) = ev.eval(&trial) else {
-                lambda *= 10.0;
-                continue;
-            };
-            let ct = cost(&rt);
-            if ct < c {
-                let gain = (c - ct) / c.max(1e-300);
-                // Broyden: J += (Δr − J·δ)·δᵀ / (δᵀδ).
-                let step = DVector::from_iterator(nx, trial.iter().zip(&x).map(|(a, b)| a - b));
-                let dd = step.norm_squared();
-                if dd > 0.0 {
-                    let dr = DVector::from_iterator(n, rt.iter().zip(&r).map(|(a, b)| a - b));
-                    let u = (dr - &jac * &step) / dd;
-                    jac += u * step.transpose();
-                    offset_column(&mut jac);
-                }
-                x = trial;
-                r = rt;
-                prediction = pt;
-                c = ct;
-                lambda = (lambda / 3.0).max(1e-9);
-                improved = true;
-                let largest_step = step.iter().fold(0.0f64, |m, d| m.max(d.abs()));
-                converged = gain < 1e-5 || largest_step < 1e-4;
-                break;
-            }
-            lambda *= 4.0;
-        }
-        // The FD Jacobian was taken at the point the step started from.
-        let was_fresh = fresh_jacobian;
-        if std::env::var_os("MRPEDAL_FIT_TRACE").is_some() {
-            eprintln!(
-                "iter {iterations}: cost {c:.6e} lambda {lambda:.1e} improved {improved} converged {converged} fresh {was_fresh}"
-            );
-        }
-        if improved {
-            fresh_jacobian = false;
-        }
-        since_fd += 1;
-        if !improved || converged {
-            if was_fresh {
-                break;
-            }
-            // Stalled on an updated Jacobian: confirm with a fresh one before stopping.
-            need_fd = true;
-            continue;
-        }
-        if since_fd >= 4 {
-            need_fd = true;
-        }
-    }
-    if !fresh_jacobian && nx > 0 {
-        // Uncertainties need the Jacobian at the optimum; the last one is one step away, close enough
-        // for small steps, so only recompute when the last step was accepted.
-        let steps: Vec<f64> = (0..np)
-            .map(|j| step_for(&problem.params[j], x[j]))
-            .collect();
-        for j in 0..np {
-            let mut xj = x.clone();
-            xj[j] += steps[j];
-            let rj = ev.eval(&xj)?.0;
-            simulations += 1;
-            for i in 0..n {
-                jac[(i, j)] = (rj[i] - r[i]) / steps[j];
-            }
-        }
-        offset_column(&mut jac);
-    }
-
-    // Uncertainty: s²·(JᵀJ)⁻¹, inflated for correlated residuals.
-    let nf = prediction_force_rows(problem.data, force_channel);
-    let tau = correlation_time(&r[..nf.min(r.len())]).max(if r.len() > nf {
-        correlation_time(&r[nf..])
-    } else {
-        1.0
-    });
-    let dof = (n as f64 - nx as f64).max(1.0);
-    let s2 = 2.0 * c / dof;
-    let mut warnings = Vec::new();
-    let mut std_x = vec![f64::INFINITY; nx];
-    let mut max_corr: f64 = 0.0;
-    let names: Vec<String> = problem
-        .params
-        .iter()
-        .map(|p| p.name.clone())
-        .chain(problem.force_offset.then(|| FORCE_OFFSET.to_string()))
-        .collect();
-    if nx > 0 {
-        let jtj = jac.tr_mul(&jac);
-        let norms: Vec<f64> = (0..nx).map(|k| jtj[(k, k)].sqrt()).collect();
-        for k in 0..nx {
-            if norms[k] * (s2.max(1e-300)).sqrt().recip() < 1e-6 || norms[k] == 0.0 {
-                warnings.push(format!(
-                    "{}: the record does not constrain it (the prediction does not change with it)",
-                    names[k]
-                ));
-            }
-        }
-        // Correlation matrix of the normalised normal equations.
-        let mut scaled = jtj.clone();
-        for a in 0..nx {
-            for b in 0..nx {
-                let d = norms[a] * norms[b];
-                scaled[(a, b)] = if d > 0.0 { jtj[(a, b)] / d } else { 0.0 };
-            }
-            if norms[a] == 0.0 {
-                scaled[(a, a)] = 1.0;
-            }
-        }
-        let svd = scaled.clone().svd(true, true);
-        let smax = svd.singular_values.max();
-        let smin = svd.singular_values.min();
-        if let Ok(inv) = svd.pseudo_inverse(smax * 1e-12) {
-            for k in 0..nx {
-                if norms[k] > 0.0 {
-                    std_x[k] = (s2 * tau * inv[(k, k)]).sqrt() / norms[k];
-                }
-            }
-            for a in 0..nx {
-                for b in a + 1..nx {
-                    let d = (inv[(a, a)] * inv[(b, b)]).sqrt();
-                    if d > 0.0 {
-                        let rho = inv[(a, b)] / d;
-                        max_corr = max_corr.max(rho.abs());
-                        if rho.abs() > 0.95 {
-                            warnings.push(format!(
-                                "{} and {} cannot be told apart from this record (correlation {:.3})",
-                                names[a], names[b], rho
-                            ));
-                        }
-                    }
-                }
-            }
-        }
-        if smin <= smax * 1e-10 {
-            warnings.push(format!(
-                "the fit is ill-conditioned (condition number {:.1e}): some parameters are not identifiable",
-                smax / smin.max(1e-300)
-            ));
-        }
-    }
-    let mut fitted = model.clone_box();
+    let mut u = uncertainty(&state.jac, &state.r, state.cost, ev.force_rows, &names);
+    let fitted = ev.model_at(&state.x);
     let mut params = Vec::new();
-    for (k, p) in problem.params.iter().enumerate() {
-        let value = to_theta(p, x[k]);
-        fitted.set(p, value);
+    for (k, (&id, p)) in problem.params.iter().zip(&ev.info).enumerate() {
+        let value = to_theta(p, state.x[k]);
         if (value - p.lower).abs() < 1e-12 * p.scale || (value - p.upper).abs() < 1e-12 * p.scale {
-            warnings.push(format!("{}: at its bound {value}", p.name));
+            u.warnings.push(format!("{}: at its bound {value}", p.name));
         }
         params.push(FittedParam {
-            name: p.name.clone(),
+            name: p.name,
             unit: p.unit,
-            effect: p.effect.clone(),
-            start: start[k],
+            effect: p.effect.map(|e| model.effect_name(e)),
+            param: Some(id),
+            start: model.get(id),
             value,
-            std_error: std_x[k] * dtheta_dx(p, x[k]).abs(),
+            std_error: u.std_x[k] * dtheta_dx(p, state.x[k]).abs(),
         });
     }
-    let offset = ev.offset(&x);
+    let offset = ev.offset(&state.x);
     if problem.force_offset {
         params.push(FittedParam {
-            name: FORCE_OFFSET.to_string(),
+            name: FORCE_OFFSET,
             unit: "N",
             effect: None,
+            param: None,
             start: 0.0,
             value: offset,
-            std_error: std_x[np] * problem.weights.force_sigma,
+            std_error: u.std_x[ev.np()] * problem.weights.force_sigma,
         });
     }
-    let measured = problem.data.channel(force_channel).unwrap_or(&[]);
-    let force_residual = prediction
+    let measured = problem.data.channel(ev.channels.force).unwrap_or(&[]);
+    let force_residual = state
+        .prediction
         .force
         .iter()
         .zip(measured)
@@ -590,28 +657,15 @@ pub fn fit(
         FitOutcome {
             params,
             cost_before,
-            cost_after: c,
+            cost_after: state.cost,
             iterations,
-            simulations,
-            correlation_time: tau,
-            max_correlation: max_corr,
-            warnings,
-            prediction,
+            simulations: state.simulations,
+            correlation_time: u.correlation_time,
+            max_correlation: u.max_correlation,
+            warnings: u.warnings,
+            residual_count: state.r.len(),
+            prediction: state.prediction,
             force_residual,
-            residual_count: n,
         },
     ))
-}
-
-fn prediction_force_rows(data: &Measurement, force_channel: &str) -> usize {
-    data.channel(force_channel).map(|f| f.len()).unwrap_or(0)
-}
-
-/// Finite-difference step in x: large enough to step over the encoder and
-/// the piecewise laws' kinks, small enough to stay local.
-fn step_for(p: &ParamHandle, x: f64) -> f64 {
-    match p.transform {
-        Transform::Linear => 1e-3 * (x.abs().max(0.1)),
-        Transform::Log => 1e-3,
-    }
 }

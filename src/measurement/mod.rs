@@ -1,10 +1,12 @@
-//! The model against measurements (issue 4): read a measured record, drive
-//! the model with its inputs, see where the model fails, find which physical
-//! effect is missing, switch it on, calibrate it, watch the error fall.
+//! The model against measurements: read a measured record, drive the model
+//! with its inputs, see where the model fails, find which physical effect is
+//! missing, switch it on, calibrate it, watch the error fall.
 //!
-//! The machinery is rig-agnostic: a rig implements
-//! [`model::ModelUnderTest`] (the pedal simulator does in [`pedal`]).
+//! The machinery is rig-agnostic: a rig implements [`model::ModelUnderTest`]
+//! in its own file under [`rigs`] (the pedal simulator, a bare damper).
 //!
+//! - [`workflow`]: the commands compare, diagnose, fit and calibrate as
+//!   library functions, the same for every rig.
 //! - [`data`]: measurement CSVs (`#` comments, `# key: value` metadata,
 //!   column and unit mapping, located errors), writing them, `--force` guard.
 //! - [`fit`]: Levenberg–Marquardt on the full simulation, finite-difference
@@ -12,31 +14,31 @@
 //!   uncertainties from the Jacobian inflated by the residual's correlation
 //!   time, identifiability warnings, optional force-sensor offset.
 //! - [`diagnose`]: compare (overall, per regime, worst windows), diagnose
-//!   (joint refit per candidate, χ² significance, "the data cannot tell"),
-//!   calibrate (the loop, with a second look each round and pairs when no
-//!   single effect is significant).
+//!   (joint refit per candidate, χ² significance, "the data cannot tell").
+//! - [`calibrate`]: the loop, with a second look each round and pairs when
+//!   no single effect is significant.
 //! - [`report`]: SVG plots and a Markdown page. [`synth`]: data with hidden effects.
 //!
-//! Adding a rig (issue 5, `--rig damper`): implement [`ModelUnderTest`] in
-//! its own module (columns with a [`Quantity::Force`] column and a
-//! [`Quantity::Current`]/[`Quantity::Command`] column, the effect catalogue,
-//! `effect_parameters` with bounds and scales, `base_parameters` for the
-//! always-fitted core such as a Bingham yield and viscous coefficient,
-//! `simulate`, `drives` (a damper driven by its measured command has only
-//! [`Drive::OpenLoop`]), `regimes` with its own families, e.g. velocity sign
-//! and command level), then add a match arm in `cli::measure::build_model`.
+//! Adding a rig: one file in [`rigs`] with a `RIG` entry and a
+//! [`ModelUnderTest`] (columns, the catalogues of effects and parameters with
+//! bounds and scales, `simulate`, `drives`, `regimes`), and its module name
+//! in the list of `rigs/mod.rs`.
 
+pub mod calibrate;
 pub mod data;
 pub mod diagnose;
+pub mod error;
 pub mod fit;
 pub mod model;
-pub mod pedal;
 pub mod regimes;
 pub mod report;
+pub mod rigs;
 pub mod synth;
+pub mod workflow;
 
 pub use data::{DataError, Measurement, ReadOptions};
+pub use error::MeasurementError;
 pub use model::{
-    ColumnDef, Drive, EffectInfo, ModelUnderTest, ParamHandle, Prediction, Quantity, RegimeFamily,
-    Transform,
+    Channels, ColumnDef, Drive, EffectId, EffectInfo, ModelUnderTest, ParamId, ParamInfo,
+    Prediction, Quantity, RegimeFamily, Transform,
 };

@@ -3,13 +3,15 @@
 //!
 //! A rig (the pedal simulator of the paper, a bare damper on a test machine,
 //! ...) implements [`ModelUnderTest`]: it names its measurement columns, its
-//! catalogue of switchable effects, the parameters that calibrate each
-//! effect, how to simulate the measured record and how to split a record
-//! into regimes. Everything else (residuals, regime breakdowns,
-//! Levenberg–Marquardt fitting, significance, the calibrate loop, reports)
-//! is generic and lives next to this file.
+//! catalogue of switchable effects and of the parameters that calibrate
+//! them, how to simulate the measured record and how to split a record into
+//! regimes. Effects and parameters are addressed by [`EffectId`] and
+//! [`ParamId`], indices into the rig's two catalogues. Everything else
+//! (residuals, regime breakdowns, Levenberg–Marquardt fitting, significance,
+//! the calibrate loop, reports) is generic and lives next to this file.
 
 use super::data::Measurement;
+use super::error::{MeasurementError, Result};
 
 /// Physical quantity of a column, for unit conversion on reading.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -32,8 +34,6 @@ pub enum Quantity {
     Ratio,
     /// N·m
     Torque,
-    /// Current or voltage, whichever the rig's command is (A or V).
-    Command,
 }
 
 /// One column a rig reads from a measurement file (besides `time`).
@@ -45,28 +45,45 @@ pub struct ColumnDef {
     pub required: bool,
 }
 
+/// The columns the generic machinery compares and plots.
+#[derive(Clone, Copy, Debug)]
+pub struct Channels {
+    /// The measured force the model predicts.
+    pub force: &'static str,
+    /// The command: the coil current, or the driver's current or voltage.
+    pub command: &'static str,
+    /// The imposed motion.
+    pub displacement: &'static str,
+}
+
+/// An effect of the rig's catalogue: its index in [`ModelUnderTest::effects`].
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub struct EffectId(pub usize);
+
+/// A parameter the optimiser may move: its index in [`ModelUnderTest::parameters`].
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub struct ParamId(pub usize);
+
 /// One switchable effect of a rig's catalogue.
-#[derive(Clone, Debug)]
+#[derive(Clone, Copy, Debug)]
 pub struct EffectInfo {
     /// Name on the command line and in reports, e.g. `coil_lag`.
-    pub name: String,
+    pub name: &'static str,
     /// One line of physics.
-    pub description: String,
+    pub description: &'static str,
 }
 
 /// How a fitted parameter is mapped to the optimiser's unknown.
 pub use crate::params::registry::Transform;
 
-/// A parameter the optimiser may move. `id` is private to the rig that made it.
-#[derive(Clone, Debug)]
-pub struct ParamHandle {
+/// A parameter the optimiser may move, as the rig's catalogue describes it.
+#[derive(Clone, Copy, Debug)]
+pub struct ParamInfo {
     /// Path as in the parameter file, e.g. `plant.spring.stiffness`.
-    pub name: String,
+    pub name: &'static str,
     pub unit: &'static str,
-    /// The effect it belongs to (`None` for a nuisance parameter).
-    pub effect: Option<String>,
-    /// Rig-private index.
-    pub id: usize,
+    /// The effect it belongs to (`None` for the rig's always-fitted core).
+    pub effect: Option<EffectId>,
     pub transform: Transform,
     /// Typical magnitude: finite-difference steps and "could the data tell" tests use it.
     pub scale: f64,
@@ -84,6 +101,15 @@ pub enum Drive {
     /// The measured command (coil current) drives the plant directly, to
     /// isolate the plant's physics from the controller.
     OpenLoop,
+}
+
+impl Drive {
+    pub fn name(self) -> &'static str {
+        match self {
+            Drive::ClosedLoop => "closed-loop",
+            Drive::OpenLoop => "open-loop",
+        }
+    }
 }
 
 /// What the model predicts for a record, one value per sample.
@@ -106,7 +132,8 @@ pub struct RegimeFamily {
     pub index: Vec<Option<u8>>,
 }
 
-/// A rig's model: the pedal simulator ([`super::pedal::PedalModel`]) or another rig.
+/// A rig's model: the pedal simulator ([`super::rigs::pedal::PedalModel`]),
+/// the bare damper ([`super::rigs::damper::DamperRigModel`]) or another rig.
 ///
 /// Implementations are plain values (parameters plus effect switches); the
 /// machinery clones them ([`ModelUnderTest::clone_box`]) to try candidates in parallel.
@@ -117,64 +144,129 @@ pub trait ModelUnderTest: Send + Sync {
     /// The columns a record of this rig has (besides `time`).
     fn columns(&self) -> Vec<ColumnDef>;
 
+    /// Which of the columns are the force, the command and the motion.
+    fn channels(&self) -> Channels;
+
     /// The whole catalogue of switchable effects, switched on or not.
-    fn effects(&self) -> Vec<EffectInfo>;
+    fn effects(&self) -> &'static [EffectInfo];
 
-    fn is_enabled(&self, effect: &str) -> bool;
+    /// Every parameter the optimiser may move: the core ones (no effect) and,
+    /// for each effect, those a record can identify.
+    fn parameters(&self) -> &'static [ParamInfo];
 
-    /// Switch an effect on or off. Switching on keeps the present values of its
+    fn is_enabled(&self, effect: EffectId) -> bool;
+
+    /// Switches an effect on or off. Switching on keeps the present values of its
     /// parameters (the defaults unless changed), which are the fit's start.
-    fn set_enabled(&mut self, effect: &str, on: bool) -> Result<(), String>;
+    fn set_enabled(&mut self, effect: EffectId, on: bool);
 
-    /// The parameters that calibrate `effect` (a subset of its parameters:
-    /// those a record can identify). Empty for an unknown effect.
-    fn effect_parameters(&self, effect: &str) -> Vec<ParamHandle>;
-
-    /// Core parameters refitted whatever the effects are (e.g. a damper's
-    /// yield and viscous coefficients); may be empty.
-    fn base_parameters(&self) -> Vec<ParamHandle> {
-        Vec::new()
-    }
-
-    fn get(&self, param: &ParamHandle) -> f64;
+    fn get(&self, param: ParamId) -> f64;
 
     /// Sets a parameter (already clamped to its bounds by the caller).
-    fn set(&mut self, param: &ParamHandle, value: f64);
+    fn set(&mut self, param: ParamId, value: f64);
 
     /// Drives the model with the record's inputs and predicts its outputs.
-    fn simulate(&self, data: &Measurement, drive: Drive) -> Result<Prediction, String>;
+    fn simulate(&self, data: &Measurement, drive: Drive) -> Result<Prediction>;
 
     /// The drives this rig supports, the default first.
-    fn drives(&self) -> Vec<Drive> {
-        vec![Drive::ClosedLoop, Drive::OpenLoop]
+    fn drives(&self) -> &'static [Drive] {
+        &[Drive::ClosedLoop, Drive::OpenLoop]
     }
+
+    /// The velocity of the imposed motion, m/s: measured if the record has it.
+    fn velocity(&self, data: &Measurement) -> Vec<f64>;
 
     /// The regimes a breakdown of the error and the diagnosis talk about.
     fn regimes(&self, data: &Measurement) -> Vec<RegimeFamily>;
 
+    /// How long a stretch the report's force loops show, s (`None`: the whole record).
+    fn report_window(&self) -> Option<f64> {
+        None
+    }
+
     /// The calibrated model as a parameter file (JSON text).
-    fn parameter_file(&self, comment: Option<String>) -> String;
+    fn parameter_file(&self, comment: Option<String>) -> Result<String>;
+
+    fn clone_box(&self) -> Box<dyn ModelUnderTest>;
+
+    /// The effect of this name (`-` and `_` alike), or which ones there are.
+    fn effect(&self, name: &str) -> Result<EffectId> {
+        let wanted = name.trim().replace('-', "_");
+        self.effects()
+            .iter()
+            .position(|e| e.name == wanted)
+            .map(EffectId)
+            .ok_or_else(|| MeasurementError::UnknownEffect {
+                rig: self.rig(),
+                name: name.trim().to_string(),
+                known: self
+                    .effects()
+                    .iter()
+                    .map(|e| e.name)
+                    .collect::<Vec<_>>()
+                    .join(", "),
+            })
+    }
+
+    fn effect_name(&self, effect: EffectId) -> &'static str {
+        self.effects()[effect.0].name
+    }
+
+    fn param(&self, param: ParamId) -> ParamInfo {
+        self.parameters()[param.0]
+    }
+
+    /// The parameters that calibrate `effect`.
+    fn effect_parameters(&self, effect: EffectId) -> Vec<ParamId> {
+        parameters_where(self.parameters(), |p| p.effect == Some(effect))
+    }
+
+    /// Core parameters refitted whatever the effects are (e.g. a damper's
+    /// yield and viscous coefficients); may be empty.
+    fn base_parameters(&self) -> Vec<ParamId> {
+        parameters_where(self.parameters(), |p| p.effect.is_none())
+    }
 
     /// The enabled effects, in catalogue order.
-    fn enabled(&self) -> Vec<String> {
-        self.effects()
+    fn enabled(&self) -> Vec<EffectId> {
+        (0..self.effects().len())
+            .map(EffectId)
+            .filter(|&e| self.is_enabled(e))
+            .collect()
+    }
+
+    /// The switched-off effects, in catalogue order: the candidates of a diagnosis.
+    fn disabled(&self) -> Vec<EffectId> {
+        (0..self.effects().len())
+            .map(EffectId)
+            .filter(|&e| !self.is_enabled(e))
+            .collect()
+    }
+
+    /// The names of the enabled effects.
+    fn enabled_names(&self) -> Vec<&'static str> {
+        self.enabled()
             .into_iter()
-            .map(|e| e.name)
-            .filter(|n| self.is_enabled(n))
+            .map(|e| self.effect_name(e))
             .collect()
     }
 
     /// Every parameter fitted with the present effects switched on:
     /// base parameters, then each enabled effect's.
-    fn fitted_parameters(&self) -> Vec<ParamHandle> {
+    fn fitted_parameters(&self) -> Vec<ParamId> {
         let mut out = self.base_parameters();
         for effect in self.enabled() {
-            out.extend(self.effect_parameters(&effect));
+            out.extend(self.effect_parameters(effect));
         }
         out
     }
+}
 
-    fn clone_box(&self) -> Box<dyn ModelUnderTest>;
+fn parameters_where(catalogue: &[ParamInfo], keep: impl Fn(&ParamInfo) -> bool) -> Vec<ParamId> {
+    (0..catalogue.len())
+        .filter(|&k| keep(&catalogue[k]))
+        .map(ParamId)
+        .collect()
 }
 
 impl Clone for Box<dyn ModelUnderTest> {
@@ -185,6 +277,11 @@ impl Clone for Box<dyn ModelUnderTest> {
 
 impl std::fmt::Debug for dyn ModelUnderTest {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        write!(f, "{} model ({})", self.rig(), self.enabled().join(","))
+        write!(
+            f,
+            "{} model ({})",
+            self.rig(),
+            self.enabled_names().join(",")
+        )
     }
 }

@@ -1,258 +1,374 @@
-//! `--report DIR`: SVG plots (plotters) a person would look at, and a
-//! Markdown page that ties them together.
+//! `--report DIR`: the SVG plots a person would look at and the Markdown
+//! page that ties them together, one page per command, the same for every rig.
 
 use std::fmt::Write as _;
 use std::path::Path;
 
-use plotters::prelude::*;
-
-use super::data::Measurement;
-use super::diagnose::{Comparison, Diagnosis, Round};
+use super::calibrate::{Calibration, Round};
+use super::data::{self, Measurement};
+use super::diagnose::{Comparison, Diagnosis};
+use super::error::{MeasurementError, Result};
+use super::model::{Drive, ModelUnderTest, RegimeFamily};
+use super::workflow::Study;
+use crate::plot::{Panel, Series, write_svg};
 
 /// At most this many points per plotted series (SVGs stay small and fast).
 const MAX_POINTS: usize = 4000;
 
-fn stride(n: usize) -> usize {
-    n.div_ceil(MAX_POINTS).max(1)
-}
-
-fn range(values: impl Iterator<Item = f64>) -> (f64, f64) {
-    let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
-    for v in values.filter(|v| v.is_finite()) {
-        lo = lo.min(v);
-        hi = hi.max(v);
-    }
-    if !lo.is_finite() {
-        return (0.0, 1.0);
-    }
-    let pad = ((hi - lo) * 0.05).max(1e-9);
-    (lo - pad, hi + pad)
-}
-
-type PlotResult = Result<(), String>;
-
-/// A plotted series: name, colour, points, drawn as dots (else a line).
-type Series<'a> = (&'a str, RGBColor, Vec<(f64, f64)>, bool);
-
-/// Regime bands behind a time plot: time, per-sample regime index, regime names.
-type Bands<'a> = (&'a [f64], &'a [Option<u8>], &'a [String]);
-
-fn err<E: std::fmt::Display>(e: E) -> String {
-    e.to_string()
-}
-
-/// Several (x, y) series on one chart.
-fn lines(
-    path: &Path,
-    title: &str,
-    xlabel: &str,
-    ylabel: &str,
-    series: &[Series],
-    bands: Option<Bands>,
-) -> PlotResult {
-    let root = SVGBackend::new(path, (1000, 420)).into_drawing_area();
-    root.fill(&WHITE).map_err(err)?;
-    let (x0, x1) = range(series.iter().flat_map(|s| s.2.iter().map(|p| p.0)));
-    let (y0, y1) = range(series.iter().flat_map(|s| s.2.iter().map(|p| p.1)));
-    let mut chart = ChartBuilder::on(&root)
-        .caption(title, ("sans-serif", 18))
-        .margin(10)
-        .x_label_area_size(35)
-        .y_label_area_size(60)
-        .build_cartesian_2d(x0..x1, y0..y1)
-        .map_err(err)?;
-    chart
-        .configure_mesh()
-        .x_desc(xlabel)
-        .y_desc(ylabel)
-        .draw()
-        .map_err(err)?;
-    // Regimes as light background bands.
-    if let Some((time, index, labels)) = bands {
-        let colors = [
-            RGBColor(255, 230, 230),
-            RGBColor(230, 255, 230),
-            RGBColor(230, 230, 255),
-        ];
-        let mut k = 0;
-        while k < time.len() {
-            let mut j = k;
-            while j + 1 < time.len() && index[j + 1] == index[k] {
-                j += 1;
-            }
-            if let Some(i) = index[k] {
-                let c = colors[i as usize % colors.len()];
-                chart
-                    .draw_series(std::iter::once(Rectangle::new(
-                        [(time[k], y0), (time[j], y1)],
-                        c.filled(),
-                    )))
-                    .map_err(err)?;
-            }
-            k = j + 1;
-        }
-        for (i, l) in labels.iter().enumerate() {
-            let c = colors[i % colors.len()];
-            chart
-                .draw_series(std::iter::once(Rectangle::new(
-                    [(x0, y0), (x0, y0)],
-                    c.filled(),
-                )))
-                .map_err(err)?
-                .label(l.as_str())
-                .legend(move |(x, y)| Rectangle::new([(x, y - 5), (x + 15, y + 5)], c.filled()));
-        }
-    }
-    for (name, color, pts, scatter) in series {
-        let color = *color;
-        if *scatter {
-            chart
-                .draw_series(pts.iter().map(|p| Circle::new(*p, 1, color.filled())))
-                .map_err(err)?
-                .label(*name)
-                .legend(move |(x, y)| Circle::new((x + 7, y), 3, color.filled()));
-        } else {
-            chart
-                .draw_series(LineSeries::new(pts.iter().copied(), color.stroke_width(1)))
-                .map_err(err)?
-                .label(*name)
-                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 15, y)], color));
-        }
-    }
-    chart
-        .configure_series_labels()
-        .background_style(WHITE.mix(0.8))
-        .border_style(BLACK)
-        .draw()
-        .map_err(err)?;
-    root.present().map_err(err)
-}
-
 fn decimated(x: &[f64], y: &[f64]) -> Vec<(f64, f64)> {
-    let s = stride(x.len());
-    x.iter().zip(y).step_by(s).map(|(a, b)| (*a, *b)).collect()
+    let stride = x.len().div_ceil(MAX_POINTS).max(1);
+    x.iter()
+        .zip(y)
+        .step_by(stride)
+        .map(|(a, b)| (*a, *b))
+        .collect()
 }
 
-const MEASURED: RGBColor = RGBColor(40, 40, 40);
-const MODEL: RGBColor = RGBColor(220, 50, 30);
+/// One chart in its own file.
+fn chart(
+    dir: &Path,
+    file: &str,
+    title: &str,
+    axes: (&str, &str),
+    series: Vec<Series>,
+) -> Result<()> {
+    let panel = Panel {
+        title,
+        x_label: axes.0,
+        y_label: axes.1,
+        series,
+    };
+    Ok(write_svg(&dir.join(file), &[panel])?)
+}
+
+/// Measured and model against the same x.
+fn measured_and_model(x: &[f64], measured: &[f64], model: &[f64], dots: bool) -> Vec<Series> {
+    let (a, b) = (decimated(x, measured), decimated(x, model));
+    if dots {
+        vec![Series::dots("measured", a), Series::dots("model", b)]
+    } else {
+        vec![Series::reference("measured", a), Series::new("model", b)]
+    }
+}
+
+/// A regime family as background bands: one series of time spans per regime.
+fn bands(time: &[f64], family: &RegimeFamily) -> Vec<Series> {
+    let mut spans = vec![Vec::new(); family.labels.len()];
+    let mut k = 0;
+    while k < time.len() {
+        let mut j = k;
+        while j + 1 < time.len() && family.index[j + 1] == family.index[k] {
+            j += 1;
+        }
+        if let Some(i) = family.index[k] {
+            spans[i as usize].push((time[k], time[j]));
+        }
+        k = j + 1;
+    }
+    family
+        .labels
+        .iter()
+        .zip(spans)
+        .map(|(label, s)| Series::bands(label.as_str(), s))
+        .collect()
+}
 
 /// Writes the comparison plots; returns the Markdown section linking them.
 pub fn comparison_plots(
     dir: &Path,
     prefix: &str,
+    model: &dyn ModelUnderTest,
     data: &Measurement,
     cmp: &Comparison,
-    force_channel: &str,
-    displacement_channel: &str,
-    current_channel: &str,
-) -> Result<String, String> {
-    std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+) -> Result<String> {
+    std::fs::create_dir_all(dir).map_err(|e| MeasurementError::io(dir, e))?;
+    let channels = model.channels();
     let t = &data.time;
-    let f = data.require(force_channel)?;
-    let mut md = String::new();
+    let f = data.require(channels.force)?;
+    let mut shown = vec!["force"];
     let file = |name: &str| format!("{prefix}{name}.svg");
-    lines(
-        &dir.join(file("force")),
+    let time_force = ("time (s)", "force (N)");
+    let series = measured_and_model(t, f, &cmp.force_model, false);
+    chart(
+        dir,
+        &file("force"),
         "Force: measured and model",
-        "time (s)",
-        "force (N)",
-        &[
-            ("measured", MEASURED, decimated(t, f), false),
-            ("model", MODEL, decimated(t, &cmp.force_model), false),
-        ],
-        None,
+        time_force,
+        series,
     )?;
-    let _ = writeln!(md, "![force]({})\n", file("force"));
-    if let (Some(cm), Some(cy)) = (&cmp.current_model, data.channel(current_channel)) {
-        lines(
-            &dir.join(file("current")),
+    if let (Some(cm), Some(cy)) = (&cmp.current_model, data.channel(channels.command)) {
+        let series = measured_and_model(t, cy, cm, false);
+        chart(
+            dir,
+            &file("current"),
             "Coil current: measured and model",
-            "time (s)",
-            "current (A)",
-            &[
-                ("measured", MEASURED, decimated(t, cy), false),
-                ("model", MODEL, decimated(t, cm), false),
-            ],
-            None,
+            ("time (s)", "current (A)"),
+            series,
         )?;
-        let _ = writeln!(md, "![current]({})\n", file("current"));
+        shown.push("current");
     }
     let phase = cmp.families.first();
-    lines(
-        &dir.join(file("residual")),
-        &format!(
-            "Force residual (model - measured), regimes: {}",
-            phase.map(|p| p.name.as_str()).unwrap_or("")
-        ),
-        "time (s)",
-        "residual (N)",
-        &[(
-            "residual",
-            RGBColor(30, 30, 160),
-            decimated(t, &cmp.force_residual),
-            false,
-        )],
-        phase.map(|p| (t.as_slice(), p.index.as_slice(), p.labels.as_slice())),
+    let mut series = phase.map(|p| bands(t, p)).unwrap_or_default();
+    series.push(Series::new("residual", decimated(t, &cmp.force_residual)));
+    let title = format!(
+        "Force residual (model - measured), regimes: {}",
+        phase.map(|p| p.name.as_str()).unwrap_or("")
+    );
+    chart(
+        dir,
+        &file("residual"),
+        &title,
+        ("time (s)", "residual (N)"),
+        series,
     )?;
-    let _ = writeln!(md, "![residual]({})\n", file("residual"));
-    if let Some(s) = data.channel(displacement_channel) {
-        lines(
-            &dir.join(file("loop")),
+    shown.push("residual");
+    if let Some(s) = data.channel(channels.displacement) {
+        let v = model.velocity(data);
+        let residual = &cmp.force_residual;
+        let by_x = ("displacement (m)", "force (N)");
+        let by_v = ("velocity (m/s)", "force (N)");
+        chart(
+            dir,
+            &file("loop"),
             "Force against displacement",
-            "displacement (m)",
-            "force (N)",
-            &[
-                ("measured", MEASURED, decimated(s, f), false),
-                ("model", MODEL, decimated(s, &cmp.force_model), false),
-            ],
-            None,
+            by_x,
+            measured_and_model(s, f, &cmp.force_model, false),
         )?;
-        lines(
-            &dir.join(file("residual_vs_displacement")),
-            "Residual against displacement",
-            "displacement (m)",
-            "residual (N)",
-            &[(
-                "residual",
-                RGBColor(30, 30, 160),
-                decimated(s, &cmp.force_residual),
-                true,
-            )],
-            None,
-        )?;
-        let v = super::regimes::local_slope(t, s, 0.010);
-        lines(
-            &dir.join(file("residual_vs_velocity")),
-            "Residual against velocity",
-            "velocity (m/s)",
-            "residual (N)",
-            &[(
-                "residual",
-                RGBColor(30, 30, 160),
-                decimated(&v, &cmp.force_residual),
-                true,
-            )],
-            None,
-        )?;
-        lines(
-            &dir.join(file("force_velocity")),
+        chart(
+            dir,
+            &file("force_velocity"),
             "Force against velocity",
-            "velocity (m/s)",
-            "force (N)",
-            &[
-                ("measured", MEASURED, decimated(&v, f), true),
-                ("model", MODEL, decimated(&v, &cmp.force_model), true),
-            ],
-            None,
+            by_v,
+            measured_and_model(&v, f, &cmp.force_model, true),
         )?;
-        for name in [
+        let dots = |x: &[f64]| vec![Series::dots("residual", decimated(x, residual))];
+        chart(
+            dir,
+            &file("residual_vs_displacement"),
+            "Residual against displacement",
+            ("displacement (m)", "residual (N)"),
+            dots(s),
+        )?;
+        chart(
+            dir,
+            &file("residual_vs_velocity"),
+            "Residual against velocity",
+            ("velocity (m/s)", "residual (N)"),
+            dots(&v),
+        )?;
+        shown.extend([
             "loop",
             "force_velocity",
             "residual_vs_displacement",
             "residual_vs_velocity",
-        ] {
-            let _ = writeln!(md, "![{name}]({})\n", file(name));
+        ]);
+    }
+    let mut md = String::new();
+    for name in shown {
+        let _ = writeln!(md, "![{name}]({})\n", file(name));
+    }
+    Ok(md)
+}
+
+/// A comparison's table and plots under a heading.
+fn comparison_section(
+    dir: &Path,
+    heading: &str,
+    prefix: &str,
+    model: &dyn ModelUnderTest,
+    data: &Measurement,
+    cmp: &Comparison,
+) -> Result<String> {
+    let mut md = format!("\n## {heading}\n\n");
+    md.push_str(&comparison_table(cmp));
+    md.push_str(&comparison_plots(dir, prefix, model, data, cmp)?);
+    Ok(md)
+}
+
+/// `compare --report`.
+pub fn compare_page(dir: &Path, study: &Study, cmp: &Comparison, force: bool) -> Result<()> {
+    let mut body = comparison_table(cmp);
+    body.push_str(&comparison_plots(
+        dir,
+        "",
+        study.model.as_ref(),
+        &study.data,
+        cmp,
+    )?);
+    write_page(
+        dir,
+        &format!("Compare: {}", study.data.source),
+        &body,
+        force,
+    )
+}
+
+/// `diagnose --report`: the ranking, then the model as given.
+pub fn diagnose_page(
+    dir: &Path,
+    study: &Study,
+    d: &Diagnosis,
+    given: &Comparison,
+    force: bool,
+) -> Result<()> {
+    let mut body = diagnosis_section(d);
+    body.push_str(&comparison_section(
+        dir,
+        "The model as given",
+        "",
+        study.model.as_ref(),
+        &study.data,
+        given,
+    )?);
+    write_page(
+        dir,
+        &format!("Diagnose: {}", study.data.source),
+        &body,
+        force,
+    )
+}
+
+/// `fit --report`: the model before and after, each under its heading.
+pub fn fit_page(
+    dir: &Path,
+    study: &Study,
+    stages: &[(&str, &dyn ModelUnderTest, &Comparison)],
+    force: bool,
+) -> Result<()> {
+    let mut body = String::new();
+    for (heading, model, cmp) in stages {
+        let prefix = format!("{}_", heading.to_lowercase());
+        body.push_str(&comparison_section(
+            dir,
+            heading,
+            &prefix,
+            *model,
+            &study.data,
+            cmp,
+        )?);
+    }
+    write_page(dir, &format!("Fit: {}", study.data.source), &body, force)
+}
+
+/// `calibrate --report`: the error per round, each round's force loops, the
+/// model before and after, on the validation data, and what is left.
+pub fn calibrate_page(
+    dir: &Path,
+    study: &Study,
+    c: &Calibration,
+    [before, after]: [&Comparison; 2],
+    validation: Option<(&Measurement, &Comparison)>,
+    force: bool,
+) -> Result<()> {
+    let mut body = rounds_plot(dir, &c.rounds)?;
+    let shown = validation.map_or(&study.data, |(v, _)| v);
+    body.push_str(&round_loops(
+        dir,
+        &c.rounds,
+        shown,
+        study.options.drive,
+        study.model.report_window(),
+    )?);
+    let first = c.rounds[0].model.as_ref();
+    body.push_str(&comparison_section(
+        dir,
+        "Before",
+        "before_",
+        first,
+        &study.data,
+        before,
+    )?);
+    body.push_str(&comparison_section(
+        dir,
+        "After",
+        "after_",
+        c.model.as_ref(),
+        &study.data,
+        after,
+    )?);
+    if let Some((v, cmp)) = validation {
+        body.push_str(&comparison_section(
+            dir,
+            "Validation",
+            "validation_",
+            c.model.as_ref(),
+            v,
+            cmp,
+        )?);
+    }
+    body.push_str("\n## What is left\n\n");
+    body.push_str(&diagnosis_section(&c.final_diagnosis));
+    write_page(
+        dir,
+        &format!("Calibrate: {}", study.data.source),
+        &body,
+        force,
+    )
+}
+
+/// Force against velocity and against displacement, measured and each
+/// round's model, over `window` s in the middle of `shown` (all of it if `None`).
+/// The model runs over the whole record, so its state is right where the window starts.
+fn round_loops(
+    dir: &Path,
+    rounds: &[Round],
+    shown: &Measurement,
+    drive: Drive,
+    window: Option<f64>,
+) -> Result<String> {
+    let range = match window {
+        Some(w) => {
+            let mid = shown.len() / 2;
+            let span = shown.time[mid..]
+                .iter()
+                .take_while(|&&t| t - shown.time[mid] < w)
+                .count();
+            mid..(mid + span.max(2)).min(shown.len())
         }
+        None => 0..shown.len(),
+    };
+    let part = shown.slice(range.clone());
+    let mut md = format!(
+        "\n## Force loops by round\n\nMeasured and model on `{}`, {:.2}–{:.2} s.\n\n",
+        shown.source,
+        part.time[0],
+        part.time[part.len() - 1]
+    );
+    for round in rounds {
+        let model = round.model.as_ref();
+        let channels = model.channels();
+        let (x, f) = (
+            part.require(channels.displacement)?,
+            part.require(channels.force)?,
+        );
+        let v = model.velocity(&part);
+        let predicted: Vec<f64> = model.simulate(shown, drive)?.force[range.clone()]
+            .iter()
+            .map(|p| p + round.offset)
+            .collect();
+        let title_v = format!(
+            "round {}: {} - force against velocity",
+            round.round,
+            round.label()
+        );
+        let title_x = format!("round {}: force against displacement", round.round);
+        let name = format!("round{}_loops.svg", round.round);
+        let panels = [
+            Panel {
+                title: &title_v,
+                x_label: "velocity (m/s)",
+                y_label: "force (N)",
+                series: measured_and_model(&v, f, &predicted, false),
+            },
+            Panel {
+                title: &title_x,
+                x_label: "displacement (m)",
+                y_label: "force (N)",
+                series: measured_and_model(x, f, &predicted, false),
+            },
+        ];
+        write_svg(&dir.join(&name), &panels)?;
+        let _ = writeln!(md, "![round {}]({name})\n", round.round);
     }
     Ok(md)
 }
@@ -342,43 +458,60 @@ pub fn diagnosis_section(d: &Diagnosis) -> String {
     md
 }
 
-/// Error per calibrate round (training and, if any, validation).
-pub fn rounds_plot(dir: &Path, rounds: &[Round]) -> Result<String, String> {
-    std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
-    let train: Vec<(f64, f64)> = rounds
-        .iter()
-        .map(|r| (r.round as f64, r.mae_force))
-        .collect();
-    let mut series = vec![("force MAE, fitted data", MODEL, train, false)];
-    let val: Vec<(f64, f64)> = rounds
-        .iter()
-        .filter_map(|r| r.validation_mae_force.map(|v| (r.round as f64, v)))
-        .collect();
-    if !val.is_empty() {
-        series.push(("force MAE, validation", RGBColor(30, 30, 160), val, false));
-    }
-    lines(
+/// Error per calibrate round (fitted data and, if any, validation): plot and table.
+pub fn rounds_plot(dir: &Path, rounds: &[Round]) -> Result<String> {
+    std::fs::create_dir_all(dir).map_err(|e| MeasurementError::io(dir, e))?;
+    let per_round = |f: fn(&Round) -> Option<f64>| -> Vec<(f64, f64)> {
+        rounds
+            .iter()
+            .filter_map(|r| f(r).map(|v| (r.round as f64, v)))
+            .collect()
+    };
+    let panel =
+        |title, y_label, fitted: fn(&Round) -> Option<f64>, held: fn(&Round) -> Option<f64>| {
+            let mut series = vec![Series::new("fitted data", per_round(fitted))];
+            let validation = per_round(held);
+            if !validation.is_empty() {
+                series.push(Series::new("validation data", validation));
+            }
+            Panel {
+                title,
+                x_label: "round",
+                y_label,
+                series,
+            }
+        };
+    write_svg(
         &dir.join("rounds.svg"),
-        "Error after each calibrate round",
-        "round",
-        "force MAE (N)",
-        &series,
-        None,
+        &[
+            panel(
+                "Force MAE after each calibrate round",
+                "force MAE (N)",
+                |r| Some(r.mae_force),
+                |r| r.validation_mae_force,
+            ),
+            panel(
+                "Force RMSE after each calibrate round",
+                "force RMSE (N)",
+                |r| Some(r.rmse_force),
+                |r| r.validation_rmse_force,
+            ),
+        ],
     )?;
     let mut md = String::from(
-        "![rounds](rounds.svg)\n\n| round | added | force MAE (N) | force RMSE (N) | validation MAE (N) | why |\n|---|---|---|---|---|---|\n",
+        "![rounds](rounds.svg)\n\n| round | added | force MAE (N) | force RMSE (N) | validation MAE (N) | validation RMSE (N) | why |\n|---|---|---|---|---|---|---|\n",
     );
+    let cell = |v: Option<f64>| v.map(|v| format!("{v:.3}")).unwrap_or_else(|| "-".into());
     for r in rounds {
         let _ = writeln!(
             md,
-            "| {} | {} | {:.3} | {:.3} | {} | {} |",
+            "| {} | {} | {:.3} | {:.3} | {} | {} | {} |",
             r.round,
-            r.added.as_deref().unwrap_or("-"),
+            r.label(),
             r.mae_force,
             r.rmse_force,
-            r.validation_mae_force
-                .map(|v| format!("{v:.3}"))
-                .unwrap_or_else(|| "-".into()),
+            cell(r.validation_mae_force),
+            cell(r.validation_rmse_force),
             r.why
         );
     }
@@ -386,10 +519,11 @@ pub fn rounds_plot(dir: &Path, rounds: &[Round]) -> Result<String, String> {
 }
 
 /// Writes `index.md` (refusing to replace one without `force`).
-pub fn write_page(dir: &Path, title: &str, body: &str, force: bool) -> Result<(), String> {
-    use std::io::Write;
-    std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
-    let path = dir.join("index.md");
-    let mut f = super::data::create_output(&path, force)?;
-    write!(f, "# {title}\n\n{body}").map_err(|e| format!("{}: {e}", path.display()))
+pub fn write_page(dir: &Path, title: &str, body: &str, force: bool) -> Result<()> {
+    std::fs::create_dir_all(dir).map_err(|e| MeasurementError::io(dir, e))?;
+    data::write_output(
+        &dir.join("index.md"),
+        &format!("# {title}\n\n{body}"),
+        force,
+    )
 }

@@ -2,6 +2,8 @@
 //! virtual rig's sensor noise, so the workflow can be tried on a known truth.
 
 use super::data::Measurement;
+use super::error::{MeasurementError, Result};
+use super::rigs::pedal::PedalModel;
 use crate::controller::ControllerMode;
 use crate::effects::Effect;
 use crate::params::{RigNoise, SystemParams};
@@ -39,8 +41,8 @@ impl SynthSpec {
     }
 
     /// The truth's parameters.
-    pub fn truth(&self) -> Result<SystemParams, String> {
-        let mut model = super::pedal::PedalModel::new(SystemParams::default());
+    pub fn truth(&self) -> Result<SystemParams> {
+        let mut model = PedalModel::new(SystemParams::default());
         let mut all = self.effects.clone();
         all.extend(self.hidden.iter().copied());
         model.params.plant.effects = crate::params::EffectSwitches::only(&all);
@@ -49,33 +51,35 @@ impl SynthSpec {
             model.set_by_path(path, *value)?;
         }
         model.params.noise = self.noise;
-        model.params.validate().map_err(|e| e.to_string())?;
+        model.params.validate()?;
         Ok(model.params)
     }
 }
 
 /// Runs the truth on the scenario and records what the rig's sensors read.
-pub fn synthesize(spec: &SynthSpec) -> Result<Measurement, String> {
+pub fn synthesize(spec: &SynthSpec) -> Result<Measurement> {
     if spec.scenario == "long-intermittent" {
         return synthesize_scenario(spec, &long_scenario(60.0));
     }
     let sc = scenario::by_name(&spec.scenario, 0).ok_or_else(|| {
-        format!(
-            "unknown scenario `{}`; known: {}, long-intermittent (60 s)",
-            spec.scenario,
-            scenario::names().join(", ")
+        MeasurementError::option(
+            format!("--scenario {}", spec.scenario),
+            format!(
+                "unknown scenario; known: {}, long-intermittent (60 s)",
+                scenario::names().join(", ")
+            ),
         )
     })?;
     synthesize_scenario(spec, &sc)
 }
 
 /// Like [`synthesize`] on a scenario built by the caller (`spec.scenario` only names it).
-pub fn synthesize_scenario(
-    spec: &SynthSpec,
-    sc: &scenario::Scenario,
-) -> Result<Measurement, String> {
+pub fn synthesize_scenario(spec: &SynthSpec, sc: &scenario::Scenario) -> Result<Measurement> {
     if !(spec.step > 0.0 && spec.step.is_finite()) {
-        return Err(format!("sample step {} must be > 0", spec.step));
+        return Err(MeasurementError::option(
+            format!("--step {}", spec.step),
+            "the sample step must be a finite number > 0",
+        ));
     }
     let params = spec.truth()?;
     let mut options = RunOptions::new(params);
@@ -83,7 +87,7 @@ pub fn synthesize_scenario(
     options.vehicle = sc
         .initial_speed
         .map(|_| VehicleKind::Bench(crate::vehicle::FlywheelBench::default()));
-    let rec = sim::run(sc, &options).map_err(|e| e.to_string())?;
+    let rec = sim::run(sc, &options)?;
     let mut m = Measurement {
         source: format!("synth:{}", spec.scenario),
         ..Default::default()

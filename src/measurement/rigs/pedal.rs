@@ -2,15 +2,60 @@
 //! pedal displacement drives [`PedalSystem`]; closed loop, the model's own
 //! controller sets the PWM duty; open loop, the measured coil current is imposed.
 
-use super::data::Measurement;
-use super::model::{
-    ColumnDef, Drive, EffectInfo, ModelUnderTest, ParamHandle, Prediction, Quantity, RegimeFamily,
-};
-use super::regimes::{classify, local_slope};
+use std::sync::LazyLock;
+
+use super::RigEntry;
+use crate::controller::ControllerMode;
 use crate::effects::Effect;
-use crate::params::registry::{self, Param};
+use crate::measurement::data::Measurement;
+use crate::measurement::error::{MeasurementError, Result};
+use crate::measurement::model::{
+    Channels, ColumnDef, Drive, EffectId, EffectInfo, ModelUnderTest, ParamId, ParamInfo,
+    Prediction, Quantity, RegimeFamily,
+};
+use crate::measurement::regimes::{classify, local_line, local_slope};
+use crate::measurement::workflow::ModelOptions;
+use crate::params::registry::{self, Fit, Param};
 use crate::params::{ParameterFile, PlantParams, RigNoise, SystemParams};
 use crate::system::{CoilDrive, PedalSystem};
+
+/// The pedal in the rig list.
+pub const RIG: RigEntry = RigEntry {
+    name: "pedal",
+    description: "the pedal simulator of the paper (MODEL.md §10 records)",
+    build,
+};
+
+/// The model `--params`, `--controller` and the record's `controller` metadata describe.
+fn build(options: &ModelOptions, record: Option<&Measurement>) -> Result<Box<dyn ModelUnderTest>> {
+    if options.command_unit.is_some() {
+        return Err(MeasurementError::option(
+            "--command-unit",
+            "an option of the damper rig; the pedal's command is its coil current",
+        ));
+    }
+    let mut params = match &options.params {
+        Some(path) => ParameterFile::load(path)?,
+        None => SystemParams::default(),
+    };
+    // The controller the rig ran: from the options, else from the record's metadata.
+    let (option, mode) = match (&options.controller, record.and_then(|d| d.meta("controller"))) {
+        (Some(name), _) => ("--controller".to_string(), Some(name.as_str())),
+        (None, Some(name)) => (format!("{}: `# controller:`", record.map(|d| d.source.as_str()).unwrap_or("")), Some(name)),
+        (None, None) => (String::new(), None),
+    };
+    if let Some(name) = mode {
+        params.controller.mode = ControllerMode::from_name(name).ok_or_else(|| {
+            let known: Vec<&str> = ControllerMode::ALL.iter().map(|m| m.name()).collect();
+            MeasurementError::option(
+                option,
+                format!("unknown controller mode `{name}`; known modes: {}", known.join(", ")),
+            )
+        })?;
+    }
+    params.noise = RigNoise::off();
+    Ok(Box::new(PedalModel::new(params)))
+}
 
 /// The pedal simulator with its parameters and effect switches.
 #[derive(Clone, Debug)]
@@ -57,6 +102,12 @@ pub const PEDAL_COLUMNS: [ColumnDef; 7] = [
     },
 ];
 
+/// The parameters of an effect one record can identify, with their fit
+/// bounds: those the registry gives fit bounds.
+fn fit_specs(effect: Effect) -> impl Iterator<Item = (&'static Param, Fit)> {
+    registry::effect_parameters(effect).filter_map(|p| Some((p, p.fit()?)))
+}
+
 /// Half width of the local line that smooths the measured current in open loop, s
 /// (short against the 20 ms control period, so the steps stay sharp).
 const OPEN_LOOP_SMOOTHING: f64 = 0.003;
@@ -64,41 +115,70 @@ const OPEN_LOOP_SMOOTHING: f64 = 0.003;
 /// Velocity below this counts as holding, m/s.
 const HOLD_VELOCITY: f64 = 2e-3;
 
+/// The pedal's catalogues: effects in [`Effect::ALL`] order, and each
+/// effect's fitted parameters with the registry entry that reaches them.
+struct Catalogue {
+    effects: Vec<EffectInfo>,
+    parameters: Vec<ParamInfo>,
+    accessors: Vec<&'static Param>,
+}
+
+static CATALOGUE: LazyLock<Catalogue> = LazyLock::new(|| {
+    let mut parameters = Vec::new();
+    let mut accessors = Vec::new();
+    let defaults = SystemParams::default();
+    for (k, effect) in Effect::ALL.into_iter().enumerate() {
+        // Only real numbers are fitted: `get` then always has a value.
+        for (p, fit) in fit_specs(effect).filter(|(p, _)| p.get(&defaults).is_some()) {
+            parameters.push(ParamInfo {
+                name: p.path.as_str(),
+                unit: p.unit(),
+                effect: Some(EffectId(k)),
+                transform: fit.transform,
+                scale: fit.scale,
+                lower: fit.lower,
+                upper: fit.upper,
+            });
+            accessors.push(p);
+        }
+    }
+    Catalogue {
+        effects: Effect::ALL
+            .iter()
+            .map(|e| EffectInfo {
+                name: e.name(),
+                description: e.description(),
+            })
+            .collect(),
+        parameters,
+        accessors,
+    }
+});
+
 impl PedalModel {
     pub fn new(params: SystemParams) -> Self {
         Self { params }
     }
 
-    fn effect(name: &str) -> Result<Effect, String> {
-        Effect::from_name(name).ok_or_else(|| {
-            format!(
-                "unknown effect `{name}`; known effects: {}",
-                Effect::ALL.map(|e| e.name()).join(", ")
-            )
-        })
-    }
-
-    /// The registry entry of a rig-private id (its index in the registry).
-    fn accessor(id: usize) -> &'static Param {
-        &registry::registry()[id]
+    /// The handle of one of the pedal's effects.
+    pub fn effect_id(effect: Effect) -> EffectId {
+        EffectId(Effect::ALL.iter().position(|&e| e == effect).unwrap_or(0))
     }
 
     /// Sets a real parameter by its path (`plant.spring.stiffness`, or
     /// `spring.stiffness`) or FMI name, as `--effect-param` does.
-    pub fn set_by_path(&mut self, path: &str, value: f64) -> Result<(), String> {
+    pub fn set_by_path(&mut self, path: &str, value: f64) -> Result<()> {
         let param = registry::find(path)
             .or_else(|| registry::find(&format!("plant.{path}")))
             .filter(|p| p.get(&self.params).is_some())
-            .ok_or_else(|| {
-                format!(
-                    "unknown parameter `{path}`; effect parameters: {}",
-                    Effect::ALL
-                        .iter()
-                        .flat_map(|e| e.parameters())
-                        .map(|p| p.path.as_str())
-                        .collect::<Vec<_>>()
-                        .join(", ")
-                )
+            .ok_or_else(|| MeasurementError::UnknownParameter {
+                name: path.to_string(),
+                known: Effect::ALL
+                    .iter()
+                    .flat_map(|e| e.parameters())
+                    .map(|p| p.path.as_str())
+                    .collect::<Vec<_>>()
+                    .join(", "),
             })?;
         param.set(&mut self.params, value);
         Ok(())
@@ -107,76 +187,56 @@ impl PedalModel {
 
 impl ModelUnderTest for PedalModel {
     fn rig(&self) -> &'static str {
-        "pedal"
+        RIG.name
     }
 
     fn columns(&self) -> Vec<ColumnDef> {
         PEDAL_COLUMNS.to_vec()
     }
 
-    fn effects(&self) -> Vec<EffectInfo> {
-        Effect::ALL
-            .iter()
-            .map(|e| EffectInfo {
-                name: e.name().to_string(),
-                description: e.description().to_string(),
-            })
-            .collect()
+    fn channels(&self) -> Channels {
+        Channels {
+            force: "pedal_force",
+            command: "coil_current",
+            displacement: "pedal_displacement",
+        }
     }
 
-    fn is_enabled(&self, effect: &str) -> bool {
-        Effect::from_name(effect).is_some_and(|e| self.params.plant.effects.get(e))
+    fn effects(&self) -> &'static [EffectInfo] {
+        &CATALOGUE.effects
     }
 
-    fn set_enabled(&mut self, effect: &str, on: bool) -> Result<(), String> {
-        let e = Self::effect(effect)?;
-        self.params.plant.effects.set(e, on);
-        Ok(())
+    fn parameters(&self) -> &'static [ParamInfo] {
+        &CATALOGUE.parameters
     }
 
-    fn effect_parameters(&self, effect: &str) -> Vec<ParamHandle> {
-        let Some(e) = Effect::from_name(effect) else {
-            return Vec::new();
-        };
-        // The parameters one record can identify: those with fit bounds.
-        registry::registry()
-            .iter()
-            .enumerate()
-            .filter(|(_, p)| p.effect == Some(e))
-            .filter_map(|(id, p)| {
-                let fit = p.fit()?;
-                Some(ParamHandle {
-                    name: p.path.clone(),
-                    unit: p.unit(),
-                    effect: Some(e.name().to_string()),
-                    id,
-                    transform: fit.transform,
-                    scale: fit.scale,
-                    lower: fit.lower,
-                    upper: fit.upper,
-                })
-            })
-            .collect()
+    fn is_enabled(&self, effect: EffectId) -> bool {
+        self.params.plant.effects.get(Effect::ALL[effect.0])
     }
 
-    fn get(&self, param: &ParamHandle) -> f64 {
-        Self::accessor(param.id)
+    fn set_enabled(&mut self, effect: EffectId, on: bool) {
+        self.params.plant.effects.set(Effect::ALL[effect.0], on);
+    }
+
+    fn get(&self, param: ParamId) -> f64 {
+        // The catalogue holds real parameters only (see CATALOGUE).
+        CATALOGUE.accessors[param.0]
             .get(&self.params)
-            .expect("fitted parameters are real")
+            .unwrap_or(f64::NAN)
     }
 
-    fn set(&mut self, param: &ParamHandle, value: f64) {
-        Self::accessor(param.id).set(&mut self.params, value);
+    fn set(&mut self, param: ParamId, value: f64) {
+        CATALOGUE.accessors[param.0].set(&mut self.params, value);
     }
 
-    fn simulate(&self, data: &Measurement, drive: Drive) -> Result<Prediction, String> {
+    fn simulate(&self, data: &Measurement, drive: Drive) -> Result<Prediction> {
         let s = data.require("pedal_displacement")?;
         let raw_current = data.require("coil_current")?;
         // Open loop, the measured current drives the plant: sensor noise on it would
         // otherwise stir the rate-independent hysteresis state at every sample.
         let smoothed;
         let measured_current = if drive == Drive::OpenLoop {
-            smoothed = super::regimes::local_line(&data.time, raw_current, OPEN_LOOP_SMOOTHING)
+            smoothed = local_line(&data.time, raw_current, OPEN_LOOP_SMOOTHING)
                 .into_iter()
                 .map(|(v, _)| v)
                 .collect::<Vec<f64>>();
@@ -187,7 +247,7 @@ impl ModelUnderTest for PedalModel {
         let t = &data.time;
         let mut params = self.params;
         params.noise = RigNoise::off();
-        let mut system = PedalSystem::new(params, t[0]).map_err(|e| e.to_string())?;
+        let mut system = PedalSystem::new(params, t[0])?;
         let n = t.len();
         let mut force = Vec::with_capacity(n);
         let mut current = Vec::with_capacity(n);
@@ -214,12 +274,20 @@ impl ModelUnderTest for PedalModel {
         })
     }
 
+    fn velocity(&self, data: &Measurement) -> Vec<f64> {
+        match data.channel("pedal_velocity") {
+            Some(v) => v.to_vec(),
+            None => local_slope(
+                &data.time,
+                data.channel("pedal_displacement").unwrap_or(&[]),
+                0.010,
+            ),
+        }
+    }
+
     fn regimes(&self, data: &Measurement) -> Vec<RegimeFamily> {
         let s = data.channel("pedal_displacement").unwrap_or(&[]);
-        let v = match data.channel("pedal_velocity") {
-            Some(v) => v.to_vec(),
-            None => local_slope(&data.time, s, 0.010),
-        };
+        let v = self.velocity(data);
         let i = data.channel("coil_current").unwrap_or(&[]);
         let di = local_slope(&data.time, i, 0.020);
         let phase = classify(
@@ -281,10 +349,10 @@ impl ModelUnderTest for PedalModel {
         vec![phase, velocity, stage, current]
     }
 
-    fn parameter_file(&self, comment: Option<String>) -> String {
+    fn parameter_file(&self, comment: Option<String>) -> Result<String> {
         let mut params = self.params;
         params.noise = RigNoise::off();
-        ParameterFile::new(params, comment).to_json()
+        Ok(ParameterFile::new(params, comment).to_json())
     }
 
     fn clone_box(&self) -> Box<dyn ModelUnderTest> {

@@ -1,0 +1,52 @@
+//! The rigs a record can come from, each a [`ModelUnderTest`] in its own
+//! file, and the one place a rig is looked up by name (`--rig`).
+//!
+//! A new rig is one file here that defines `pub const RIG: RigEntry` and
+//! implements [`ModelUnderTest`], plus its module name in the list below.
+
+use super::data::Measurement;
+use super::error::{MeasurementError, Result};
+use super::model::ModelUnderTest;
+use super::workflow::ModelOptions;
+
+/// A rig of this build: its name, and how the model options make its model.
+pub struct RigEntry {
+    /// `--rig NAME`.
+    pub name: &'static str,
+    /// One line for listings.
+    pub description: &'static str,
+    /// The model the options describe (refusing the options of other rigs);
+    /// `record`, once read, may complete it from its metadata.
+    pub build: fn(&ModelOptions, Option<&Measurement>) -> Result<Box<dyn ModelUnderTest>>,
+}
+
+/// Declares each rig's module and lists it, in one line per rig.
+macro_rules! rigs {
+    ($($module:ident),+ $(,)?) => {
+        $(pub mod $module;)+
+
+        /// Every rig of this build, the default first.
+        pub const RIGS: &[&RigEntry] = &[$(&$module::RIG),+];
+    };
+}
+
+rigs! {
+    pedal,
+    damper,
+}
+
+/// The rig called `name`.
+pub fn by_name(name: &str) -> Result<&'static RigEntry> {
+    RIGS.iter()
+        .copied()
+        .find(|r| r.name == name.trim())
+        .ok_or_else(|| MeasurementError::UnknownRig {
+            name: name.to_string(),
+            known: names().join(", "),
+        })
+}
+
+/// The rigs' names, for `--rig`'s possible values.
+pub fn names() -> Vec<&'static str> {
+    RIGS.iter().map(|r| r.name).collect()
+}

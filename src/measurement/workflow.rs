@@ -1,0 +1,523 @@
+//! The four commands as library functions, for every rig alike: each reads
+//! the record, builds the rig's model, does the work, writes the report and
+//! the parameter file if asked to, and returns what the command prints.
+
+use std::path::{Path, PathBuf};
+
+use serde_json::{Value, json};
+
+use super::calibrate::{Calibration, Round, calibrate as calibration_loop};
+use super::data::{self, Measurement, ReadOptions};
+use super::diagnose::{self, Comparison, Diagnosis, Options};
+use super::error::{MeasurementError, Result};
+use super::fit::{self, FitOutcome, FittedParam, Problem, Weights};
+use super::model::{Drive, ModelUnderTest};
+use super::report;
+use super::rigs;
+
+/// Model options shared by compare, diagnose, fit and calibrate.
+#[derive(clap::Args, Clone, Debug)]
+pub struct ModelOptions {
+    /// The rig the record comes from.
+    #[arg(long, default_value = "pedal",
+          value_parser = clap::builder::PossibleValuesParser::new(rigs::names()))]
+    pub rig: String,
+    /// Damper rig: unit of the command, `A` (coil current) or `V` (driver voltage); default A.
+    #[arg(long, value_name = "A|V")]
+    pub command_unit: Option<String>,
+    /// Effects the model has switched on, comma-separated (`none`, `all`); default: the rig's start.
+    #[arg(long)]
+    pub effects: Option<String>,
+    /// Pedal rig: controller mode the rig ran (open-loop, rtzrc, pid, rtz-only, tracking-only).
+    #[arg(long)]
+    pub controller: Option<String>,
+    /// Drive the plant with the measured command instead of the model's controller.
+    #[arg(long)]
+    pub open_loop: bool,
+    /// Start from this parameter file (JSON, as `fit --out` writes it for the rig).
+    #[arg(long, value_name = "FILE.json")]
+    pub params: Option<PathBuf>,
+    /// Column mapping `CANONICAL=NAME_IN_FILE`, e.g. `pedal_force=F` (repeatable).
+    #[arg(long = "column", value_name = "NAME=COL")]
+    pub columns: Vec<String>,
+    /// Unit of a column in the file, e.g. `pedal_displacement=cm` (repeatable).
+    #[arg(long = "unit", value_name = "NAME=UNIT")]
+    pub units: Vec<String>,
+    /// Also fit a constant force-sensor offset (nuisance parameter).
+    #[arg(long)]
+    pub offset: bool,
+    /// Maximum Levenberg–Marquardt iterations per fit.
+    #[arg(long, default_value_t = 25)]
+    pub max_iterations: usize,
+}
+
+impl Default for ModelOptions {
+    fn default() -> Self {
+        Self {
+            rig: rigs::RIGS[0].name.to_string(),
+            command_unit: None,
+            effects: None,
+            controller: None,
+            open_loop: false,
+            params: None,
+            columns: Vec::new(),
+            units: Vec::new(),
+            offset: false,
+            max_iterations: 25,
+        }
+    }
+}
+
+/// Where calibrate checks its result: another record, or the end of this one.
+#[derive(clap::Args, Clone, Debug, Default)]
+pub struct ValidationOptions {
+    /// Held-out record to check the calibrated model on (nothing is fitted to it).
+    #[arg(long, value_name = "OTHER.csv")]
+    pub validate: Option<PathBuf>,
+    /// Hold out this final fraction of the record as validation data (instead of --validate).
+    #[arg(long, value_name = "FRACTION")]
+    pub holdout: Option<f64>,
+}
+
+/// What a command writes besides what it prints.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct Outputs<'a> {
+    /// Plots and an `index.md` into this directory.
+    pub report: Option<&'a Path>,
+    /// The calibrated parameter file (fit, calibrate).
+    pub params: Option<&'a Path>,
+    /// Replace existing outputs.
+    pub force: bool,
+}
+
+impl Outputs<'_> {
+    /// Refuses existing outputs without `force` before any work is done.
+    fn guard(&self) -> Result<()> {
+        if let Some(p) = self.params {
+            data::guard_output(p, self.force)?;
+        }
+        if let Some(d) = self.report {
+            data::guard_output(&d.join("index.md"), self.force)?;
+        }
+        Ok(())
+    }
+
+    fn write_params(&self, model: &dyn ModelUnderTest, comment: String) -> Result<()> {
+        match self.params {
+            Some(path) => {
+                data::write_output(path, &model.parameter_file(Some(comment))?, self.force)
+            }
+            None => Ok(()),
+        }
+    }
+}
+
+/// A record and the rig's model for it, as the options describe them.
+pub struct Study {
+    pub model: Box<dyn ModelUnderTest>,
+    pub data: Measurement,
+    pub options: Options,
+    read: ReadOptions,
+}
+
+impl Study {
+    /// Reads `record` with the rig's columns and builds the rig's model for it.
+    pub fn open(options: &ModelOptions, record: &Path) -> Result<Self> {
+        let rig = rigs::by_name(&options.rig)?;
+        // The columns come from the model, the model may need the record's metadata.
+        let probe = (rig.build)(options, None)?;
+        let mut read = ReadOptions::new(probe.columns());
+        read.rename = ReadOptions::parse_mapping(&options.columns, "column")?;
+        read.units = ReadOptions::parse_mapping(&options.units, "unit")?;
+        let data = data::read_csv(record, &read)?;
+        let mut model = (rig.build)(options, Some(&data))?;
+        if let Some(list) = &options.effects {
+            switch_exactly(model.as_mut(), list)?;
+        }
+        let drives = model.drives();
+        let drive = if options.open_loop {
+            Drive::OpenLoop
+        } else {
+            drives[0]
+        };
+        if !drives.contains(&drive) {
+            return Err(MeasurementError::option(
+                "--open-loop",
+                format!("the {} rig is not driven that way", model.rig()),
+            ));
+        }
+        Ok(Self {
+            model,
+            data,
+            options: Options {
+                drive,
+                force_offset: options.offset,
+                max_iterations: options.max_iterations,
+                weights: None,
+            },
+            read,
+        })
+    }
+
+    /// The record to validate on, taking a held-out end off this one's data.
+    fn validation(&mut self, options: &ValidationOptions) -> Result<Option<Measurement>> {
+        match (&options.validate, options.holdout) {
+            (Some(_), Some(_)) => Err(MeasurementError::option(
+                "--validate and --holdout",
+                "they exclude each other; pass one",
+            )),
+            (Some(path), None) => Ok(Some(data::read_csv(path, &self.read)?)),
+            (None, Some(fraction)) => {
+                let (fitted, held) = hold_out(&self.data, fraction)?;
+                self.data = fitted;
+                Ok(Some(held))
+            }
+            (None, None) => Ok(None),
+        }
+    }
+
+    fn compare(&self, model: &dyn ModelUnderTest, offset: f64) -> Result<Comparison> {
+        diagnose::compare(model, &self.data, self.options.drive, offset)
+    }
+}
+
+/// Exactly the effects of `list` on (`none`, `all` or names of the rig's catalogue).
+fn switch_exactly(model: &mut dyn ModelUnderTest, list: &str) -> Result<()> {
+    let list = list.trim();
+    let all = (0..model.effects().len()).map(super::model::EffectId);
+    let on = match list {
+        "" | "none" => Vec::new(),
+        "all" => all.clone().collect(),
+        _ => list
+            .split(',')
+            .map(|name| model.effect(name))
+            .collect::<Result<Vec<_>>>()
+            .map_err(|e| MeasurementError::option("--effects", e.to_string()))?,
+    };
+    for e in all {
+        model.set_enabled(e, on.contains(&e));
+    }
+    Ok(())
+}
+
+/// The record less its last `fraction`, and that last part.
+fn hold_out(data: &Measurement, fraction: f64) -> Result<(Measurement, Measurement)> {
+    let option = || format!("--holdout {fraction}");
+    if !(fraction > 0.0 && fraction < 0.9) {
+        return Err(MeasurementError::option(
+            option(),
+            "must be between 0 and 0.9",
+        ));
+    }
+    let cut = ((1.0 - fraction) * data.len() as f64).round() as usize;
+    if cut < 10 || data.len() - cut < 10 {
+        return Err(MeasurementError::option(
+            option(),
+            format!(
+                "too few samples on one side of the split ({} in all)",
+                data.len()
+            ),
+        ));
+    }
+    let mut held = data.slice(cut..data.len());
+    held.source = format!("{} (last {:.0} %)", data.source, 100.0 * fraction);
+    Ok((data.slice(0..cut), held))
+}
+
+fn stats_json(c: &Comparison) -> Value {
+    json!({
+        "mae_force": c.force.mae,
+        "rmse_force": c.force.rmse,
+        "max_force": c.force.max_abs,
+        "mae_current": c.current.map(|s| s.mae),
+        "regimes": c.regimes,
+    })
+}
+
+fn params_json(params: &[FittedParam]) -> Value {
+    let mut m = serde_json::Map::new();
+    for p in params {
+        m.insert(
+            p.name.to_string(),
+            json!({"value": p.value, "std_error": p.std_error, "unit": p.unit, "start": p.start, "effect": p.effect}),
+        );
+    }
+    Value::Object(m)
+}
+
+/// What `compare` found.
+pub struct CompareOutcome {
+    pub rig: &'static str,
+    pub effects: Vec<&'static str>,
+    pub comparison: Comparison,
+}
+
+impl CompareOutcome {
+    pub fn to_json(&self) -> Value {
+        let c = &self.comparison;
+        json!({
+            "rig": self.rig, "source": c.source, "drive": c.drive, "effects": self.effects,
+            "samples": c.samples,
+            "mae_force": c.force.mae, "rmse_force": c.force.rmse, "max_force": c.force.max_abs,
+            "current": c.current, "estimated_force_noise": c.estimated_force_noise,
+            "regimes": c.regimes, "worst_windows": c.worst_windows,
+        })
+    }
+}
+
+/// `mrpedal compare`: the model on the record, the error overall and by regime.
+pub fn compare(options: &ModelOptions, record: &Path, outputs: &Outputs) -> Result<CompareOutcome> {
+    outputs.guard()?;
+    let study = Study::open(options, record)?;
+    let comparison = study.compare(study.model.as_ref(), 0.0)?;
+    if let Some(dir) = outputs.report {
+        report::compare_page(dir, &study, &comparison, outputs.force)?;
+    }
+    Ok(CompareOutcome {
+        rig: study.model.rig(),
+        effects: study.model.enabled_names(),
+        comparison,
+    })
+}
+
+/// What `diagnose` found.
+pub struct DiagnoseOutcome {
+    pub rig: &'static str,
+    pub source: String,
+    pub effects: Vec<&'static str>,
+    pub diagnosis: Diagnosis,
+}
+
+impl DiagnoseOutcome {
+    pub fn to_json(&self) -> Value {
+        let d = &self.diagnosis;
+        json!({
+            "rig": self.rig,
+            "baseline": {"mae_force": d.baseline.mae_force, "rmse_force": d.baseline.rmse_force},
+            "refit_existing": {"mae_force": d.refit.mae_force, "rmse_force": d.refit.rmse_force},
+            "ranking": d.ranking,
+            "pairs": d.pairs,
+            "summary": d.summary,
+        })
+    }
+}
+
+/// `mrpedal diagnose`: every switched-off effect ranked by what it explains.
+pub fn diagnose(
+    options: &ModelOptions,
+    record: &Path,
+    outputs: &Outputs,
+    progress: Option<&(dyn Fn() + Sync)>,
+) -> Result<DiagnoseOutcome> {
+    outputs.guard()?;
+    let study = Study::open(options, record)?;
+    let diagnosis =
+        diagnose::diagnose(study.model.as_ref(), &study.data, &study.options, progress)?;
+    if let Some(dir) = outputs.report {
+        let given = study.compare(study.model.as_ref(), 0.0)?;
+        report::diagnose_page(dir, &study, &diagnosis, &given, outputs.force)?;
+    }
+    Ok(DiagnoseOutcome {
+        rig: study.model.rig(),
+        source: study.data.source.clone(),
+        effects: study.model.enabled_names(),
+        diagnosis,
+    })
+}
+
+/// What `fit` did.
+pub struct FitReport {
+    pub rig: &'static str,
+    pub source: String,
+    pub added: Vec<&'static str>,
+    pub before: Comparison,
+    pub after: Comparison,
+    pub outcome: FitOutcome,
+}
+
+impl FitReport {
+    pub fn to_json(&self) -> Value {
+        json!({
+            "rig": self.rig,
+            "before": stats_json(&self.before),
+            "after": stats_json(&self.after),
+            "added": self.added,
+            "parameters": params_json(&self.outcome.params),
+            "warnings": self.outcome.warnings,
+            "iterations": self.outcome.iterations,
+            "simulations": self.outcome.simulations,
+        })
+    }
+}
+
+/// `mrpedal fit --add EFFECT`: switch the effects on and fit every parameter of the model.
+pub fn fit(
+    options: &ModelOptions,
+    record: &Path,
+    add: &[String],
+    outputs: &Outputs,
+    progress: Option<&(dyn Fn() + Sync)>,
+) -> Result<FitReport> {
+    outputs.guard()?;
+    let study = Study::open(options, record)?;
+    let mut model = study.model.clone();
+    let mut added = Vec::new();
+    for name in add
+        .iter()
+        .flat_map(|a| a.split(','))
+        .map(str::trim)
+        .filter(|s| !s.is_empty())
+    {
+        let effect = model
+            .effect(name)
+            .map_err(|e| MeasurementError::option("--add", e.to_string()))?;
+        model.set_enabled(effect, true);
+        added.push(model.effect_name(effect));
+    }
+    let before = study.compare(study.model.as_ref(), 0.0)?;
+    let problem = Problem {
+        data: &study.data,
+        drive: study.options.drive,
+        params: model.fitted_parameters(),
+        force_offset: study.options.force_offset,
+        weights: Weights::estimate(&study.data, model.as_ref()),
+        max_iterations: study.options.max_iterations,
+    };
+    let (fitted, outcome) = fit::fit(model.as_ref(), &problem, progress)?;
+    let offset = outcome
+        .params
+        .iter()
+        .find(|p| p.name == fit::FORCE_OFFSET)
+        .map_or(0.0, |p| p.value);
+    let after = study.compare(fitted.as_ref(), offset)?;
+    let comment = format!(
+        "mrpedal fit {} --add {}",
+        study.data.source,
+        added.join(",")
+    );
+    outputs.write_params(fitted.as_ref(), comment)?;
+    if let Some(dir) = outputs.report {
+        let fitted = [
+            ("Before", study.model.as_ref(), &before),
+            ("After", fitted.as_ref(), &after),
+        ];
+        report::fit_page(dir, &study, &fitted, outputs.force)?;
+    }
+    Ok(FitReport {
+        rig: study.model.rig(),
+        source: study.data.source.clone(),
+        added,
+        before,
+        after,
+        outcome,
+    })
+}
+
+/// What `calibrate` did.
+pub struct CalibrateOutcome {
+    pub rig: &'static str,
+    pub source: String,
+    pub calibration: Calibration,
+    /// Round 0 (the start, its core fitted) and the last round on the fitted data.
+    pub before: Comparison,
+    pub after: Comparison,
+    /// The calibrated model on the validation data.
+    pub validation: Option<Comparison>,
+}
+
+impl CalibrateOutcome {
+    pub fn to_json(&self) -> Value {
+        let c = &self.calibration;
+        let rounds: Vec<Value> = c
+            .rounds
+            .iter()
+            .map(|r| {
+                json!({
+                    "round": r.round, "added": r.added, "why": r.why,
+                    "mae_force": r.mae_force, "rmse_force": r.rmse_force,
+                    "validation_mae_force": r.validation_mae_force,
+                    "validation_rmse_force": r.validation_rmse_force,
+                })
+            })
+            .collect();
+        let last = c
+            .rounds
+            .last()
+            .map(|r| r.parameters.as_slice())
+            .unwrap_or(&[]);
+        json!({
+            "rig": self.rig,
+            "before": stats_json(&self.before),
+            "after": stats_json(&self.after),
+            "added": c.added,
+            "parameters": params_json(last),
+            "rounds": rounds,
+            "validation": self.validation.as_ref().map(|v| json!({"mae_force": v.force.mae, "rmse_force": v.force.rmse})),
+            "remaining": c.final_diagnosis.summary,
+            "summary": c.final_diagnosis.summary,
+        })
+    }
+}
+
+/// `mrpedal calibrate`: the loop until nothing significant is left, checked
+/// on `--validate` or `--holdout` data it never fits.
+pub fn calibrate(
+    options: &ModelOptions,
+    record: &Path,
+    check: &ValidationOptions,
+    max_rounds: usize,
+    outputs: &Outputs,
+    progress: Option<&(dyn Fn() + Sync)>,
+    on_round: impl FnMut(&Round),
+) -> Result<CalibrateOutcome> {
+    outputs.guard()?;
+    let mut study = Study::open(options, record)?;
+    let validation = study.validation(check)?;
+    let calibration = calibration_loop(
+        study.model.as_ref(),
+        &study.data,
+        validation.as_ref(),
+        &study.options,
+        max_rounds,
+        progress,
+        on_round,
+    )?;
+    let first = &calibration.rounds[0];
+    let before = study.compare(first.model.as_ref(), first.offset)?;
+    let after = study.compare(calibration.model.as_ref(), calibration.offset)?;
+    let checked = match &validation {
+        Some(v) => Some(diagnose::compare(
+            calibration.model.as_ref(),
+            v,
+            study.options.drive,
+            calibration.offset,
+        )?),
+        None => None,
+    };
+    let comment = format!(
+        "mrpedal calibrate {} --rig {}: added {}",
+        study.data.source,
+        study.model.rig(),
+        calibration.added.join(",")
+    );
+    outputs.write_params(calibration.model.as_ref(), comment)?;
+    if let Some(dir) = outputs.report {
+        let shown = validation.as_ref().zip(checked.as_ref());
+        report::calibrate_page(
+            dir,
+            &study,
+            &calibration,
+            [&before, &after],
+            shown,
+            outputs.force,
+        )?;
+    }
+    Ok(CalibrateOutcome {
+        rig: study.model.rig(),
+        source: study.data.source.clone(),
+        calibration,
+        before,
+        after,
+        validation: checked,
+    })
+}
