@@ -10,7 +10,7 @@ use std::path::PathBuf;
 
 use mrpedal::measurement::calibrate::calibrate;
 use mrpedal::measurement::data::{ReadOptions, read_csv};
-use mrpedal::measurement::diagnose::Options;
+use mrpedal::measurement::diagnose::{Options, Validation};
 use mrpedal::measurement::rigs::damper::{CommandUnit, DamperRigModel};
 use mrpedal::measurement::{Drive, ModelUnderTest};
 
@@ -56,7 +56,9 @@ fn calibrate_on_dyke_adds_lag_and_hysteresis_and_the_error_falls() {
     let record = read_csv(&path, &read).unwrap();
     let split = record.len() * 4 / 5;
     let fit_part = record.slice(0..split);
-    let held_out = record.slice(split..record.len());
+    // The model runs over the whole record (its state right where the held-out part
+    // starts); only the last 20 % are scored.
+    let held_out = Validation::tail(record.clone(), split);
     let options = Options {
         drive: Drive::OpenLoop,
         ..Options::default()
@@ -112,12 +114,35 @@ fn calibrate_on_dyke_adds_lag_and_hysteresis_and_the_error_falls() {
     assert!(elapsed < 60.0, "calibrate took {elapsed:.1} s");
 }
 
+const MAPPING: [&str; 14] = [
+    "--column",
+    "time=t",
+    "--column",
+    "displacement=D",
+    "--column",
+    "velocity=V",
+    "--column",
+    "command=Y",
+    "--column",
+    "force=F",
+    "--unit",
+    "displacement=cm",
+    "--unit",
+    "velocity=cm/s",
+];
+
 #[test]
 fn calibrate_cli_prints_the_rounds_as_json() {
     let Some(path) = data_file() else { return };
+    let tmp = tempfile::tempdir().unwrap();
+    let (report, params) = (tmp.path().join("report"), tmp.path().join("damper.json"));
     let out = std::process::Command::new(env!("CARGO_BIN_EXE_mrpedal"))
         .arg("calibrate")
         .arg(&path)
+        .arg("--report")
+        .arg(&report)
+        .arg("--out")
+        .arg(&params)
         .args([
             "--rig",
             "damper",
@@ -127,16 +152,7 @@ fn calibrate_cli_prints_the_rounds_as_json() {
             "0.2",
             "--json",
         ])
-        .args([
-            "--column",
-            "time=t",
-            "--column",
-            "displacement=D",
-            "--column",
-            "velocity=V",
-        ])
-        .args(["--column", "command=Y", "--column", "force=F"])
-        .args(["--unit", "displacement=cm", "--unit", "velocity=cm/s"])
+        .args(MAPPING)
         .output()
         .unwrap();
     assert!(
@@ -153,4 +169,38 @@ fn calibrate_cli_prints_the_rounds_as_json() {
     assert!(v["before"]["rmse_force"].as_f64() > v["after"]["rmse_force"].as_f64());
     assert!(v["validation"]["rmse_force"].as_f64().unwrap() < 120.0);
     assert!(v["added"].as_array().unwrap().len() >= 2);
+    assert_eq!(v["rig"], "damper");
+    assert!(v["parameters"]["command_lag"]["value"].is_f64());
+    // The same report as the pedal's: rounds, each round's loops, before, after, validation.
+    for file in [
+        "index.md",
+        "rounds.svg",
+        "round0_loops.svg",
+        "after_force.svg",
+        "validation_force.svg",
+    ] {
+        assert!(report.join(file).exists(), "{file} missing");
+    }
+
+    // The parameter file starts compare where calibrate ended: the same error on the held-out part.
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_mrpedal"))
+        .arg("compare")
+        .arg(&path)
+        .args(["--rig", "damper", "--json", "--params"])
+        .arg(&params)
+        .args(MAPPING)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let c: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let whole = c["rmse_force"].as_f64().unwrap();
+    assert!(
+        whole < v["before"]["rmse_force"].as_f64().unwrap(),
+        "{whole}"
+    );
+    assert_eq!(c["drive"], "open-loop");
 }

@@ -1,6 +1,6 @@
 //! The measurement subcommands from the outside: bad input gives a clear
 //! error naming file, line and column (never a panic), outputs are never
-//! replaced without --force, and the --json shapes of issue 4.
+//! replaced without --force, the --json shapes, and one set of options for every rig.
 
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -207,4 +207,81 @@ fn workflow_json_shapes_and_no_overwrite_without_force() {
     assert!(d.join("rep/index.md").exists() && d.join("rep/rounds.svg").exists());
     let o = mrpedal(&args, d);
     assert_clean_error(&o, &["rep", "--force"]);
+}
+
+#[test]
+fn pedal_holdout_and_rig_options() {
+    let tmp = tempfile::tempdir().unwrap();
+    let d = tmp.path();
+    let o = mrpedal(
+        &[
+            "synth",
+            "--scenario",
+            "intermittent",
+            "--hidden",
+            "friction",
+            "--effect-param",
+            "friction.force=20",
+            "--out",
+            "d.csv",
+        ],
+        d,
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let model = ["--effects", "spring,viscous,coil_lag,hysteresis,inertia"];
+    // --holdout works for the pedal as for the damper: the end of the record is only compared with.
+    let mut args = vec![
+        "calibrate",
+        "d.csv",
+        "--holdout",
+        "0.3",
+        "--json",
+        "--max-rounds",
+        "1",
+    ];
+    args.extend(model);
+    let o = mrpedal(&args, d);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(v["rig"], "pedal");
+    assert_eq!(v["added"][0], "friction");
+    for r in v["rounds"].as_array().unwrap() {
+        assert!(r["validation_rmse_force"].is_f64(), "{r}");
+    }
+    let (held, fitted) = (
+        v["validation"]["rmse_force"].as_f64().unwrap(),
+        v["after"]["rmse_force"].as_f64().unwrap(),
+    );
+    assert!(
+        held < 2.0 * fitted,
+        "held-out {held} against fitted {fitted}"
+    );
+
+    for (extra, must) in [
+        (
+            vec!["--holdout", "0.3", "--validate", "d.csv"],
+            vec!["--holdout", "exclude"],
+        ),
+        (vec!["--holdout", "1.5"], vec!["--holdout 1.5", "between"]),
+        (
+            vec!["--rig", "damper", "--controller", "pid"],
+            vec!["--controller", "pedal"],
+        ),
+        (
+            vec!["--command-unit", "V"],
+            vec!["--command-unit", "damper"],
+        ),
+        (vec!["--rig", "bench"], vec!["bench", "pedal", "damper"]),
+        (
+            vec!["--effects", "spring,flux"],
+            vec!["--effects", "flux", "coil_lag"],
+        ),
+    ] {
+        let mut args = vec!["calibrate", "d.csv"];
+        args.extend(extra);
+        assert_clean_error(&mrpedal(&args, d), &must);
+    }
+    // A damper record is read with the damper's columns.
+    let o = mrpedal(&["compare", "d.csv", "--rig", "damper"], d);
+    assert_clean_error(&o, &["d.csv", "displacement", "--column"]);
 }

@@ -5,7 +5,7 @@
 use serde::Serialize;
 
 use super::data::Measurement;
-use super::diagnose::{Diagnosis, Options, compare, diagnose, diagnose_from, refit};
+use super::diagnose::{Diagnosis, Options, Validation, compare, diagnose, diagnose_from, refit};
 use super::error::Result;
 use super::fit::{self, FitOutcome, FittedParam};
 use super::model::{EffectId, ModelUnderTest};
@@ -59,7 +59,7 @@ struct Pick {
 /// What every round of one calibration shares.
 struct Loop<'a> {
     data: &'a Measurement,
-    validation: Option<&'a Measurement>,
+    validation: Option<&'a Validation>,
     options: &'a Options,
     progress: Option<&'a (dyn Fn() + Sync)>,
 }
@@ -104,7 +104,7 @@ impl Loop<'_> {
         let offset = offset_of(&parameters);
         let c = compare(model.as_ref(), self.data, self.options.drive, offset)?;
         let v = match self.validation {
-            Some(v) => Some(compare(model.as_ref(), v, self.options.drive, offset)?),
+            Some(v) => Some(v.compare(model.as_ref(), self.options.drive, offset)?),
             None => None,
         };
         let added = (!effects.is_empty()).then(|| {
@@ -181,7 +181,7 @@ impl Loop<'_> {
 pub fn calibrate(
     model: &dyn ModelUnderTest,
     data: &Measurement,
-    validation: Option<&Measurement>,
+    validation: Option<&Validation>,
     options: &Options,
     max_rounds: usize,
     progress: Option<&(dyn Fn() + Sync)>,

@@ -12,7 +12,7 @@ use serde::Serialize;
 use super::data::Measurement;
 use super::error::{MeasurementError, Result};
 use super::fit::{self, FitOutcome, FittedParam, Problem, Weights};
-use super::model::{Drive, EffectId, ModelUnderTest, RegimeFamily};
+use super::model::{Drive, EffectId, ModelUnderTest, Prediction, RegimeFamily};
 use super::regimes::{ErrorStats, RegimeError, Window, breakdown, worst_windows};
 
 /// Options shared by compare, diagnose, fit and calibrate.
@@ -78,6 +78,17 @@ pub fn compare(
     force_offset: f64,
 ) -> Result<Comparison> {
     let prediction = model.simulate(data, drive)?;
+    comparison(model, data, prediction, drive, force_offset)
+}
+
+/// The error of a prediction of `data`.
+fn comparison(
+    model: &dyn ModelUnderTest,
+    data: &Measurement,
+    prediction: Prediction,
+    drive: Drive,
+    force_offset: f64,
+) -> Result<Comparison> {
     let channels = model.channels();
     let measured = data.require(channels.force)?;
     let force_model: Vec<f64> = prediction.force.iter().map(|f| f + force_offset).collect();
@@ -112,6 +123,56 @@ pub fn compare(
         force_residual: residual,
         families,
     })
+}
+
+/// Data the model is checked on and never fitted to: another record, or the
+/// end of the fitted one. The model runs over the whole record, so its state
+/// is right where the scored part starts (the end of a pedal record starts
+/// mid-press, with the controller and the hysteresis wound up).
+#[derive(Clone, Debug)]
+pub struct Validation {
+    /// What the model runs over.
+    pub data: Measurement,
+    /// The first scored sample.
+    pub from: usize,
+    /// The scored part, `data[from..]`.
+    pub scored: Measurement,
+}
+
+impl Validation {
+    /// All of `data` scored.
+    pub fn whole(data: Measurement) -> Self {
+        Self {
+            scored: data.clone(),
+            data,
+            from: 0,
+        }
+    }
+
+    /// `data` from sample `from` on scored; the source says which part.
+    pub fn tail(data: Measurement, from: usize) -> Self {
+        let mut scored = data.slice(from.min(data.len())..data.len());
+        let share = 100.0 * scored.len() as f64 / data.len().max(1) as f64;
+        scored.source = format!("{} (last {share:.0} %)", data.source);
+        Self { data, from, scored }
+    }
+
+    /// The model's error on the scored part.
+    pub fn compare(
+        &self,
+        model: &dyn ModelUnderTest,
+        drive: Drive,
+        force_offset: f64,
+    ) -> Result<Comparison> {
+        let mut prediction = model.simulate(&self.data, drive)?;
+        prediction
+            .force
+            .drain(..self.from.min(prediction.force.len()));
+        if let Some(c) = &mut prediction.current {
+            c.drain(..self.from.min(c.len()));
+        }
+        comparison(model, &self.scored, prediction, drive, force_offset)
+    }
 }
 
 /// The verdict on one switched-off effect.

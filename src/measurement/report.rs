@@ -6,7 +6,7 @@ use std::path::Path;
 
 use super::calibrate::{Calibration, Round};
 use super::data::{self, Measurement};
-use super::diagnose::{Comparison, Diagnosis};
+use super::diagnose::{Comparison, Diagnosis, Validation};
 use super::error::{MeasurementError, Result};
 use super::model::{Drive, ModelUnderTest, RegimeFamily};
 use super::workflow::Study;
@@ -24,21 +24,29 @@ fn decimated(x: &[f64], y: &[f64]) -> Vec<(f64, f64)> {
         .collect()
 }
 
-/// One chart in its own file.
-fn chart(
-    dir: &Path,
-    file: &str,
-    title: &str,
-    axes: (&str, &str),
+/// One chart of a page, in its own file.
+struct Chart {
+    /// File stem and image name.
+    name: &'static str,
+    title: String,
+    axes: (&'static str, &'static str),
     series: Vec<Series>,
-) -> Result<()> {
-    let panel = Panel {
-        title,
-        x_label: axes.0,
-        y_label: axes.1,
-        series,
-    };
-    Ok(write_svg(&dir.join(file), &[panel])?)
+}
+
+impl Chart {
+    fn new(
+        name: &'static str,
+        title: &str,
+        axes: (&'static str, &'static str),
+        series: Vec<Series>,
+    ) -> Self {
+        Self {
+            name,
+            title: title.to_string(),
+            axes,
+            series,
+        }
+    }
 }
 
 /// Measured and model against the same x.
@@ -82,30 +90,45 @@ pub fn comparison_plots(
     cmp: &Comparison,
 ) -> Result<String> {
     std::fs::create_dir_all(dir).map_err(|e| MeasurementError::io(dir, e))?;
+    let mut charts = time_charts(model, data, cmp)?;
+    charts.extend(motion_charts(model, data, cmp)?);
+    let mut md = String::new();
+    for c in charts {
+        let file = format!("{prefix}{}.svg", c.name);
+        let panel = Panel {
+            title: &c.title,
+            x_label: c.axes.0,
+            y_label: c.axes.1,
+            series: c.series,
+        };
+        write_svg(&dir.join(&file), &[panel])?;
+        let _ = writeln!(md, "![{}]({file})\n", c.name);
+    }
+    Ok(md)
+}
+
+/// Force, current (if predicted) and the residual over the regimes, against time.
+fn time_charts(
+    model: &dyn ModelUnderTest,
+    data: &Measurement,
+    cmp: &Comparison,
+) -> Result<Vec<Chart>> {
     let channels = model.channels();
     let t = &data.time;
     let f = data.require(channels.force)?;
-    let mut shown = vec!["force"];
-    let file = |name: &str| format!("{prefix}{name}.svg");
-    let time_force = ("time (s)", "force (N)");
-    let series = measured_and_model(t, f, &cmp.force_model, false);
-    chart(
-        dir,
-        &file("force"),
+    let mut charts = vec![Chart::new(
+        "force",
         "Force: measured and model",
-        time_force,
-        series,
-    )?;
+        ("time (s)", "force (N)"),
+        measured_and_model(t, f, &cmp.force_model, false),
+    )];
     if let (Some(cm), Some(cy)) = (&cmp.current_model, data.channel(channels.command)) {
-        let series = measured_and_model(t, cy, cm, false);
-        chart(
-            dir,
-            &file("current"),
+        charts.push(Chart::new(
+            "current",
             "Coil current: measured and model",
             ("time (s)", "current (A)"),
-            series,
-        )?;
-        shown.push("current");
+            measured_and_model(t, cy, cm, false),
+        ));
     }
     let phase = cmp.families.first();
     let mut series = phase.map(|p| bands(t, p)).unwrap_or_default();
@@ -114,60 +137,54 @@ pub fn comparison_plots(
         "Force residual (model - measured), regimes: {}",
         phase.map(|p| p.name.as_str()).unwrap_or("")
     );
-    chart(
-        dir,
-        &file("residual"),
+    charts.push(Chart::new(
+        "residual",
         &title,
         ("time (s)", "residual (N)"),
         series,
-    )?;
-    shown.push("residual");
-    if let Some(s) = data.channel(channels.displacement) {
-        let v = model.velocity(data);
-        let residual = &cmp.force_residual;
-        let by_x = ("displacement (m)", "force (N)");
-        let by_v = ("velocity (m/s)", "force (N)");
-        chart(
-            dir,
-            &file("loop"),
+    ));
+    Ok(charts)
+}
+
+/// Force and residual against displacement and velocity, if the record has the motion.
+fn motion_charts(
+    model: &dyn ModelUnderTest,
+    data: &Measurement,
+    cmp: &Comparison,
+) -> Result<Vec<Chart>> {
+    let channels = model.channels();
+    let Some(s) = data.channel(channels.displacement) else {
+        return Ok(Vec::new());
+    };
+    let f = data.require(channels.force)?;
+    let v = model.velocity(data);
+    let dots = |x: &[f64]| vec![Series::dots("residual", decimated(x, &cmp.force_residual))];
+    Ok(vec![
+        Chart::new(
+            "loop",
             "Force against displacement",
-            by_x,
+            ("displacement (m)", "force (N)"),
             measured_and_model(s, f, &cmp.force_model, false),
-        )?;
-        chart(
-            dir,
-            &file("force_velocity"),
+        ),
+        Chart::new(
+            "force_velocity",
             "Force against velocity",
-            by_v,
+            ("velocity (m/s)", "force (N)"),
             measured_and_model(&v, f, &cmp.force_model, true),
-        )?;
-        let dots = |x: &[f64]| vec![Series::dots("residual", decimated(x, residual))];
-        chart(
-            dir,
-            &file("residual_vs_displacement"),
+        ),
+        Chart::new(
+            "residual_vs_displacement",
             "Residual against displacement",
             ("displacement (m)", "residual (N)"),
             dots(s),
-        )?;
-        chart(
-            dir,
-            &file("residual_vs_velocity"),
+        ),
+        Chart::new(
+            "residual_vs_velocity",
             "Residual against velocity",
             ("velocity (m/s)", "residual (N)"),
             dots(&v),
-        )?;
-        shown.extend([
-            "loop",
-            "force_velocity",
-            "residual_vs_displacement",
-            "residual_vs_velocity",
-        ]);
-    }
-    let mut md = String::new();
-    for name in shown {
-        let _ = writeln!(md, "![{name}]({})\n", file(name));
-    }
-    Ok(md)
+        ),
+    ])
 }
 
 /// A comparison's table and plots under a heading.
@@ -257,11 +274,19 @@ pub fn calibrate_page(
     study: &Study,
     c: &Calibration,
     [before, after]: [&Comparison; 2],
-    validation: Option<(&Measurement, &Comparison)>,
+    validation: Option<(&Validation, &Comparison)>,
     force: bool,
 ) -> Result<()> {
     let mut body = rounds_plot(dir, &c.rounds)?;
-    let shown = validation.map_or(&study.data, |(v, _)| v);
+    // The loops show the validation data if there is any: what the fit never saw.
+    let fitted;
+    let shown = match validation {
+        Some((v, _)) => v,
+        None => {
+            fitted = Validation::whole(study.data.clone());
+            &fitted
+        }
+    };
     body.push_str(&round_loops(
         dir,
         &c.rounds,
@@ -292,7 +317,7 @@ pub fn calibrate_page(
             "Validation",
             "validation_",
             c.model.as_ref(),
-            v,
+            &v.scored,
             cmp,
         )?);
     }
@@ -307,30 +332,32 @@ pub fn calibrate_page(
 }
 
 /// Force against velocity and against displacement, measured and each
-/// round's model, over `window` s in the middle of `shown` (all of it if `None`).
-/// The model runs over the whole record, so its state is right where the window starts.
+/// round's model, over `window` s in the middle of the scored part of
+/// `shown` (all of it if `None`). The model runs over the whole record, so
+/// its state is right where the window starts.
 fn round_loops(
     dir: &Path,
     rounds: &[Round],
-    shown: &Measurement,
+    shown: &Validation,
     drive: Drive,
     window: Option<f64>,
 ) -> Result<String> {
+    let (data, end) = (&shown.data, shown.data.len());
     let range = match window {
         Some(w) => {
-            let mid = shown.len() / 2;
-            let span = shown.time[mid..]
+            let mid = shown.from + (end - shown.from) / 2;
+            let span = data.time[mid..]
                 .iter()
-                .take_while(|&&t| t - shown.time[mid] < w)
+                .take_while(|&&t| t - data.time[mid] < w)
                 .count();
-            mid..(mid + span.max(2)).min(shown.len())
+            mid..(mid + span.max(2)).min(end)
         }
-        None => 0..shown.len(),
+        None => shown.from..end,
     };
-    let part = shown.slice(range.clone());
+    let part = data.slice(range.clone());
     let mut md = format!(
         "\n## Force loops by round\n\nMeasured and model on `{}`, {:.2}–{:.2} s.\n\n",
-        shown.source,
+        shown.scored.source,
         part.time[0],
         part.time[part.len() - 1]
     );
@@ -342,7 +369,7 @@ fn round_loops(
             part.require(channels.force)?,
         );
         let v = model.velocity(&part);
-        let predicted: Vec<f64> = model.simulate(shown, drive)?.force[range.clone()]
+        let predicted: Vec<f64> = model.simulate(data, drive)?.force[range.clone()]
             .iter()
             .map(|p| p + round.offset)
             .collect();

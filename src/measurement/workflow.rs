@@ -8,7 +8,7 @@ use serde_json::{Value, json};
 
 use super::calibrate::{Calibration, Round, calibrate as calibration_loop};
 use super::data::{self, Measurement, ReadOptions};
-use super::diagnose::{self, Comparison, Diagnosis, Options};
+use super::diagnose::{self, Comparison, Diagnosis, Options, Validation};
 use super::error::{MeasurementError, Result};
 use super::fit::{self, FitOutcome, FittedParam, Problem, Weights};
 use super::model::{Drive, ModelUnderTest};
@@ -159,18 +159,19 @@ impl Study {
         })
     }
 
-    /// The record to validate on, taking a held-out end off this one's data.
-    fn validation(&mut self, options: &ValidationOptions) -> Result<Option<Measurement>> {
+    /// The record to validate on; a held-out end is taken off the fitted data.
+    fn validation(&mut self, options: &ValidationOptions) -> Result<Option<Validation>> {
         match (&options.validate, options.holdout) {
             (Some(_), Some(_)) => Err(MeasurementError::option(
                 "--validate and --holdout",
                 "they exclude each other; pass one",
             )),
-            (Some(path), None) => Ok(Some(data::read_csv(path, &self.read)?)),
+            (Some(path), None) => Ok(Some(Validation::whole(data::read_csv(path, &self.read)?))),
             (None, Some(fraction)) => {
-                let (fitted, held) = hold_out(&self.data, fraction)?;
-                self.data = fitted;
-                Ok(Some(held))
+                let cut = hold_out(&self.data, fraction)?;
+                let whole = std::mem::replace(&mut self.data, Measurement::default());
+                self.data = whole.slice(0..cut);
+                Ok(Some(Validation::tail(whole, cut)))
             }
             (None, None) => Ok(None),
         }
@@ -200,8 +201,8 @@ fn switch_exactly(model: &mut dyn ModelUnderTest, list: &str) -> Result<()> {
     Ok(())
 }
 
-/// The record less its last `fraction`, and that last part.
-fn hold_out(data: &Measurement, fraction: f64) -> Result<(Measurement, Measurement)> {
+/// Where the last `fraction` of the record starts.
+fn hold_out(data: &Measurement, fraction: f64) -> Result<usize> {
     let option = || format!("--holdout {fraction}");
     if !(fraction > 0.0 && fraction < 0.9) {
         return Err(MeasurementError::option(
@@ -219,9 +220,7 @@ fn hold_out(data: &Measurement, fraction: f64) -> Result<(Measurement, Measureme
             ),
         ));
     }
-    let mut held = data.slice(cut..data.len());
-    held.source = format!("{} (last {:.0} %)", data.source, 100.0 * fraction);
-    Ok((data.slice(0..cut), held))
+    Ok(cut)
 }
 
 fn stats_json(c: &Comparison) -> Value {
@@ -486,9 +485,8 @@ pub fn calibrate(
     let before = study.compare(first.model.as_ref(), first.offset)?;
     let after = study.compare(calibration.model.as_ref(), calibration.offset)?;
     let checked = match &validation {
-        Some(v) => Some(diagnose::compare(
+        Some(v) => Some(v.compare(
             calibration.model.as_ref(),
-            v,
             study.options.drive,
             calibration.offset,
         )?),

@@ -9,15 +9,17 @@ use super::error::{MeasurementError, Result};
 use super::model::ModelUnderTest;
 use super::workflow::ModelOptions;
 
+/// Makes a rig's model from the options (refusing the options of other rigs);
+/// `record`, once read, may complete it from its metadata.
+pub type Build = fn(&ModelOptions, Option<&Measurement>) -> Result<Box<dyn ModelUnderTest>>;
+
 /// A rig of this build: its name, and how the model options make its model.
 pub struct RigEntry {
     /// `--rig NAME`.
     pub name: &'static str,
     /// One line for listings.
     pub description: &'static str,
-    /// The model the options describe (refusing the options of other rigs);
-    /// `record`, once read, may complete it from its metadata.
-    pub build: fn(&ModelOptions, Option<&Measurement>) -> Result<Box<dyn ModelUnderTest>>,
+    pub build: Build,
 }
 
 /// Declares each rig's module and lists it, in one line per rig.
