@@ -169,7 +169,7 @@ impl Study {
             (Some(path), None) => Ok(Some(Validation::whole(data::read_csv(path, &self.read)?))),
             (None, Some(fraction)) => {
                 let cut = hold_out(&self.data, fraction)?;
-                let whole = std::mem::replace(&mut self.data, Measurement::default());
+                let whole = std::mem::take(&mut self.data);
                 self.data = whole.slice(0..cut);
                 Ok(Some(Validation::tail(whole, cut)))
             }
