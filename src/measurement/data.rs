@@ -1,4 +1,4 @@
-//! Measurement files (MODEL.md §10): CSV with one header row, SI units,
+//! Measurement files (docs/model.md §10): CSV with one header row, SI units,
 //! `#` comment lines and `# key: value` metadata; columns mapped from other
 //! rigs' names and units; non-uniform sampling allowed.
 //!

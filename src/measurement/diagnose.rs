@@ -1,7 +1,7 @@
 //! Compare, diagnose, calibrate: the generic workflow on any [`ModelUnderTest`].
 //!
 //! A candidate effect is scored by refitting the model with it switched on
-//! *jointly* with the parameters already in the model (MODEL.md §9: a
+//! *jointly* with the parameters already in the model (docs/model.md §9: a
 //! signature regressed alone misses collinear effects), against the same
 //! refit without it. Significance is a χ² test on the cost drop with the
 //! residual's correlation time taken into account (colored noise such as a

@@ -5,7 +5,7 @@
 //!
 //! The machine imposes displacement and velocity; the force is measured at
 //! the damper, in both directions; the command is a coil current or a driver
-//! voltage. The simplest model is Bingham's (MODEL.md §2 at the rod): a yield
+//! voltage. The simplest model is Bingham's (docs/model.md §2 at the rod): a yield
 //! force rising with the command times the sign of the velocity, plus a
 //! viscous term rising with the command,
 //!

@@ -22,7 +22,7 @@ use crate::system::{CoilDrive, PedalSystem};
 /// The pedal in the rig list.
 pub const RIG: RigEntry = RigEntry {
     name: "pedal",
-    description: "the pedal simulator of the paper (MODEL.md §10 records)",
+    description: "the pedal simulator of the paper (docs/model.md §10 records)",
     build,
 };
 
@@ -63,7 +63,7 @@ pub struct PedalModel {
     pub params: SystemParams,
 }
 
-/// The columns of a pedal record (MODEL.md §10).
+/// The columns of a pedal record (docs/model.md §10).
 pub const PEDAL_COLUMNS: [ColumnDef; 7] = [
     ColumnDef {
         name: "pedal_displacement",
