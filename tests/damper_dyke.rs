@@ -131,36 +131,32 @@ const MAPPING: [&str; 14] = [
     "velocity=cm/s",
 ];
 
+/// Runs `mrpedal` with `--json` and the record's mapping; what it printed.
+fn json_of(mut command: std::process::Command) -> serde_json::Value {
+    let out = command.arg("--json").args(MAPPING).output().unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    serde_json::from_slice(&out.stdout).unwrap()
+}
+
 #[test]
 fn calibrate_cli_prints_the_rounds_as_json() {
     let Some(path) = data_file() else { return };
     let tmp = tempfile::tempdir().unwrap();
     let (report, params) = (tmp.path().join("report"), tmp.path().join("damper.json"));
-    let out = std::process::Command::new(env!("CARGO_BIN_EXE_mrpedal"))
+    let mut calibrate = std::process::Command::new(env!("CARGO_BIN_EXE_mrpedal"));
+    calibrate
         .arg("calibrate")
         .arg(&path)
         .arg("--report")
         .arg(&report)
         .arg("--out")
         .arg(&params)
-        .args([
-            "--rig",
-            "damper",
-            "--command-unit",
-            "V",
-            "--holdout",
-            "0.2",
-            "--json",
-        ])
-        .args(MAPPING)
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+        .args(["--rig", "damper", "--command-unit", "V", "--holdout", "0.2"]);
+    let v = json_of(calibrate);
     let rounds = v["rounds"].as_array().unwrap();
     assert!(rounds.len() >= 3);
     for r in rounds {
@@ -182,25 +178,23 @@ fn calibrate_cli_prints_the_rounds_as_json() {
         assert!(report.join(file).exists(), "{file} missing");
     }
 
-    // The parameter file starts compare where calibrate ended: the same error on the held-out part.
-    let out = std::process::Command::new(env!("CARGO_BIN_EXE_mrpedal"))
+    // The parameter file starts compare where calibrate ended: over the whole record
+    // the error is that of the fitted and the held-out parts.
+    let mut compare = std::process::Command::new(env!("CARGO_BIN_EXE_mrpedal"));
+    compare
         .arg("compare")
         .arg(&path)
-        .args(["--rig", "damper", "--json", "--params"])
-        .arg(&params)
-        .args(MAPPING)
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let c: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+        .args(["--rig", "damper", "--params"])
+        .arg(&params);
+    let c = json_of(compare);
     let whole = c["rmse_force"].as_f64().unwrap();
+    let (fitted, held) = (
+        v["after"]["rmse_force"].as_f64().unwrap(),
+        v["validation"]["rmse_force"].as_f64().unwrap(),
+    );
     assert!(
-        whole < v["before"]["rmse_force"].as_f64().unwrap(),
-        "{whole}"
+        (0.95 * fitted.min(held)..1.05 * fitted.max(held)).contains(&whole),
+        "{whole} against {fitted} fitted, {held} held out"
     );
     assert_eq!(c["drive"], "open-loop");
 }

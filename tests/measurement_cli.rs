@@ -33,6 +33,25 @@ fn assert_clean_error(o: &Output, must: &[&str]) {
     }
 }
 
+/// `d.csv`: a pedal record of `scenario` with a 20 N friction the model will lack.
+fn synth_hidden_friction(dir: &Path, scenario: &str) {
+    let o = mrpedal(
+        &[
+            "synth",
+            "--scenario",
+            scenario,
+            "--hidden",
+            "friction",
+            "--effect-param",
+            "friction.force=20",
+            "--out",
+            "d.csv",
+        ],
+        dir,
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+}
+
 const HEADER: &str = "time,pedal_displacement,pedal_force,coil_current\n";
 
 #[test]
@@ -134,21 +153,7 @@ fn column_and_unit_mapping_and_a_million_rows() {
 fn workflow_json_shapes_and_no_overwrite_without_force() {
     let tmp = tempfile::tempdir().unwrap();
     let d = tmp.path();
-    let o = mrpedal(
-        &[
-            "synth",
-            "--scenario",
-            "ramp-high",
-            "--hidden",
-            "friction",
-            "--effect-param",
-            "friction.force=20",
-            "--out",
-            "d.csv",
-        ],
-        d,
-    );
-    assert!(o.status.success(), "{}", stderr(&o));
+    synth_hidden_friction(d, "ramp-high");
     let before = std::fs::read(d.join("d.csv")).unwrap();
     let o = mrpedal(&["synth", "--scenario", "ramp-low", "--out", "d.csv"], d);
     assert_clean_error(&o, &["d.csv", "--force"]);
@@ -213,21 +218,7 @@ fn workflow_json_shapes_and_no_overwrite_without_force() {
 fn pedal_holdout_and_rig_options() {
     let tmp = tempfile::tempdir().unwrap();
     let d = tmp.path();
-    let o = mrpedal(
-        &[
-            "synth",
-            "--scenario",
-            "intermittent",
-            "--hidden",
-            "friction",
-            "--effect-param",
-            "friction.force=20",
-            "--out",
-            "d.csv",
-        ],
-        d,
-    );
-    assert!(o.status.success(), "{}", stderr(&o));
+    synth_hidden_friction(d, "intermittent");
     let model = ["--effects", "spring,viscous,coil_lag,hysteresis,inertia"];
     // --holdout works for the pedal as for the damper: the end of the record is only compared with.
     let mut args = vec![

@@ -203,7 +203,7 @@ pub fn compare(args: CompareArgs) -> Result<()> {
     println!(
         "{} with effects [{}]",
         c.comparison.source,
-        c.effects.join(", ")
+        c.subject.effects.join(", ")
     );
     print!("{}", report::comparison_table(&c.comparison));
     Ok(())
@@ -225,8 +225,8 @@ pub fn diagnose(args: DiagnoseArgs) -> Result<()> {
     let diagnosis = &d.diagnosis;
     println!(
         "{}: model [{}], force MAE {:.3} N (RMSE {:.3} N); existing parameters refitted: MAE {:.3} N",
-        d.source,
-        d.effects.join(", "),
+        d.subject.source,
+        d.subject.effects.join(", "),
         diagnosis.baseline.mae_force,
         diagnosis.baseline.rmse_force,
         diagnosis.refit.mae_force
@@ -253,7 +253,7 @@ pub fn fit(args: FitArgs) -> Result<()> {
     }
     println!(
         "{}: added [{}]; force MAE {:.3} → {:.3} N, RMSE {:.3} → {:.3} N ({} iterations, {} simulations)",
-        f.source,
+        f.subject.source,
         f.added.join(", "),
         f.before.force.mae,
         f.after.force.mae,

@@ -296,11 +296,7 @@ fn resolve_columns(
             return Err(at.error(None, Some(key), message));
         }
     }
-    let time = ColumnDef {
-        name: "time",
-        quantity: Quantity::Time,
-        required: true,
-    };
+    let time = ColumnDef::required("time", Quantity::Time);
     let mut wanted = Vec::new();
     for def in std::iter::once(time).chain(options.columns.iter().copied()) {
         let mapped = options.rename.get(def.name).map(String::as_str);
@@ -494,21 +490,9 @@ mod tests {
 
     fn cols() -> Vec<ColumnDef> {
         vec![
-            ColumnDef {
-                name: "pedal_displacement",
-                quantity: Quantity::Length,
-                required: true,
-            },
-            ColumnDef {
-                name: "pedal_force",
-                quantity: Quantity::Force,
-                required: true,
-            },
-            ColumnDef {
-                name: "pwm_duty",
-                quantity: Quantity::Ratio,
-                required: false,
-            },
+            ColumnDef::required("pedal_displacement", Quantity::Length),
+            ColumnDef::required("pedal_force", Quantity::Force),
+            ColumnDef::optional("pwm_duty", Quantity::Ratio),
         ]
     }
 

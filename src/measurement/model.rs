@@ -45,6 +45,26 @@ pub struct ColumnDef {
     pub required: bool,
 }
 
+impl ColumnDef {
+    /// A column every record of the rig has.
+    pub const fn required(name: &'static str, quantity: Quantity) -> Self {
+        Self {
+            name,
+            quantity,
+            required: true,
+        }
+    }
+
+    /// A column a record may lack.
+    pub const fn optional(name: &'static str, quantity: Quantity) -> Self {
+        Self {
+            name,
+            quantity,
+            required: false,
+        }
+    }
+}
+
 /// The columns the generic machinery compares and plots.
 #[derive(Clone, Copy, Debug)]
 pub struct Channels {

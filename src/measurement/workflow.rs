@@ -244,10 +244,27 @@ fn params_json(params: &[FittedParam]) -> Value {
     Value::Object(m)
 }
 
+/// What a command ran on: the rig, the record, the effects the model had.
+#[derive(Clone, Debug)]
+pub struct Subject {
+    pub rig: &'static str,
+    pub source: String,
+    pub effects: Vec<&'static str>,
+}
+
+impl Study {
+    fn subject(&self) -> Subject {
+        Subject {
+            rig: self.model.rig(),
+            source: self.data.source.clone(),
+            effects: self.model.enabled_names(),
+        }
+    }
+}
+
 /// What `compare` found.
 pub struct CompareOutcome {
-    pub rig: &'static str,
-    pub effects: Vec<&'static str>,
+    pub subject: Subject,
     pub comparison: Comparison,
 }
 
@@ -255,7 +272,7 @@ impl CompareOutcome {
     pub fn to_json(&self) -> Value {
         let c = &self.comparison;
         json!({
-            "rig": self.rig, "source": c.source, "drive": c.drive, "effects": self.effects,
+            "rig": self.subject.rig, "source": c.source, "drive": c.drive, "effects": self.subject.effects,
             "samples": c.samples,
             "mae_force": c.force.mae, "rmse_force": c.force.rmse, "max_force": c.force.max_abs,
             "current": c.current, "estimated_force_noise": c.estimated_force_noise,
@@ -273,17 +290,14 @@ pub fn compare(options: &ModelOptions, record: &Path, outputs: &Outputs) -> Resu
         report::compare_page(dir, &study, &comparison, outputs.force)?;
     }
     Ok(CompareOutcome {
-        rig: study.model.rig(),
-        effects: study.model.enabled_names(),
+        subject: study.subject(),
         comparison,
     })
 }
 
 /// What `diagnose` found.
 pub struct DiagnoseOutcome {
-    pub rig: &'static str,
-    pub source: String,
-    pub effects: Vec<&'static str>,
+    pub subject: Subject,
     pub diagnosis: Diagnosis,
 }
 
@@ -291,7 +305,7 @@ impl DiagnoseOutcome {
     pub fn to_json(&self) -> Value {
         let d = &self.diagnosis;
         json!({
-            "rig": self.rig,
+            "rig": self.subject.rig,
             "baseline": {"mae_force": d.baseline.mae_force, "rmse_force": d.baseline.rmse_force},
             "refit_existing": {"mae_force": d.refit.mae_force, "rmse_force": d.refit.rmse_force},
             "ranking": d.ranking,
@@ -317,17 +331,14 @@ pub fn diagnose(
         report::diagnose_page(dir, &study, &diagnosis, &given, outputs.force)?;
     }
     Ok(DiagnoseOutcome {
-        rig: study.model.rig(),
-        source: study.data.source.clone(),
-        effects: study.model.enabled_names(),
+        subject: study.subject(),
         diagnosis,
     })
 }
 
 /// What `fit` did.
 pub struct FitReport {
-    pub rig: &'static str,
-    pub source: String,
+    pub subject: Subject,
     pub added: Vec<&'static str>,
     pub before: Comparison,
     pub after: Comparison,
@@ -337,7 +348,7 @@ pub struct FitReport {
 impl FitReport {
     pub fn to_json(&self) -> Value {
         json!({
-            "rig": self.rig,
+            "rig": self.subject.rig,
             "before": stats_json(&self.before),
             "after": stats_json(&self.after),
             "added": self.added,
@@ -403,8 +414,7 @@ pub fn fit(
         report::fit_page(dir, &study, &fitted, outputs.force)?;
     }
     Ok(FitReport {
-        rig: study.model.rig(),
-        source: study.data.source.clone(),
+        subject: study.subject(),
         added,
         before,
         after,
@@ -414,8 +424,7 @@ pub fn fit(
 
 /// What `calibrate` did.
 pub struct CalibrateOutcome {
-    pub rig: &'static str,
-    pub source: String,
+    pub subject: Subject,
     pub calibration: Calibration,
     /// Round 0 (the start, its core fitted) and the last round on the fitted data.
     pub before: Comparison,
@@ -445,7 +454,7 @@ impl CalibrateOutcome {
             .map(|r| r.parameters.as_slice())
             .unwrap_or(&[]);
         json!({
-            "rig": self.rig,
+            "rig": self.subject.rig,
             "before": stats_json(&self.before),
             "after": stats_json(&self.after),
             "added": c.added,
@@ -511,8 +520,7 @@ pub fn calibrate(
         )?;
     }
     Ok(CalibrateOutcome {
-        rig: study.model.rig(),
-        source: study.data.source.clone(),
+        subject: study.subject(),
         calibration,
         before,
         after,

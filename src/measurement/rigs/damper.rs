@@ -339,26 +339,10 @@ static VOLT_PARAMETERS: [ParamInfo; 12] = catalogue(true);
 /// The columns of a damper record; the command's quantity is its unit's.
 fn columns(unit: CommandUnit) -> Vec<ColumnDef> {
     vec![
-        ColumnDef {
-            name: "displacement",
-            quantity: Quantity::Length,
-            required: true,
-        },
-        ColumnDef {
-            name: "force",
-            quantity: Quantity::Force,
-            required: true,
-        },
-        ColumnDef {
-            name: "command",
-            quantity: unit.quantity(),
-            required: true,
-        },
-        ColumnDef {
-            name: "velocity",
-            quantity: Quantity::Velocity,
-            required: false,
-        },
+        ColumnDef::required("displacement", Quantity::Length),
+        ColumnDef::required("force", Quantity::Force),
+        ColumnDef::required("command", unit.quantity()),
+        ColumnDef::optional("velocity", Quantity::Velocity),
     ]
 }
 

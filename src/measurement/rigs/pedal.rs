@@ -65,41 +65,13 @@ pub struct PedalModel {
 
 /// The columns of a pedal record (docs/model.md §10).
 pub const PEDAL_COLUMNS: [ColumnDef; 7] = [
-    ColumnDef {
-        name: "pedal_displacement",
-        quantity: Quantity::Length,
-        required: true,
-    },
-    ColumnDef {
-        name: "pedal_force",
-        quantity: Quantity::Force,
-        required: true,
-    },
-    ColumnDef {
-        name: "coil_current",
-        quantity: Quantity::Current,
-        required: true,
-    },
-    ColumnDef {
-        name: "pedal_velocity",
-        quantity: Quantity::Velocity,
-        required: false,
-    },
-    ColumnDef {
-        name: "pwm_duty",
-        quantity: Quantity::Ratio,
-        required: false,
-    },
-    ColumnDef {
-        name: "brake_torque",
-        quantity: Quantity::Torque,
-        required: false,
-    },
-    ColumnDef {
-        name: "vehicle_speed",
-        quantity: Quantity::Velocity,
-        required: false,
-    },
+    ColumnDef::required("pedal_displacement", Quantity::Length),
+    ColumnDef::required("pedal_force", Quantity::Force),
+    ColumnDef::required("coil_current", Quantity::Current),
+    ColumnDef::optional("pedal_velocity", Quantity::Velocity),
+    ColumnDef::optional("pwm_duty", Quantity::Ratio),
+    ColumnDef::optional("brake_torque", Quantity::Torque),
+    ColumnDef::optional("vehicle_speed", Quantity::Velocity),
 ];
 
 /// The parameters of an effect one record can identify, with their fit
