@@ -101,7 +101,7 @@ pub fn synthesize_scenario(spec: &SynthSpec, sc: &scenario::Scenario) -> Result<
     };
     m.metadata = vec![
         ("generator".into(), "mrpedal synth".into()),
-        ("rig".into(), "pedal".into()),
+        ("rig".into(), super::rigs::pedal::RIG.name.into()),
         ("scenario".into(), spec.scenario.clone()),
         ("controller".into(), spec.controller.name().into()),
         ("model_effects".into(), names(&spec.effects)),

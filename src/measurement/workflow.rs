@@ -19,7 +19,7 @@ use super::rigs;
 #[derive(clap::Args, Clone, Debug)]
 pub struct ModelOptions {
     /// The rig the record comes from.
-    #[arg(long, default_value = "pedal",
+    #[arg(long, default_value = rigs::RIGS[0].name,
           value_parser = clap::builder::PossibleValuesParser::new(rigs::names()))]
     pub rig: String,
     /// Damper rig: unit of the command, `A` (coil current) or `V` (driver voltage); default A.
