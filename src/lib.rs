@@ -13,8 +13,6 @@
 //! and the FMI 2.0 Co-Simulation FMU (module `fmi`) both drive it.
 
 pub mod controller;
-#[cfg(feature = "cli")]
-pub mod damper_rig;
 pub mod effects;
 pub mod experiments;
 pub mod fmi;
@@ -25,9 +23,13 @@ pub mod scenario;
 pub mod sim;
 pub mod system;
 pub mod vehicle;
+pub mod versioned;
 
 #[cfg(feature = "cli")]
 pub mod cli;
 // Needs csv, nalgebra and plotters, which only the `cli` feature brings.
 #[cfg(feature = "cli")]
 pub mod measurement;
+// Needs plotters (the `cli` feature).
+#[cfg(feature = "cli")]
+pub mod plot;

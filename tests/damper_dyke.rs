@@ -1,4 +1,4 @@
-//! Issue 5: the calibrate loop on real measurements of an MR damper
+//! The calibrate loop on real measurements of an MR damper
 //! (Dyke's white-noise tests, `../shared/data/dyke-mr-damper/train.csv`).
 //!
 //! The last 20 % of the record are held out: the loop never sees them, and
@@ -8,9 +8,10 @@
 
 use std::path::PathBuf;
 
-use mrpedal::damper_rig::DamperRigModel;
+use mrpedal::measurement::calibrate::calibrate;
 use mrpedal::measurement::data::{ReadOptions, read_csv};
-use mrpedal::measurement::diagnose::{self, Options};
+use mrpedal::measurement::diagnose::{Options, Validation};
+use mrpedal::measurement::rigs::damper::{CommandUnit, DamperRigModel};
 use mrpedal::measurement::{Drive, ModelUnderTest};
 
 fn data_file() -> Option<PathBuf> {
@@ -34,7 +35,7 @@ fn data_file() -> Option<PathBuf> {
 #[test]
 fn calibrate_on_dyke_adds_lag_and_hysteresis_and_the_error_falls() {
     let Some(path) = data_file() else { return };
-    let model = DamperRigModel::bingham("V").unwrap();
+    let model = DamperRigModel::bingham(CommandUnit::Volt);
     let mut read = ReadOptions::new(model.columns());
     for (k, v) in [
         ("time", "t"),
@@ -55,15 +56,17 @@ fn calibrate_on_dyke_adds_lag_and_hysteresis_and_the_error_falls() {
     let record = read_csv(&path, &read).unwrap();
     let split = record.len() * 4 / 5;
     let fit_part = record.slice(0..split);
-    let held_out = record.slice(split..record.len());
+    // The model runs over the whole record (its state right where the held-out part
+    // starts); only the last 20 % are scored.
+    let held_out = Validation::tail(record.clone(), split);
     let options = Options {
         drive: Drive::OpenLoop,
         ..Options::default()
     };
     let started = std::time::Instant::now();
-    let (bingham, _) = diagnose::refit(&model, &fit_part, &options, None).unwrap();
-    let calibration = diagnose::calibrate(
-        bingham.as_ref(),
+    // Round 0 is Bingham's model, fitted: the loop fits a rig's core parameters first.
+    let calibration = calibrate(
+        &model,
         &fit_part,
         Some(&held_out),
         &options,
@@ -77,7 +80,7 @@ fn calibrate_on_dyke_adds_lag_and_hysteresis_and_the_error_falls() {
         eprintln!(
             "round {}: {:<22} fit RMSE {:7.1} N, held-out RMSE {:7.1} N  ({})",
             r.round,
-            r.added.as_deref().unwrap_or("bingham (fitted)"),
+            r.label(),
             r.rmse_force,
             r.validation_rmse_force.unwrap_or(f64::NAN),
             r.why
@@ -111,39 +114,49 @@ fn calibrate_on_dyke_adds_lag_and_hysteresis_and_the_error_falls() {
     assert!(elapsed < 60.0, "calibrate took {elapsed:.1} s");
 }
 
-#[test]
-fn calibrate_cli_prints_the_rounds_as_json() {
-    let Some(path) = data_file() else { return };
-    let out = std::process::Command::new(env!("CARGO_BIN_EXE_mrpedal"))
-        .arg("calibrate")
-        .arg(&path)
-        .args([
-            "--rig",
-            "damper",
-            "--command-unit",
-            "V",
-            "--holdout",
-            "0.2",
-            "--json",
-        ])
-        .args([
-            "--column",
-            "time=t",
-            "--column",
-            "displacement=D",
-            "--column",
-            "velocity=V",
-        ])
-        .args(["--column", "command=Y", "--column", "force=F"])
-        .args(["--unit", "displacement=cm", "--unit", "velocity=cm/s"])
-        .output()
-        .unwrap();
+const MAPPING: [&str; 14] = [
+    "--column",
+    "time=t",
+    "--column",
+    "displacement=D",
+    "--column",
+    "velocity=V",
+    "--column",
+    "command=Y",
+    "--column",
+    "force=F",
+    "--unit",
+    "displacement=cm",
+    "--unit",
+    "velocity=cm/s",
+];
+
+/// Runs `mrpedal` with `--json` and the record's mapping; what it printed.
+fn json_of(mut command: std::process::Command) -> serde_json::Value {
+    let out = command.arg("--json").args(MAPPING).output().unwrap();
     assert!(
         out.status.success(),
         "{}",
         String::from_utf8_lossy(&out.stderr)
     );
-    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    serde_json::from_slice(&out.stdout).unwrap()
+}
+
+#[test]
+fn calibrate_cli_prints_the_rounds_as_json() {
+    let Some(path) = data_file() else { return };
+    let tmp = tempfile::tempdir().unwrap();
+    let (report, params) = (tmp.path().join("report"), tmp.path().join("damper.json"));
+    let mut calibrate = std::process::Command::new(env!("CARGO_BIN_EXE_mrpedal"));
+    calibrate
+        .arg("calibrate")
+        .arg(&path)
+        .arg("--report")
+        .arg(&report)
+        .arg("--out")
+        .arg(&params)
+        .args(["--rig", "damper", "--command-unit", "V", "--holdout", "0.2"]);
+    let v = json_of(calibrate);
     let rounds = v["rounds"].as_array().unwrap();
     assert!(rounds.len() >= 3);
     for r in rounds {
@@ -152,4 +165,36 @@ fn calibrate_cli_prints_the_rounds_as_json() {
     assert!(v["before"]["rmse_force"].as_f64() > v["after"]["rmse_force"].as_f64());
     assert!(v["validation"]["rmse_force"].as_f64().unwrap() < 120.0);
     assert!(v["added"].as_array().unwrap().len() >= 2);
+    assert_eq!(v["rig"], "damper");
+    assert!(v["parameters"]["command_lag"]["value"].is_f64());
+    // The same report as the pedal's: rounds, each round's loops, before, after, validation.
+    for file in [
+        "index.md",
+        "rounds.svg",
+        "round0_loops.svg",
+        "after_force.svg",
+        "validation_force.svg",
+    ] {
+        assert!(report.join(file).exists(), "{file} missing");
+    }
+
+    // The parameter file starts compare where calibrate ended: over the whole record
+    // the error is that of the fitted and the held-out parts.
+    let mut compare = std::process::Command::new(env!("CARGO_BIN_EXE_mrpedal"));
+    compare
+        .arg("compare")
+        .arg(&path)
+        .args(["--rig", "damper", "--params"])
+        .arg(&params);
+    let c = json_of(compare);
+    let whole = c["rmse_force"].as_f64().unwrap();
+    let (fitted, held) = (
+        v["after"]["rmse_force"].as_f64().unwrap(),
+        v["validation"]["rmse_force"].as_f64().unwrap(),
+    );
+    assert!(
+        (0.95 * fitted.min(held)..1.05 * fitted.max(held)).contains(&whole),
+        "{whole} against {fitted} fitted, {held} held out"
+    );
+    assert_eq!(c["drive"], "open-loop");
 }

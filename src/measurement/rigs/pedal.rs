@@ -1,0 +1,341 @@
+//! The pedal simulator of the paper as a [`ModelUnderTest`]: the record's
+//! pedal displacement drives [`PedalSystem`]; closed loop, the model's own
+//! controller sets the PWM duty; open loop, the measured coil current is imposed.
+
+use std::sync::LazyLock;
+
+use super::RigEntry;
+use crate::controller::ControllerMode;
+use crate::effects::Effect;
+use crate::measurement::data::Measurement;
+use crate::measurement::error::{MeasurementError, Result};
+use crate::measurement::model::{
+    Channels, ColumnDef, Drive, EffectId, EffectInfo, ModelUnderTest, ParamId, ParamInfo,
+    Prediction, Quantity, RegimeFamily,
+};
+use crate::measurement::regimes::{classify, local_line, local_slope};
+use crate::measurement::workflow::ModelOptions;
+use crate::params::registry::{self, Fit, Param};
+use crate::params::{ParameterFile, PlantParams, RigNoise, SystemParams};
+use crate::system::{CoilDrive, PedalSystem};
+
+/// The pedal in the rig list.
+pub const RIG: RigEntry = RigEntry {
+    name: "pedal",
+    description: "the pedal simulator of the paper (docs/model.md §10 records)",
+    build,
+};
+
+/// The model `--params`, `--controller` and the record's `controller` metadata describe.
+fn build(options: &ModelOptions, record: Option<&Measurement>) -> Result<Box<dyn ModelUnderTest>> {
+    if options.command_unit.is_some() {
+        return Err(MeasurementError::option(
+            "--command-unit",
+            "an option of the damper rig; the pedal's command is its coil current",
+        ));
+    }
+    let mut params = match &options.params {
+        Some(path) => ParameterFile::load(path)?,
+        None => SystemParams::default(),
+    };
+    // The controller the rig ran: from the options, else from the record's metadata.
+    let (option, mode) = match (&options.controller, record.and_then(|d| d.meta("controller"))) {
+        (Some(name), _) => ("--controller".to_string(), Some(name.as_str())),
+        (None, Some(name)) => (format!("{}: `# controller:`", record.map(|d| d.source.as_str()).unwrap_or("")), Some(name)),
+        (None, None) => (String::new(), None),
+    };
+    if let Some(name) = mode {
+        params.controller.mode = ControllerMode::from_name(name).ok_or_else(|| {
+            let known: Vec<&str> = ControllerMode::ALL.iter().map(|m| m.name()).collect();
+            MeasurementError::option(
+                option,
+                format!("unknown controller mode `{name}`; known modes: {}", known.join(", ")),
+            )
+        })?;
+    }
+    params.noise = RigNoise::off();
+    Ok(Box::new(PedalModel::new(params)))
+}
+
+/// The pedal simulator with its parameters and effect switches.
+#[derive(Clone, Debug)]
+pub struct PedalModel {
+    pub params: SystemParams,
+}
+
+/// The columns of a pedal record (docs/model.md §10).
+pub const PEDAL_COLUMNS: [ColumnDef; 7] = [
+    ColumnDef::required("pedal_displacement", Quantity::Length),
+    ColumnDef::required("pedal_force", Quantity::Force),
+    ColumnDef::required("coil_current", Quantity::Current),
+    ColumnDef::optional("pedal_velocity", Quantity::Velocity),
+    ColumnDef::optional("pwm_duty", Quantity::Ratio),
+    ColumnDef::optional("brake_torque", Quantity::Torque),
+    ColumnDef::optional("vehicle_speed", Quantity::Velocity),
+];
+
+/// The parameters of an effect one record can identify, with their fit
+/// bounds: those the registry gives fit bounds.
+fn fit_specs(effect: Effect) -> impl Iterator<Item = (&'static Param, Fit)> {
+    registry::effect_parameters(effect).filter_map(|p| Some((p, p.fit()?)))
+}
+
+/// Half width of the local line that smooths the measured current in open loop, s
+/// (short against the 20 ms control period, so the steps stay sharp).
+const OPEN_LOOP_SMOOTHING: f64 = 0.003;
+
+/// Velocity below this counts as holding, m/s.
+const HOLD_VELOCITY: f64 = 2e-3;
+
+/// The pedal's catalogues: effects in [`Effect::ALL`] order, and each
+/// effect's fitted parameters with the registry entry that reaches them.
+struct Catalogue {
+    effects: Vec<EffectInfo>,
+    parameters: Vec<ParamInfo>,
+    accessors: Vec<&'static Param>,
+}
+
+static CATALOGUE: LazyLock<Catalogue> = LazyLock::new(|| {
+    let mut parameters = Vec::new();
+    let mut accessors = Vec::new();
+    let defaults = SystemParams::default();
+    for (k, effect) in Effect::ALL.into_iter().enumerate() {
+        // Only real numbers are fitted: `get` then always has a value.
+        for (p, fit) in fit_specs(effect).filter(|(p, _)| p.get(&defaults).is_some()) {
+            parameters.push(ParamInfo {
+                name: p.path.as_str(),
+                unit: p.unit(),
+                effect: Some(EffectId(k)),
+                transform: fit.transform,
+                scale: fit.scale,
+                lower: fit.lower,
+                upper: fit.upper,
+            });
+            accessors.push(p);
+        }
+    }
+    Catalogue {
+        effects: Effect::ALL
+            .iter()
+            .map(|e| EffectInfo {
+                name: e.name(),
+                description: e.description(),
+            })
+            .collect(),
+        parameters,
+        accessors,
+    }
+});
+
+impl PedalModel {
+    pub fn new(params: SystemParams) -> Self {
+        Self { params }
+    }
+
+    /// The handle of one of the pedal's effects.
+    pub fn effect_id(effect: Effect) -> EffectId {
+        EffectId(Effect::ALL.iter().position(|&e| e == effect).unwrap_or(0))
+    }
+
+    /// Sets a real parameter by its path (`plant.spring.stiffness`, or
+    /// `spring.stiffness`) or FMI name, as `--effect-param` does.
+    pub fn set_by_path(&mut self, path: &str, value: f64) -> Result<()> {
+        let param = registry::find(path)
+            .or_else(|| registry::find(&format!("plant.{path}")))
+            .filter(|p| p.get(&self.params).is_some())
+            .ok_or_else(|| MeasurementError::UnknownParameter {
+                name: path.to_string(),
+                known: Effect::ALL
+                    .iter()
+                    .flat_map(|e| e.parameters())
+                    .map(|p| p.path.as_str())
+                    .collect::<Vec<_>>()
+                    .join(", "),
+            })?;
+        param.set(&mut self.params, value);
+        Ok(())
+    }
+}
+
+impl ModelUnderTest for PedalModel {
+    fn rig(&self) -> &'static str {
+        RIG.name
+    }
+
+    fn columns(&self) -> Vec<ColumnDef> {
+        PEDAL_COLUMNS.to_vec()
+    }
+
+    fn channels(&self) -> Channels {
+        Channels {
+            force: "pedal_force",
+            command: "coil_current",
+            displacement: "pedal_displacement",
+        }
+    }
+
+    fn effects(&self) -> &'static [EffectInfo] {
+        &CATALOGUE.effects
+    }
+
+    fn parameters(&self) -> &'static [ParamInfo] {
+        &CATALOGUE.parameters
+    }
+
+    fn is_enabled(&self, effect: EffectId) -> bool {
+        self.params.plant.effects.get(Effect::ALL[effect.0])
+    }
+
+    fn set_enabled(&mut self, effect: EffectId, on: bool) {
+        self.params.plant.effects.set(Effect::ALL[effect.0], on);
+    }
+
+    fn get(&self, param: ParamId) -> f64 {
+        // The catalogue holds real parameters only (see CATALOGUE).
+        CATALOGUE.accessors[param.0]
+            .get(&self.params)
+            .unwrap_or(f64::NAN)
+    }
+
+    fn set(&mut self, param: ParamId, value: f64) {
+        CATALOGUE.accessors[param.0].set(&mut self.params, value);
+    }
+
+    fn simulate(&self, data: &Measurement, drive: Drive) -> Result<Prediction> {
+        let s = data.require("pedal_displacement")?;
+        let raw_current = data.require("coil_current")?;
+        // Open loop, the measured current drives the plant: sensor noise on it would
+        // otherwise stir the rate-independent hysteresis state at every sample.
+        let smoothed;
+        let measured_current = if drive == Drive::OpenLoop {
+            smoothed = local_line(&data.time, raw_current, OPEN_LOOP_SMOOTHING)
+                .into_iter()
+                .map(|(v, _)| v)
+                .collect::<Vec<f64>>();
+            smoothed.as_slice()
+        } else {
+            raw_current
+        };
+        let t = &data.time;
+        let mut params = self.params;
+        params.noise = RigNoise::off();
+        let mut system = PedalSystem::new(params, t[0])?;
+        let n = t.len();
+        let mut force = Vec::with_capacity(n);
+        let mut current = Vec::with_capacity(n);
+        if drive == Drive::OpenLoop {
+            system.set_coil_drive(CoilDrive::Current(measured_current[0]));
+        }
+        for k in 0..n {
+            system.set_pedal_displacement(s[k]);
+            let out = system.outputs();
+            force.push(out.pedal_force);
+            current.push(out.true_coil_current);
+            if k + 1 < n {
+                if drive == Drive::OpenLoop {
+                    // The measured current at the end of the step holds over it:
+                    // the plant reaches the sample's current at the sample's time.
+                    system.set_coil_drive(CoilDrive::Current(measured_current[k + 1]));
+                }
+                system.do_step(t[k + 1] - t[k]);
+            }
+        }
+        Ok(Prediction {
+            force,
+            current: (drive == Drive::ClosedLoop).then_some(current),
+        })
+    }
+
+    fn velocity(&self, data: &Measurement) -> Vec<f64> {
+        match data.channel("pedal_velocity") {
+            Some(v) => v.to_vec(),
+            None => local_slope(
+                &data.time,
+                data.channel("pedal_displacement").unwrap_or(&[]),
+                0.010,
+            ),
+        }
+    }
+
+    fn regimes(&self, data: &Measurement) -> Vec<RegimeFamily> {
+        let s = data.channel("pedal_displacement").unwrap_or(&[]);
+        let v = self.velocity(data);
+        let i = data.channel("coil_current").unwrap_or(&[]);
+        let di = local_slope(&data.time, i, 0.020);
+        let phase = classify(
+            "phase",
+            &["pressing", "holding", "releasing"],
+            v.iter().map(|&v| {
+                Some(if v > HOLD_VELOCITY {
+                    0
+                } else if v < -HOLD_VELOCITY {
+                    2
+                } else {
+                    1
+                })
+            }),
+        );
+        // The paper's three ramp velocities are 30, 50, 80 mm/s: split between them.
+        let velocity = classify(
+            "velocity",
+            &["low (<40 mm/s)", "medium (40-65 mm/s)", "high (>65 mm/s)"],
+            v.iter().map(|&v| {
+                let a = v.abs();
+                if a <= HOLD_VELOCITY {
+                    None
+                } else if a < 0.040 {
+                    Some(0)
+                } else if a < 0.065 {
+                    Some(1)
+                } else {
+                    Some(2)
+                }
+            }),
+        );
+        let stage = classify(
+            "bpcc_stage",
+            &["OA (0-20 mm)", "AB (20-70 mm)", "BC (70-120 mm)"],
+            s.iter().map(|&s| {
+                Some(if s < 0.020 {
+                    0
+                } else if s < 0.070 {
+                    1
+                } else {
+                    2
+                })
+            }),
+        );
+        let current = classify(
+            "current",
+            &["rising", "steady", "falling"],
+            di.iter().map(|&d| {
+                Some(if d > 0.2 {
+                    0
+                } else if d < -0.2 {
+                    2
+                } else {
+                    1
+                })
+            }),
+        );
+        vec![phase, velocity, stage, current]
+    }
+
+    fn parameter_file(&self, comment: Option<String>) -> Result<String> {
+        let mut params = self.params;
+        params.noise = RigNoise::off();
+        Ok(ParameterFile::new(params, comment).to_json())
+    }
+
+    fn clone_box(&self) -> Box<dyn ModelUnderTest> {
+        Box::new(self.clone())
+    }
+}
+
+/// The pedal's plant parameters with exactly `effects` on.
+pub fn plant_with(effects: &[Effect]) -> PlantParams {
+    PlantParams {
+        effects: crate::params::EffectSwitches::only(effects),
+        ..Default::default()
+    }
+}
