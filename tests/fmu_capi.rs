@@ -6,7 +6,7 @@ use common::*;
 use mrpedal::controller::ControllerMode;
 use mrpedal::fmi::api::*;
 use mrpedal::fmi::types::*;
-use mrpedal::params::{ParameterFile, SystemParams};
+use mrpedal::params::{SystemParams, parameter_file_json};
 use mrpedal::scenario;
 use mrpedal::sim::{self, RunOptions};
 
@@ -548,7 +548,7 @@ fn a_parameter_file_loads_into_the_fmu() {
     p.plant.friction.force = 12.5;
     p.controller.pid.kp = 2.0;
     let path = dir.path().join("calibrated.json");
-    std::fs::write(&path, ParameterFile::new(p, Some("test".into())).to_json()).unwrap();
+    std::fs::write(&path, parameter_file_json(p, Some("test".into()))).unwrap();
     let mut f = Fmu::instantiate(false);
     let name = std::ffi::CString::new(path.to_str().unwrap()).unwrap();
     let value = name.as_ptr();

@@ -9,7 +9,7 @@ use crate::measurement::data::create_output;
 
 use crate::controller::ControllerMode;
 use crate::effects::Effect;
-use crate::params::{EffectSwitches, ParameterFile, RigNoise, SystemParams};
+use crate::params::{EffectSwitches, RigNoise, SystemParams, load_parameter_file};
 use crate::scenario;
 use crate::sim::{self, Recording, RunOptions};
 use crate::vehicle::{FlywheelBench, QuarterCar, VehicleKind};
@@ -40,7 +40,7 @@ pub fn model_params(
     effects: Option<&str>,
 ) -> Result<SystemParams> {
     let mut params = match params_file {
-        Some(path) => ParameterFile::load(path)?,
+        Some(path) => load_parameter_file(path)?,
         None => SystemParams::default(),
     };
     if let Some(name) = controller {

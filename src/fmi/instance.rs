@@ -15,7 +15,7 @@ pub use super::states::Machine;
 use super::types::*;
 use super::variables::{Causality, Var, Variability, output_out_of_range, table};
 use super::xml::{LOG_CATEGORIES, fnv1a64};
-use crate::params::{ParameterFile, SystemParams, shown};
+use crate::params::{SystemParams, load_parameter_file, shown};
 use crate::system::{MAX_TIME, Outputs, PedalSystem};
 
 /// Log category indices (positions in `LOG_CATEGORIES`).
@@ -563,7 +563,7 @@ impl Instance {
                     "fmi2SetString: parameter_file `{text}` not found (looked at {candidates:?})"
                 ))
             })?;
-            let params = ParameterFile::load(found)
+            let params = load_parameter_file(found)
                 .map_err(|e| Refusal(format!("fmi2SetString: parameter_file: {e}")))?;
             self.apply_params("fmi2SetString", params)?;
         }

@@ -9,10 +9,7 @@ pub enum MeasurementError {
     /// A measurement file, located by file, line and column.
     #[error(transparent)]
     Data(#[from] DataError),
-    /// The pedal's parameter file.
-    #[error(transparent)]
-    ParameterFile(#[from] crate::params::ParameterFileError),
-    /// Another rig's versioned file.
+    /// A versioned file (a rig's parameter file).
     #[error(transparent)]
     File(#[from] crate::versioned::VersionedFileError),
     #[error(transparent)]

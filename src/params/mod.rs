@@ -12,6 +12,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::controller::ControllerMode;
 use crate::effects::Effect;
+use crate::versioned::{FileFormat, VersionedFile, VersionedFileError};
 
 /// Pedal geometry and transmission (docs/model.md §1, Eq. 1–2).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
@@ -489,104 +490,48 @@ pub mod limits {
     pub const TEMPERATURE_RISE: (f64, f64) = (-200.0, 1000.0);
 }
 
-/// Version of the parameter-file format written by this build.
-pub const PARAMETER_FILE_VERSION: u32 = 1;
-
-/// A parameter file on disk: `{"format": "mrpedal-parameters", "version": 1, "parameters": {...}}`.
+/// The body of a parameter file,
+/// `{"format": "mrpedal-parameters", "version": 1, "comment": "...", "parameters": {...}}`.
 ///
-/// Every field of `parameters` is optional; what is missing keeps its default.
+/// Every field of `parameters` is optional: what is missing keeps its registry default.
 #[derive(Clone, Debug, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct ParameterFile {
-    pub format: String,
-    pub version: u32,
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub comment: Option<String>,
+pub struct Parameters {
+    #[serde(deserialize_with = "over_defaults")]
     pub parameters: SystemParams,
 }
 
-/// The `format` tag every parameter file carries.
-pub const PARAMETER_FILE_FORMAT: &str = "mrpedal-parameters";
+impl FileFormat for Parameters {
+    const FORMAT: &'static str = "mrpedal-parameters";
+    const VERSION: u32 = 1;
 
-#[derive(Debug, thiserror::Error)]
-pub enum ParameterFileError {
-    #[error("{path}: {source}")]
-    Io {
-        path: String,
-        source: std::io::Error,
-    },
-    #[error("{path}: not a valid parameter file: {source}")]
-    Json {
-        path: String,
-        source: serde_json::Error,
-    },
-    #[error("{path}: format is `{found}`, expected `{PARAMETER_FILE_FORMAT}`")]
-    Format { path: String, found: String },
-    #[error(
-        "{path}: version {found} is newer than this build understands ({PARAMETER_FILE_VERSION})"
-    )]
-    Version { path: String, found: u32 },
-    #[error("{path}: {source}")]
-    Invalid { path: String, source: ParamError },
+    fn validate(&self) -> Result<(), Box<dyn std::error::Error + Send + Sync>> {
+        Ok(self.parameters.validate()?)
+    }
 }
 
-impl ParameterFile {
-    pub fn new(parameters: SystemParams, comment: Option<String>) -> Self {
-        Self {
-            format: PARAMETER_FILE_FORMAT.to_string(),
-            version: PARAMETER_FILE_VERSION,
-            comment,
-            parameters,
-        }
-    }
+/// A parameter file on disk (written by `mrpedal fit`/`calibrate`, read by
+/// `simulate --params`, the measurement commands and the FMU's `parameter_file`).
+pub type ParameterFile = VersionedFile<Parameters>;
 
-    /// Parses and validates a parameter file's text; `path` only names it in errors.
-    pub fn parse(text: &str, path: &str) -> Result<SystemParams, ParameterFileError> {
-        let json_error = |source| ParameterFileError::Json {
-            path: path.to_string(),
-            source,
-        };
-        // What the file leaves out keeps its registry default.
-        let mut tree: serde_json::Value = serde_json::from_str(text).map_err(json_error)?;
-        if let Some(given) = tree.get_mut("parameters") {
-            let mut merged = registry::default_tree().clone();
-            merge(&mut merged, given.take());
-            *given = merged;
-        }
-        let file: ParameterFile = serde_json::from_value(tree).map_err(json_error)?;
-        if file.format != PARAMETER_FILE_FORMAT {
-            return Err(ParameterFileError::Format {
-                path: path.to_string(),
-                found: file.format,
-            });
-        }
-        if file.version > PARAMETER_FILE_VERSION {
-            return Err(ParameterFileError::Version {
-                path: path.to_string(),
-                found: file.version,
-            });
-        }
-        file.parameters
-            .validate()
-            .map_err(|source| ParameterFileError::Invalid {
-                path: path.to_string(),
-                source,
-            })?;
-        Ok(file.parameters)
-    }
+/// The parameters of the file at `path`, validated.
+pub fn load_parameter_file(path: &std::path::Path) -> Result<SystemParams, VersionedFileError> {
+    Ok(ParameterFile::load(path)?.body.parameters)
+}
 
-    pub fn load(path: &std::path::Path) -> Result<SystemParams, ParameterFileError> {
-        let shown = path.display().to_string();
-        let text = std::fs::read_to_string(path).map_err(|source| ParameterFileError::Io {
-            path: shown.clone(),
-            source,
-        })?;
-        Self::parse(&text, &shown)
-    }
+/// `params` as the text of a parameter file.
+pub fn parameter_file_json(params: SystemParams, comment: Option<String>) -> String {
+    ParameterFile::new(Parameters { parameters: params }, comment)
+        .to_json()
+        .expect("parameters always serialize")
+}
 
-    pub fn to_json(&self) -> String {
-        serde_json::to_string_pretty(self).expect("parameters always serialize")
-    }
+/// Deserializes a (partial) parameter tree merged over the registry's defaults.
+fn over_defaults<'de, D: serde::Deserializer<'de>>(d: D) -> Result<SystemParams, D::Error> {
+    let given = serde_json::Value::deserialize(d)?;
+    let mut tree = registry::default_tree().clone();
+    merge(&mut tree, given);
+    SystemParams::deserialize(tree).map_err(serde::de::Error::custom)
 }
 
 /// Overlays `given` on `base`: objects key by key, anything else replaces.
@@ -616,16 +561,20 @@ mod tests {
         SystemParams::default().validate().unwrap();
     }
 
+    fn parse(text: &str) -> Result<SystemParams, VersionedFileError> {
+        Ok(ParameterFile::parse(text, "p.json")?.body.parameters)
+    }
+
     #[test]
     fn parameter_file_round_trips_and_fills_defaults() {
         let mut p = SystemParams::default();
         p.controller.pid.kp = 2.5;
-        let text = ParameterFile::new(p, None).to_json();
-        assert_eq!(ParameterFile::parse(&text, "x.json").unwrap(), p);
+        let text = parameter_file_json(p, None);
+        assert_eq!(parse(&text).unwrap(), p);
 
         let partial = r#"{"format":"mrpedal-parameters","version":1,
             "parameters":{"plant":{"friction":{"force":12.0}}}}"#;
-        let q = ParameterFile::parse(partial, "p.json").unwrap();
+        let q = parse(partial).unwrap();
         assert_eq!(q.plant.friction.force, 12.0);
         assert_eq!(q.plant.coil, Coil::default());
     }
@@ -634,21 +583,19 @@ mod tests {
     fn parameter_file_errors_name_the_problem() {
         let bad = r#"{"format":"mrpedal-parameters","version":1,
             "parameters":{"plant":{"coil":{"resistance":-1.0}}}}"#;
-        let e = ParameterFile::parse(bad, "p.json").unwrap_err().to_string();
+        let e = parse(bad).unwrap_err().to_string();
         assert!(
             e.contains("p.json") && e.contains("plant.coil.resistance"),
             "{e}"
         );
         let unknown = r#"{"format":"mrpedal-parameters","version":1,
             "parameters":{"plant":{"coil":{"resistence":1.0}}}}"#;
-        let e = ParameterFile::parse(unknown, "p.json")
-            .unwrap_err()
-            .to_string();
+        let e = parse(unknown).unwrap_err().to_string();
         assert!(e.contains("resistence"), "{e}");
         let newer = r#"{"format":"mrpedal-parameters","version":99,"parameters":{}}"#;
         assert!(matches!(
-            ParameterFile::parse(newer, "p.json"),
-            Err(ParameterFileError::Version { .. })
+            parse(newer),
+            Err(VersionedFileError::Version { .. })
         ));
     }
 }

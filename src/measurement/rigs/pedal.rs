@@ -16,7 +16,7 @@ use crate::measurement::model::{
 use crate::measurement::regimes::{classify, local_line, local_slope};
 use crate::measurement::workflow::ModelOptions;
 use crate::params::registry::{self, Fit, Param};
-use crate::params::{ParameterFile, PlantParams, RigNoise, SystemParams};
+use crate::params::{PlantParams, RigNoise, SystemParams, load_parameter_file, parameter_file_json};
 use crate::system::{CoilDrive, PedalSystem};
 
 /// The pedal in the rig list.
@@ -35,7 +35,7 @@ fn build(options: &ModelOptions, record: Option<&Measurement>) -> Result<Box<dyn
         ));
     }
     let mut params = match &options.params {
-        Some(path) => ParameterFile::load(path)?,
+        Some(path) => load_parameter_file(path)?,
         None => SystemParams::default(),
     };
     // The controller the rig ran: from the options, else from the record's metadata.
@@ -324,7 +324,7 @@ impl ModelUnderTest for PedalModel {
     fn parameter_file(&self, comment: Option<String>) -> Result<String> {
         let mut params = self.params;
         params.noise = RigNoise::off();
-        Ok(ParameterFile::new(params, comment).to_json())
+        Ok(parameter_file_json(params, comment))
     }
 
     fn clone_box(&self) -> Box<dyn ModelUnderTest> {
