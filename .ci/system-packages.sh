@@ -40,6 +40,26 @@ libclang_present() {
     return 1
 }
 
+# True when a shared library with this exact soname (e.g. `libtbb.so.12`) is
+# there. With directories: a file (or symlink to one) of that name in one of
+# them. Without: the dynamic linker's cache (`ldconfig -p`), which is what
+# `dlopen("libtbb.so.12")` resolves against. Only the exact name counts:
+# `libtbbmalloc.so.2` or `libtbb.so.2` are other libraries.
+shared_library_present() {
+    local name=$1 d
+    shift
+    if [ $# -gt 0 ]; then
+        for d in "$@"; do
+            [ -e "$d/$name" ] && return 0
+        done
+        return 1
+    fi
+    # `ldconfig -p` lines: "\tlibtbb.so.12 (libc6,x86-64) => /lib/x86_64-linux-gnu/libtbb.so.12"
+    local ldconfig=ldconfig
+    command -v ldconfig >/dev/null 2>&1 || ldconfig=/sbin/ldconfig
+    "$ldconfig" -p 2>/dev/null | awk -v n="$name" '$1 == n { found = 1 } END { exit !found }'
+}
+
 # apt-get install as root, or through sudo.
 apt_install() {
     local sudo=""
@@ -57,15 +77,27 @@ apt_install() {
 ensure_system_packages() {
     local missing=()
     libclang_present || missing+=(libclang-dev)
+    # ecospy's libecosc.so links against oneTBB's runtime (tests/python/test_masters.py).
+    shared_library_present libtbb.so.12 || missing+=(libtbb12)
     [ ${#missing[@]} -eq 0 ] || apt_install "${missing[@]}"
+    local failed=0
     if ! libclang_present; then
         echo "error: libclang (libclang.so or libclang-N.so) still not found after installing libclang-dev;" \
             "set LIBCLANG_PATH to the directory that holds it" >&2
-        return 1
+        failed=1
     fi
+    if ! shared_library_present libtbb.so.12; then
+        echo "error: libtbb.so.12 (needed by ecospy) still not in the linker cache (ldconfig -p)" \
+            "after installing libtbb12" >&2
+        failed=1
+    fi
+    return "$failed"
 }
 
-if [ "${BASH_SOURCE[0]}" = "$0" ]; then
+# Run directly, not sourced. (Not `[ "${BASH_SOURCE[0]}" = "$0" ]`: under
+# `bash -c 'source "$0"' FILE` the two are equal too, and sourcing would
+# install packages.) `return` outside a function works only in a sourced file.
+if ! (return 0 2>/dev/null); then
     set -euo pipefail
     ensure_system_packages
 fi
