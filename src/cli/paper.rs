@@ -122,6 +122,15 @@ fn print_table(r: &PaperResults) {
         "force at 0 A after a current cycle",
         rtz.join(", ")
     );
+    print_tracking(r);
+    print_braking(r);
+    println!("\nchecks (docs/model.md §11)");
+    for (what, holds) in checks(r) {
+        println!("  [{}] {what}", if holds { "ok" } else { "MISS" });
+    }
+}
+
+fn print_tracking(r: &PaperResults) {
     println!("\nforce-tracking MAE over pressing (N)         low / medium / high");
     for mode in ControllerMode::ALL {
         let m: Vec<String> = VELOCITIES
@@ -146,6 +155,9 @@ fn print_table(r: &PaperResults) {
         };
         println!("  {:<42} {:.4} / {:.4}   {}", mode.name(), d.max, d.mae, p);
     }
+}
+
+fn print_braking(r: &PaperResults) {
     println!(
         "\nbraking on the flywheel bench from {} m/s (s)",
         crate::scenario::BRAKING_INITIAL_SPEED
@@ -172,26 +184,62 @@ fn print_table(r: &PaperResults) {
         "  {:<42} {:>10.2} N",
         "intermittent braking (Fig. 14), RTZRC MAE", r.intermittent_mae
     );
-    println!("\nchecks (docs/model.md §11)");
-    for (what, holds) in checks(r) {
-        println!("  [{}] {what}", if holds { "ok" } else { "MISS" });
-    }
 }
 
 fn series_of(rec: &Recording, f: impl Fn(&crate::sim::Sample) -> (f64, f64)) -> Vec<(f64, f64)> {
     rec.samples.iter().map(f).collect()
 }
 
-fn write_plots(dir: &Path, r: &PaperResults) -> Result<usize> {
-    let mm = 1e3;
-    let bpcc = crate::controller::Bpcc::new(r.params.controller.bpcc);
-    let reference: Vec<(f64, f64)> = (0..=120)
-        .map(|k| (k as f64, bpcc.force(k as f64 / mm)))
-        .collect();
-    let mut count = 0;
+/// The figures `--plots` writes: file name and the panels drawn from the results.
+const FIGURES: [(&str, fn(&PaperResults) -> Vec<Panel<'static>>); 7] = [
+    ("fig5_static.svg", fig5_static),
+    ("fig12_bpcc_tracking.svg", fig12_tracking),
+    ("fig13_current.svg", fig13_current),
+    ("fig14_intermittent.svg", fig14_intermittent),
+    ("fig15_braking_pedal.svg", fig15_braking_pedal),
+    ("fig16_braking_vehicle.svg", fig16_braking_vehicle),
+    ("fig17_stepped.svg", fig17_stepped),
+];
 
-    // Fig. 12: BPCC tracking, force against displacement over pressing.
-    let panels: Vec<Panel> = experiments::COMPARED
+const MM: f64 = 1e3;
+
+fn write_plots(dir: &Path, r: &PaperResults) -> Result<usize> {
+    for (name, panels) in FIGURES {
+        write_svg(&dir.join(name), &panels(r))?;
+    }
+    Ok(FIGURES.len())
+}
+
+/// One line of a recording: time against `value`.
+fn over_time(rec: &Recording, value: impl Fn(&crate::sim::Sample) -> f64) -> Vec<(f64, f64)> {
+    series_of(rec, |s| (s.outputs.time, value(s)))
+}
+
+fn panel(
+    title: &'static str,
+    x_label: &'static str,
+    y_label: &'static str,
+    series: Vec<Series>,
+) -> Panel<'static> {
+    Panel {
+        title,
+        x_label,
+        y_label,
+        series,
+    }
+}
+
+fn bpcc(r: &PaperResults) -> crate::controller::Bpcc {
+    crate::controller::Bpcc::new(r.params.controller.bpcc)
+}
+
+/// Fig. 12: BPCC tracking, force against displacement over pressing.
+fn fig12_tracking(r: &PaperResults) -> Vec<Panel<'static>> {
+    let bpcc = bpcc(r);
+    let reference: Vec<(f64, f64)> = (0..=120)
+        .map(|k| (k as f64, bpcc.force(k as f64 / MM)))
+        .collect();
+    experiments::COMPARED
         .iter()
         .map(|&mode| {
             let mut series = vec![Series::reference("BPCC reference", reference.clone())];
@@ -202,29 +250,25 @@ fn write_plots(dir: &Path, r: &PaperResults) -> Result<usize> {
                     .samples
                     .iter()
                     .filter(|s| s.phase == crate::scenario::Phase::Pressing)
-                    .map(|s| (s.outputs.pedal_displacement * mm, s.outputs.pedal_force))
+                    .map(|s| (s.outputs.pedal_displacement * MM, s.outputs.pedal_force))
                     .collect();
                 series.push(Series::new(
                     format!("{v} velocity (MAE {:.1} N)", run.mae_force),
                     points,
                 ));
             }
-            Panel {
-                title: match mode {
-                    ControllerMode::OpenLoop => "Fig. 12(a) without control algorithm (open-loop)",
-                    ControllerMode::Rtzrc => "Fig. 12(b) RTZRC",
-                    _ => "PID",
-                },
-                x_label: "pedal displacement (mm)",
-                y_label: "pedal force (N)",
-                series,
-            }
+            let title = match mode {
+                ControllerMode::OpenLoop => "Fig. 12(a) without control algorithm (open-loop)",
+                ControllerMode::Rtzrc => "Fig. 12(b) RTZRC",
+                _ => "PID",
+            };
+            panel(title, "pedal displacement (mm)", "pedal force (N)", series)
         })
-        .collect();
-    write_svg(&dir.join("fig12_bpcc_tracking.svg"), &panels)?;
-    count += 1;
+        .collect()
+}
 
-    // Fig. 13: current and current difference against time, medium velocity.
+/// Fig. 13: current and current difference against time, medium velocity.
+fn fig13_current(r: &PaperResults) -> Vec<Panel<'static>> {
     let mut current = Vec::new();
     let mut difference = Vec::new();
     for &mode in &experiments::COMPARED {
@@ -232,182 +276,166 @@ fn write_plots(dir: &Path, r: &PaperResults) -> Result<usize> {
         if mode == ControllerMode::Rtzrc {
             current.push(Series::reference(
                 "desired I1 (RTZRC)",
-                series_of(rec, |s| (s.outputs.time, s.outputs.target_current)),
+                over_time(rec, |s| s.outputs.target_current),
             ));
         }
         current.push(Series::new(
             format!("{} current", mode.name()),
-            series_of(rec, |s| (s.outputs.time, s.outputs.coil_current)),
+            over_time(rec, |s| s.outputs.coil_current),
         ));
-        difference.push(Series::new(
-            mode.name(),
-            rec.samples
-                .iter()
-                .filter(|s| s.control_update)
-                .map(|s| {
-                    (
-                        s.outputs.time,
-                        s.outputs.target_current - s.outputs.coil_current,
-                    )
-                })
-                .collect(),
-        ));
-    }
-    write_svg(
-        &dir.join("fig13_current.svg"),
-        &[
-            Panel {
-                title: "Fig. 13(a) coil current, medium velocity",
-                x_label: "time (s)",
-                y_label: "current (A)",
-                series: current,
-            },
-            Panel {
-                title: "Fig. 13(b) current difference I1 - I",
-                x_label: "time (s)",
-                y_label: "current difference (A)",
-                series: difference,
-            },
-        ],
-    )?;
-    count += 1;
-
-    // Fig. 14: intermittent braking.
-    let rec = &r.intermittent;
-    write_svg(
-        &dir.join("fig14_intermittent.svg"),
-        &[
-            Panel {
-                title: "Fig. 14 intermittent braking: pedal displacement",
-                x_label: "time (s)",
-                y_label: "displacement (mm)",
-                series: vec![Series::new(
-                    "displacement",
-                    series_of(rec, |s| (s.outputs.time, s.outputs.pedal_displacement * mm)),
-                )],
-            },
-            Panel {
-                title: "pedal force",
-                x_label: "time (s)",
-                y_label: "force (N)",
-                series: vec![
-                    Series::reference(
-                        "BPCC reference",
-                        series_of(rec, |s| {
-                            (s.outputs.time, bpcc.force(s.outputs.pedal_displacement))
-                        }),
-                    ),
-                    Series::new(
-                        "pedal force (RTZRC)",
-                        series_of(rec, |s| (s.outputs.time, s.outputs.pedal_force)),
-                    ),
-                ],
-            },
-            Panel {
-                title: "pedal velocity",
-                x_label: "time (s)",
-                y_label: "velocity (mm/s)",
-                series: vec![Series::new(
-                    "velocity",
-                    series_of(rec, |s| (s.outputs.time, s.outputs.pedal_velocity * mm)),
-                )],
-            },
-        ],
-    )?;
-    count += 1;
-
-    // Figs. 15-16: braking runs.
-    let per_run = |f: &dyn Fn(&crate::sim::Sample) -> (f64, f64)| -> Vec<Series> {
-        r.braking
+        let at_updates = rec
+            .samples
             .iter()
-            .map(|b| Series::new(b.label, series_of(&b.recording, f)))
-            .collect()
-    };
-    write_svg(
-        &dir.join("fig15_braking_pedal.svg"),
-        &[
-            Panel {
-                title: "Fig. 15 pedal displacement",
-                x_label: "time (s)",
-                y_label: "displacement (mm)",
-                series: per_run(&|s| (s.outputs.time, s.outputs.pedal_displacement * mm)),
-            },
-            Panel {
-                title: "pedal velocity",
-                x_label: "time (s)",
-                y_label: "velocity (mm/s)",
-                series: per_run(&|s| (s.outputs.time, s.outputs.pedal_velocity * mm)),
-            },
-            Panel {
-                title: "pedal force",
-                x_label: "time (s)",
-                y_label: "force (N)",
-                series: per_run(&|s| (s.outputs.time, s.outputs.pedal_force)),
-            },
-        ],
-    )?;
-    write_svg(
-        &dir.join("fig16_braking_vehicle.svg"),
-        &[
-            Panel {
-                title: "Fig. 16(a) MR brake torque",
-                x_label: "time (s)",
-                y_label: "torque (N m)",
-                series: per_run(&|s| (s.outputs.time, s.brake_torque)),
-            },
-            Panel {
-                title: "Fig. 16(b) vehicle speed",
-                x_label: "time (s)",
-                y_label: "speed (m/s)",
-                series: per_run(&|s| (s.outputs.time, s.vehicle_speed)),
-            },
-        ],
-    )?;
-    count += 2;
+            .filter(|s| s.control_update)
+            .map(|s| {
+                (
+                    s.outputs.time,
+                    s.outputs.target_current - s.outputs.coil_current,
+                )
+            })
+            .collect();
+        difference.push(Series::new(mode.name(), at_updates));
+    }
+    vec![
+        panel(
+            "Fig. 13(a) coil current, medium velocity",
+            "time (s)",
+            "current (A)",
+            current,
+        ),
+        panel(
+            "Fig. 13(b) current difference I1 - I",
+            "time (s)",
+            "current difference (A)",
+            difference,
+        ),
+    ]
+}
 
-    // Fig. 17: stepped pedal, braking parameters follow displacement.
+/// Fig. 14: intermittent braking.
+fn fig14_intermittent(r: &PaperResults) -> Vec<Panel<'static>> {
+    let rec = &r.intermittent;
+    let bpcc = bpcc(r);
+    let displacement = over_time(rec, |s| s.outputs.pedal_displacement * MM);
+    let reference = over_time(rec, |s| bpcc.force(s.outputs.pedal_displacement));
+    vec![
+        panel(
+            "Fig. 14 intermittent braking: pedal displacement",
+            "time (s)",
+            "displacement (mm)",
+            vec![Series::new("displacement", displacement)],
+        ),
+        panel(
+            "pedal force",
+            "time (s)",
+            "force (N)",
+            vec![
+                Series::reference("BPCC reference", reference),
+                Series::new(
+                    "pedal force (RTZRC)",
+                    over_time(rec, |s| s.outputs.pedal_force),
+                ),
+            ],
+        ),
+        panel(
+            "pedal velocity",
+            "time (s)",
+            "velocity (mm/s)",
+            vec![Series::new(
+                "velocity",
+                over_time(rec, |s| s.outputs.pedal_velocity * MM),
+            )],
+        ),
+    ]
+}
+
+/// One series per braking run (Figs. 15-16).
+fn per_run(r: &PaperResults, value: fn(&crate::sim::Sample) -> f64) -> Vec<Series> {
+    r.braking
+        .iter()
+        .map(|b| Series::new(b.label, over_time(&b.recording, value)))
+        .collect()
+}
+
+fn fig15_braking_pedal(r: &PaperResults) -> Vec<Panel<'static>> {
+    vec![
+        panel(
+            "Fig. 15 pedal displacement",
+            "time (s)",
+            "displacement (mm)",
+            per_run(r, |s| s.outputs.pedal_displacement * MM),
+        ),
+        panel(
+            "pedal velocity",
+            "time (s)",
+            "velocity (mm/s)",
+            per_run(r, |s| s.outputs.pedal_velocity * MM),
+        ),
+        panel(
+            "pedal force",
+            "time (s)",
+            "force (N)",
+            per_run(r, |s| s.outputs.pedal_force),
+        ),
+    ]
+}
+
+fn fig16_braking_vehicle(r: &PaperResults) -> Vec<Panel<'static>> {
+    vec![
+        panel(
+            "Fig. 16(a) MR brake torque",
+            "time (s)",
+            "torque (N m)",
+            per_run(r, |s| s.brake_torque),
+        ),
+        panel(
+            "Fig. 16(b) vehicle speed",
+            "time (s)",
+            "speed (m/s)",
+            per_run(r, |s| s.vehicle_speed),
+        ),
+    ]
+}
+
+/// Fig. 17: stepped pedal, braking parameters follow displacement.
+fn fig17_stepped(r: &PaperResults) -> Vec<Panel<'static>> {
     let rec = &r.stepped;
-    write_svg(
-        &dir.join("fig17_stepped.svg"),
-        &[
-            Panel {
-                title: "Fig. 17 pedal displacement",
-                x_label: "time (s)",
-                y_label: "displacement (mm)",
-                series: vec![Series::new(
-                    "displacement",
-                    series_of(rec, |s| (s.outputs.time, s.outputs.pedal_displacement * mm)),
-                )],
-            },
-            Panel {
-                title: "coil current",
-                x_label: "time (s)",
-                y_label: "current (A)",
-                series: vec![Series::new(
-                    "coil current",
-                    series_of(rec, |s| (s.outputs.time, s.outputs.coil_current)),
-                )],
-            },
-            Panel {
-                title: "brake torque and vehicle speed",
-                x_label: "time (s)",
-                y_label: "torque (N m) / speed (m/s x 10)",
-                series: vec![
-                    Series::new(
-                        "brake torque",
-                        series_of(rec, |s| (s.outputs.time, s.brake_torque)),
-                    ),
-                    Series::new(
-                        "vehicle speed x 10",
-                        series_of(rec, |s| (s.outputs.time, 10.0 * s.vehicle_speed)),
-                    ),
-                ],
-            },
-        ],
-    )?;
-    count += 1;
+    vec![
+        panel(
+            "Fig. 17 pedal displacement",
+            "time (s)",
+            "displacement (mm)",
+            vec![Series::new(
+                "displacement",
+                over_time(rec, |s| s.outputs.pedal_displacement * MM),
+            )],
+        ),
+        panel(
+            "coil current",
+            "time (s)",
+            "current (A)",
+            vec![Series::new(
+                "coil current",
+                over_time(rec, |s| s.outputs.coil_current),
+            )],
+        ),
+        panel(
+            "brake torque and vehicle speed",
+            "time (s)",
+            "torque (N m) / speed (m/s x 10)",
+            vec![
+                Series::new("brake torque", over_time(rec, |s| s.brake_torque)),
+                Series::new(
+                    "vehicle speed x 10",
+                    over_time(rec, |s| 10.0 * s.vehicle_speed),
+                ),
+            ],
+        ),
+    ]
+}
 
-    // Figs. 5 and 7: static curves.
+/// Figs. 5 and 7: static curves.
+fn fig5_static(r: &PaperResults) -> Vec<Panel<'static>> {
     let st = &r.static_curves;
     let inverse_eq14: Vec<(f64, f64)> = (0..=110)
         .map(|k| {
@@ -415,33 +443,27 @@ fn write_plots(dir: &Path, r: &PaperResults) -> Result<usize> {
             (i, crate::controller::inverse_eq14(i))
         })
         .collect();
-    write_svg(
-        &dir.join("fig5_static.svg"),
-        &[
-            Panel {
-                title: "Fig. 5(a) pedal force at 0 A against pedal velocity",
-                x_label: "pedal velocity (mm/s)",
-                y_label: "force (N)",
-                series: vec![Series::new(
-                    "model",
-                    st.force_at_0a_by_velocity
-                        .iter()
-                        .map(|(v, f)| (v * mm, *f))
-                        .collect(),
-                )],
-            },
-            Panel {
-                title: "Fig. 5(c) pedal force against coil current, 0 -> 1.1 -> 0 A",
-                x_label: "coil current (A)",
-                y_label: "force (N)",
-                series: vec![
-                    Series::reference("inverse of Eq. 14", inverse_eq14),
-                    Series::new("current increasing", st.ascending.clone()),
-                    Series::new("current decreasing", st.descending.clone()),
-                ],
-            },
-        ],
-    )?;
-    count += 1;
-    Ok(count)
+    let by_velocity = st
+        .force_at_0a_by_velocity
+        .iter()
+        .map(|(v, f)| (v * MM, *f))
+        .collect();
+    vec![
+        panel(
+            "Fig. 5(a) pedal force at 0 A against pedal velocity",
+            "pedal velocity (mm/s)",
+            "force (N)",
+            vec![Series::new("model", by_velocity)],
+        ),
+        panel(
+            "Fig. 5(c) pedal force against coil current, 0 -> 1.1 -> 0 A",
+            "coil current (A)",
+            "force (N)",
+            vec![
+                Series::reference("inverse of Eq. 14", inverse_eq14),
+                Series::new("current increasing", st.ascending.clone()),
+                Series::new("current decreasing", st.descending.clone()),
+            ],
+        ),
+    ]
 }

@@ -497,6 +497,8 @@ fn controller_hardware() -> Vec<Param> {
     ]
 }
 
+/// Geometry, damper and coil. Like the other lists here, a table of
+/// declarations, one entry per parameter: it is as long as the model has parameters.
 fn plant_core() -> Vec<Param> {
     vec![
         real(
