@@ -200,7 +200,11 @@ fn run(seed: u64, iterations: usize) -> (usize, usize) {
                     } else {
                         let s = fmi2GetReal(c, vrs.as_ptr(), n, values.as_mut_ptr());
                         if s == fmi2OK {
-                            assert!(values.iter().all(|v| v.is_finite()), "{vrs:?}: {values:?}");
+                            // fmi2OK: every value finite and inside its declared range.
+                            for (vr, v) in vrs.iter().zip(&values) {
+                                let (lo, hi) = table()[*vr as usize].real_range().unwrap();
+                                assert!(lo <= *v && *v <= hi, "vr {vr} = {v} outside [{lo}, {hi}]");
+                            }
                         }
                         s
                     }
