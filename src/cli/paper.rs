@@ -190,8 +190,11 @@ fn series_of(rec: &Recording, f: impl Fn(&crate::sim::Sample) -> (f64, f64)) -> 
     rec.samples.iter().map(f).collect()
 }
 
+/// Draws one figure's panels from the results.
+type Figure = fn(&PaperResults) -> Vec<Panel<'static>>;
+
 /// The figures `--plots` writes: file name and the panels drawn from the results.
-const FIGURES: [(&str, fn(&PaperResults) -> Vec<Panel<'static>>); 7] = [
+const FIGURES: [(&str, Figure); 7] = [
     ("fig5_static.svg", fig5_static),
     ("fig12_bpcc_tracking.svg", fig12_tracking),
     ("fig13_current.svg", fig13_current),
