@@ -292,18 +292,22 @@ impl PedalSystem {
             self.input_time = self.time;
         }
         self.measured_current = self.rig.current_reading(self.plant.state.current);
-        if self.control_due() {
-            self.run_control();
-        }
+        // The force does not depend on the duty set at this instant, so it is
+        // read first: a mode that uses the force sensor sees this reading.
         self.force = self.plant.force_breakdown();
         self.measured_force = self.rig.force_reading(self.force.total());
+        if self.control_due() {
+            self.run_control(Some(self.measured_force));
+        }
         self.settled = true;
     }
 
-    fn run_control(&mut self) {
+    fn run_control(&mut self, measured_force: Option<f64>) {
         let arm = self.params.plant.kinematics.pedal_arm;
         let encoder = self.controller.encoder(self.plant.state.displacement, arm);
-        self.control = self.controller.update(encoder, self.measured_current);
+        self.control = self
+            .controller
+            .update(encoder, self.measured_current, measured_force);
         self.brake_demand = self.params.controller.brake_demand.demand(encoder);
         self.next_control += 1;
     }
@@ -362,7 +366,11 @@ impl PedalSystem {
             self.integrate(next - self.time);
             self.time = next;
             self.measured_current = self.rig.current_reading(self.plant.state.current);
-            self.run_control();
+            // Only a mode that reads the force sensor draws a reading here, so
+            // the rig's random sequence of the other modes stays as it was.
+            let force = (self.params.controller.mode.uses_force_sensor())
+                .then(|| self.rig.force_reading(self.plant.pedal_force()));
+            self.run_control(force);
         }
         self.integrate(end - self.time);
         self.time = end;

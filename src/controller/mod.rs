@@ -3,11 +3,13 @@
 //! current sensor and sets the PWM duty.
 
 pub mod bpcc;
+pub mod learned_map;
 
 use serde::{Deserialize, Serialize};
 
 use crate::params::ControllerParams;
 pub use bpcc::Bpcc;
+pub use learned_map::{ForceSensorStatus, LearnedMap};
 
 /// Which controller runs (docs/model.md §6, the paper's Figs. 12–13).
 ///
@@ -26,15 +28,19 @@ pub enum ControllerMode {
     RtzOnly,
     /// Current tracking alone.
     TrackingOnly,
+    /// RTZRC with Eq. 14 corrected by a force map learned across presses and
+    /// the displacement predicted one period ahead (docs/model.md §6).
+    RtzrcLearnedMap,
 }
 
 impl ControllerMode {
-    pub const ALL: [ControllerMode; 5] = [
+    pub const ALL: [ControllerMode; 6] = [
         ControllerMode::OpenLoop,
         ControllerMode::Rtzrc,
         ControllerMode::Pid,
         ControllerMode::RtzOnly,
         ControllerMode::TrackingOnly,
+        ControllerMode::RtzrcLearnedMap,
     ];
 
     pub fn name(self) -> &'static str {
@@ -44,6 +50,7 @@ impl ControllerMode {
             ControllerMode::Pid => "pid",
             ControllerMode::RtzOnly => "rtz-only",
             ControllerMode::TrackingOnly => "tracking-only",
+            ControllerMode::RtzrcLearnedMap => "rtzrc-learned-map",
         }
     }
 
@@ -72,6 +79,9 @@ impl ControllerMode {
             }
             ControllerMode::RtzOnly => "return-to-zero alone",
             ControllerMode::TrackingOnly => "real-time current tracking alone",
+            ControllerMode::RtzrcLearnedMap => {
+                "RTZRC with Eq. 14 corrected by the force error learned across presses (force sensor) and the displacement predicted one period ahead; RTZRC itself while the force reading is absent or implausible"
+            }
         }
     }
 
@@ -83,12 +93,29 @@ impl ControllerMode {
     fn uses_rtz(self) -> bool {
         matches!(
             self,
-            ControllerMode::Rtzrc | ControllerMode::Pid | ControllerMode::RtzOnly
+            ControllerMode::Rtzrc
+                | ControllerMode::Pid
+                | ControllerMode::RtzOnly
+                | ControllerMode::RtzrcLearnedMap
         )
     }
 
     fn uses_tracking(self) -> bool {
-        matches!(self, ControllerMode::Rtzrc | ControllerMode::TrackingOnly)
+        matches!(
+            self,
+            ControllerMode::Rtzrc | ControllerMode::TrackingOnly | ControllerMode::RtzrcLearnedMap
+        )
+    }
+
+    /// Whether the mode reads the pedal force sensor (the others never look at it).
+    pub fn uses_force_sensor(self) -> bool {
+        self == ControllerMode::RtzrcLearnedMap
+    }
+
+    /// Whether the mode learns from one press for the next, so that a fair
+    /// score needs presses before the scored ones.
+    pub fn learns_across_presses(self) -> bool {
+        self == ControllerMode::RtzrcLearnedMap
     }
 }
 
@@ -118,6 +145,19 @@ pub fn inverse_eq14(current: f64) -> f64 {
     0.5 * (lo + hi)
 }
 
+/// Eq. 12: the current command that reaches `target` (I1) within τ1 from the
+/// measured `current` (I0), for the controller's nominal coil (docs/model.md §6).
+pub fn eq12_command(params: &ControllerParams, target: f64, current: f64) -> f64 {
+    let gain = 1.0 / (1.0 - (-params.tracking_time / params.nominal_coil.time_constant()).exp());
+    (target - current) * gain + current
+}
+
+/// Step 6 before the clamp to [0, 1]: the fitted d–I relation d = I·R/U.
+pub fn free_duty(params: &ControllerParams, command: f64) -> f64 {
+    let coil = &params.nominal_coil;
+    command * coil.resistance / coil.supply_voltage
+}
+
 /// What the controller decided at one update.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct ControlOutput {
@@ -142,6 +182,12 @@ pub struct Controller {
     previous_displacement: Option<f64>,
     integral: f64,
     previous_error: f64,
+    /// What `rtzrc-learned-map` has learned, and its force sensor supervision.
+    learned_map: LearnedMap,
+    /// Control updates so far (the learned map's log counts in them).
+    updates: u64,
+    /// The last update's target was above 0 and its duty not clamped.
+    command_was_free: bool,
     pub last: ControlOutput,
 }
 
@@ -153,6 +199,9 @@ impl Controller {
             previous_displacement: None,
             integral: 0.0,
             previous_error: 0.0,
+            learned_map: LearnedMap::default(),
+            updates: 0,
+            command_was_free: false,
             last: ControlOutput::default(),
         }
     }
@@ -165,6 +214,7 @@ impl Controller {
             && self.previous_displacement.is_none_or(f64::is_finite)
             && self.integral.is_finite()
             && self.previous_error.is_finite()
+            && self.learned_map.is_finite(&self.params.learned_map)
             && [
                 last.reference_force,
                 last.velocity_estimate,
@@ -177,15 +227,25 @@ impl Controller {
     }
 
     /// Take new tunable parameters without losing the controller's memory.
+    ///
+    /// A new BPCC table forgets the learned map: its corrections belong to
+    /// the forces the old table asked for at each displacement.
     pub fn set_params(&mut self, params: ControllerParams) {
         if params.bpcc != self.params.bpcc {
             self.bpcc = Bpcc::new(params.bpcc);
+            self.learned_map = LearnedMap::default();
         }
+        self.learned_map.clamp_to(params.learned_map.limit);
         self.params = params;
     }
 
     pub fn bpcc(&self) -> &Bpcc {
         &self.bpcc
+    }
+
+    /// The `rtzrc-learned-map` mode's table, status and log (untouched in other modes).
+    pub fn learned_map(&self) -> &LearnedMap {
+        &self.learned_map
     }
 
     /// Encoder reading of a true displacement: quantized to whole counts.
@@ -200,12 +260,18 @@ impl Controller {
     }
 
     /// One control update (steps 1–6 of docs/model.md §6) from the sampled
-    /// displacement (already through the encoder) and the measured current.
-    pub fn update(&mut self, displacement: f64, measured_current: f64) -> ControlOutput {
-        let p = &self.params;
-        let period = p.pwm_period;
+    /// displacement (already through the encoder), the measured current and,
+    /// for the modes that use it, the force sensor's reading at this instant
+    /// (`None`: no reading).
+    pub fn update(
+        &mut self,
+        displacement: f64,
+        measured_current: f64,
+        measured_force: Option<f64>,
+    ) -> ControlOutput {
+        let p = self.params;
         let velocity_estimate = match self.previous_displacement {
-            Some(previous) => (displacement - previous) / period,
+            Some(previous) => (displacement - previous) / p.pwm_period,
             None => 0.0,
         };
         self.previous_displacement = Some(displacement);
@@ -213,40 +279,27 @@ impl Controller {
         let reference_force = self.bpcc.force(displacement);
         let rtz_active = !p.mode.uses_rtz() || velocity_estimate >= -p.rtz_deadband;
         let xi = if rtz_active { 1.0 } else { 0.0 };
-        let target_current = (xi * eq14_current(reference_force)).max(0.0);
-        let coil = &p.nominal_coil;
-        let max_current = coil.supply_voltage / coil.resistance;
-
+        let aimed_force = if p.mode == ControllerMode::RtzrcLearnedMap {
+            self.learned_aim(
+                displacement,
+                velocity_estimate,
+                reference_force,
+                rtz_active,
+                measured_force,
+            )
+        } else {
+            reference_force
+        };
+        let target_current = (xi * eq14_current(aimed_force)).max(0.0);
         let current_command = match p.mode {
-            ControllerMode::Pid => {
-                let error = target_current - measured_current;
-                if !rtz_active {
-                    self.integral = 0.0;
-                    self.previous_error = error;
-                    0.0
-                } else {
-                    let derivative = (error - self.previous_error) / period;
-                    self.previous_error = error;
-                    let candidate = self.integral + error * period;
-                    let command = p.pid.kp * error + p.pid.ki * candidate + p.pid.kd * derivative;
-                    // Anti-windup: integrate only while the output is not pushing into a limit.
-                    let saturated =
-                        (command > max_current && error > 0.0) || (command < 0.0 && error < 0.0);
-                    if !saturated {
-                        self.integral = candidate;
-                    }
-                    p.pid.kp * error + p.pid.ki * self.integral + p.pid.kd * derivative
-                }
-            }
-            mode if mode.uses_tracking() => {
-                // Eq. 12: reach I1 in τ1 from the measured current I0.
-                let gain = 1.0 / (1.0 - (-p.tracking_time / coil.time_constant()).exp());
-                (target_current - measured_current) * gain + measured_current
-            }
+            ControllerMode::Pid => self.pid_command(target_current, measured_current, rtz_active),
+            mode if mode.uses_tracking() => eq12_command(&p, target_current, measured_current),
             _ => target_current,
         };
-        // Step 6: the fitted d–I relation d = I·R/U.
-        let duty = (current_command * coil.resistance / coil.supply_voltage).clamp(0.0, 1.0);
+        let free_duty = free_duty(&p, current_command);
+        let duty = free_duty.clamp(0.0, 1.0);
+        self.command_was_free = target_current > 0.0 && duty == free_duty;
+        self.updates += 1;
         self.last = ControlOutput {
             reference_force,
             velocity_estimate,
@@ -256,6 +309,63 @@ impl Controller {
             duty,
         };
         self.last
+    }
+
+    /// The force `rtzrc-learned-map` aims at (docs/model.md §6): the BPCC one
+    /// period ahead (where the pedal will be when Eq. 12 has reached the
+    /// current) less the learned correction there; RTZRC's own `F_ref` while
+    /// the force reading is absent or implausible.
+    fn learned_aim(
+        &mut self,
+        displacement: f64,
+        velocity_estimate: f64,
+        reference_force: f64,
+        rtz_active: bool,
+        measured_force: Option<f64>,
+    ) -> f64 {
+        let p = &self.params;
+        let reading = learned_map::Reading {
+            force: measured_force,
+            displacement,
+            reference_force,
+            rtz_active,
+            moving_forward: velocity_estimate > 0.0,
+            command_was_free: self.command_was_free,
+        };
+        let status = self
+            .learned_map
+            .observe(&self.bpcc, &p.learned_map, self.updates, reading);
+        if status.is_fallback() {
+            return reference_force;
+        }
+        // Forward only: while releasing ξ = 0 anyway, and a held pedal stays put.
+        let lead = p.learned_map.lead * p.pwm_period * velocity_estimate.max(0.0);
+        let aim = displacement + lead;
+        self.bpcc.force(aim) - self.learned_map.correction_at(&self.bpcc, aim)
+    }
+
+    /// PID on the current error e = I1 − I0 (docs/model.md §6), with the
+    /// integrator reset on release and conditional integration as anti-windup.
+    fn pid_command(&mut self, target_current: f64, measured_current: f64, rtz_active: bool) -> f64 {
+        let p = &self.params;
+        let period = p.pwm_period;
+        let max_current = p.nominal_coil.supply_voltage / p.nominal_coil.resistance;
+        let error = target_current - measured_current;
+        if !rtz_active {
+            self.integral = 0.0;
+            self.previous_error = error;
+            return 0.0;
+        }
+        let derivative = (error - self.previous_error) / period;
+        self.previous_error = error;
+        let candidate = self.integral + error * period;
+        let command = p.pid.kp * error + p.pid.ki * candidate + p.pid.kd * derivative;
+        // Anti-windup: integrate only while the output is not pushing into a limit.
+        let saturated = (command > max_current && error > 0.0) || (command < 0.0 && error < 0.0);
+        if !saturated {
+            self.integral = candidate;
+        }
+        p.pid.kp * error + p.pid.ki * self.integral + p.pid.kd * derivative
     }
 }
 
@@ -272,8 +382,8 @@ mod tests {
     fn tracking_factor_is_about_five() {
         // Eq. 13: I2 = 5ΔI + I0 for τ1 = 20 ms, τ = 90 ms.
         let mut c = Controller::new(ControllerParams::default());
-        c.update(0.05, 0.0);
-        let out = c.update(0.05, 0.0);
+        c.update(0.05, 0.0, None);
+        let out = c.update(0.05, 0.0, None);
         let factor = out.current_command / out.target_current;
         assert!((factor - 4.99).abs() < 0.05, "{factor}");
     }
@@ -281,8 +391,8 @@ mod tests {
     #[test]
     fn rtz_resets_the_target_on_release() {
         let mut c = Controller::new(ControllerParams::default());
-        c.update(0.08, 0.5);
-        let out = c.update(0.07, 0.5);
+        c.update(0.08, 0.5, None);
+        let out = c.update(0.07, 0.5, None);
         assert!(!out.rtz_active);
         assert_eq!(out.target_current, 0.0);
         assert_eq!(out.duty, 0.0);
@@ -290,8 +400,8 @@ mod tests {
             mode: ControllerMode::OpenLoop,
             ..Default::default()
         });
-        open.update(0.08, 0.5);
-        assert!(open.update(0.07, 0.5).target_current > 0.0);
+        open.update(0.08, 0.5, None);
+        assert!(open.update(0.07, 0.5, None).target_current > 0.0);
     }
 
     #[test]

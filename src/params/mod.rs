@@ -280,6 +280,21 @@ pub struct ControllerParams {
     /// Encoder counts per pedal-shaft revolution (after quadrature); 0 = ideal.
     pub encoder_counts_per_rev: f64,
     pub brake_demand: BrakeDemandMap,
+    pub learned_map: LearnedMapParams,
+}
+
+/// Tuning of the `rtzrc-learned-map` mode (docs/model.md §6).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LearnedMapParams {
+    /// Fraction of a press's mean force error added to the correction at its release, 1 (0 = frozen).
+    pub rate: f64,
+    /// Largest correction at any node, N.
+    pub limit: f64,
+    /// Displacement prediction ahead of the encoder reading, in PWM periods, 1.
+    pub lead: f64,
+    /// Largest force error a plausible reading shows once a press has settled, N.
+    pub plausible_error: f64,
 }
 
 /// What a real rig adds to the measurements (the virtual rig).
@@ -362,6 +377,7 @@ default_from_registry! {
     BpccTable => controller.bpcc;
     PidGains => controller.pid;
     BrakeDemandMap => controller.brake_demand;
+    LearnedMapParams => controller.learned_map;
     RigNoise => noise;
 }
 

@@ -383,6 +383,8 @@ fn build() -> Vec<Param> {
     r.extend(Effect::ALL.map(|e| switch(e, e != Effect::Thermal)));
     r.extend(effect_magnitudes());
     r.extend(rig_noise());
+    // The rtzrc-learned-map mode's tuning, appended so that earlier value references stay.
+    r.extend(learned_map_entries());
     r
 }
 
@@ -710,5 +712,48 @@ fn rig_noise() -> Vec<Param> {
             effect: None,
             description: "seed of the virtual rig's random generator".into(),
         },
+    ]
+}
+
+/// Tuning of the `rtzrc-learned-map` mode (docs/model.md §6): all tunable, so
+/// learning can be frozen (`rate` 0) or bounded differently mid-run.
+fn learned_map_entries() -> Vec<Param> {
+    vec![
+        real(
+            field!(controller.learned_map.rate),
+            "learned_map_rate",
+            "1",
+            0.6,
+            (0.0, 1.0),
+            "rtzrc-learned-map: fraction of a press's mean force error at a node added to its correction at the release (0 = learning frozen)",
+        )
+        .tunable(),
+        real(
+            field!(controller.learned_map.limit),
+            "learned_map_limit",
+            "N",
+            60.0,
+            (0.0, 500.0),
+            "rtzrc-learned-map: largest force correction the learned map may hold at any displacement",
+        )
+        .tunable(),
+        real(
+            field!(controller.learned_map.lead),
+            "learned_map_lead",
+            "1",
+            1.0,
+            (0.0, 5.0),
+            "rtzrc-learned-map: displacement prediction ahead of the encoder reading, in PWM periods (1: where the pedal is when Eq. 12 reaches the current)",
+        )
+        .tunable(),
+        real(
+            field!(controller.learned_map.plausible_error),
+            "learned_map_plausible_error",
+            "N",
+            100.0,
+            (1.0, 1.0e4),
+            "rtzrc-learned-map: largest force error a plausible force reading shows once a press has settled; beyond it, or with no reading, the mode falls back to RTZRC",
+        )
+        .tunable(),
     ]
 }

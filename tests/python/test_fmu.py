@@ -38,8 +38,9 @@ def test_model_description(model):
     # FMI 2.0 Enumeration variables, so an Enumeration could not be set there.
     mode = names['controller_mode']
     assert mode.type == 'Integer'
-    assert (mode.min, mode.max, mode.start) == ('1', '5', '2')
-    for code, name in enumerate(['open-loop', 'rtzrc', 'pid', 'rtz-only', 'tracking-only'], 1):
+    assert (mode.min, mode.max, mode.start) == ('1', '6', '2')
+    for code, name in enumerate(['open-loop', 'rtzrc', 'pid', 'rtz-only', 'tracking-only',
+                                 'rtzrc-learned-map'], 1):
         assert f'{code} {name}' in mode.description
     assert names['pid_kp'].variability == 'tunable'
     assert names['pwm_period'].variability == 'fixed'
