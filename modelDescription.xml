@@ -2,7 +2,7 @@
 <fmiModelDescription
   fmiVersion="2.0"
   modelName="MRBrakePedal"
-  guid="{6283a86f-5ace-7cf1-0b46-7a1fd74c55cc}"
+  guid="{86e47a04-581b-2afa-bc07-ebb6a31bb083}"
   description="Magnetorheological-damper brake pedal simulator for brake-by-wire cars (Wang et al.): pedal, gears, overrunning clutch, disk MR damper, PWM-driven coil, sensors and the RTZRC controller with its comparison modes"
   author="mrpedal developers"
   version="0.1.0"
@@ -905,10 +905,10 @@
     <ScalarVariable
       name="learned_map_plausible_error"
       valueReference="89"
-      description="rtzrc-learned-map: largest force error a plausible force reading shows once a press has settled; beyond it, or with no reading, the mode falls back to RTZRC"
+      description="rtzrc-learned-map: largest force error of a plausible force reading in a settled press, as a fraction of the reference force (plus 20 N); beyond it, or with no reading, the mode falls back to RTZRC"
       causality="parameter"
       variability="tunable">
-      <Real unit="N" start="100" min="1" max="10000"/>
+      <Real unit="1" start="0.25" min="0" max="100"/>
     </ScalarVariable>
   </ModelVariables>
   <ModelStructure>

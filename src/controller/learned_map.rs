@@ -15,8 +15,9 @@
 //! error at the node. Nothing here allocates.
 //!
 //! The force sensor is supervised: a reading that is absent (no value, or
-//! not finite) or implausible (further than `plausible_error` from the
-//! reference while a settled press goes on) switches the mode to RTZRC's own
+//! not finite) or implausible (further from the reference than
+//! [`PLAUSIBLE_FLOOR`] plus the fraction `plausible_error` of it while a
+//! settled press goes on) switches the mode to RTZRC's own
 //! behaviour at once, with the learned table frozen, until
 //! [`RECOVERY_READINGS`] consecutive plausible readings have been seen. Each
 //! switch is an [`Event`] in a small fixed log.
@@ -36,6 +37,12 @@ pub const NODES: usize = 25;
 /// pre-yield displacements (docs/model.md §2): φ ≥ 0.98 and friction fully
 /// developed, so what remains is the map, not the start of the press.
 pub const SETTLING_TRAVEL: f64 = 2.0e-3;
+
+/// The part of the plausible force error that does not grow with the
+/// reference, N: about the 0 A force (friction and spring, "about 16 N",
+/// docs/model.md §4), which the reference asks less than at the start of
+/// the stroke.
+pub const PLAUSIBLE_FLOOR: f64 = 20.0;
 
 /// Consecutive plausible readings before a fallback ends (1 s at 20 ms).
 pub const RECOVERY_READINGS: u32 = 50;
@@ -225,7 +232,9 @@ impl LearnedMap {
         let verdict = match reading.force {
             Some(f) if f.is_finite() => {
                 let error = f - reading.reference_force;
-                if settled && error.abs() > params.plausible_error {
+                let plausible =
+                    PLAUSIBLE_FLOOR + params.plausible_error * reading.reference_force.abs();
+                if settled && error.abs() > plausible {
                     ForceSensorStatus::Implausible
                 } else {
                     if settled && reading.command_was_free && self.status == ForceSensorStatus::Ok {
@@ -331,17 +340,13 @@ mod tests {
         }
     }
 
-    /// One press from 0 to 120 mm with the force `offset` above the BPCC, then a release.
-    fn press(map: &mut LearnedMap, params: &LearnedMapParams, offset: f64) {
+    /// One press from 0 to 120 mm with the force `offset(F_ref)` above the BPCC, then a release.
+    fn press(map: &mut LearnedMap, params: &LearnedMapParams, offset: impl Fn(f64) -> f64) {
         let bpcc = Bpcc::new(BpccTable::default());
         for k in 0..=120 {
             let s = k as f64 * 1e-3;
-            map.observe(
-                &bpcc,
-                params,
-                k,
-                reading(s, Some(bpcc.force(s) + offset), true),
-            );
+            let f = bpcc.force(s);
+            map.observe(&bpcc, params, k, reading(s, Some(f + offset(f)), true));
         }
         map.observe(&bpcc, params, 121, reading(0.119, Some(0.0), false));
     }
@@ -351,12 +356,13 @@ mod tests {
         let bpcc = Bpcc::new(BpccTable::default());
         let params = LearnedMapParams::default();
         let mut map = LearnedMap::default();
-        press(&mut map, &params, 10.0);
+        press(&mut map, &params, |_| 10.0);
         assert_eq!(map.presses_learned(), 1);
         // Learned at the release: rate × error away from the settling travel at the start.
         assert!((map.correction_at(&bpcc, 0.06) - params.rate * 10.0).abs() < 1e-9);
+        // A plant that never answers: the corrections stop at the limit.
         for _ in 0..50 {
-            press(&mut map, &params, 1000.0 / 20.0);
+            press(&mut map, &params, |f| 15.0 + 0.2 * f);
         }
         assert!(map.corrections().iter().all(|c| c.abs() <= params.limit));
         assert_eq!(map.correction_at(&bpcc, 0.06), params.limit);
@@ -370,7 +376,7 @@ mod tests {
             ..Default::default()
         };
         let mut map = LearnedMap::default();
-        press(&mut map, &params, 10.0);
+        press(&mut map, &params, |_| 10.0);
         assert_eq!(map.correction_at(&bpcc, 0.06), 0.0);
         assert_eq!(map.presses_learned(), 0);
     }
@@ -385,7 +391,7 @@ mod tests {
                 .is_fallback()
         );
         assert_eq!(map.status(), ForceSensorStatus::Absent);
-        let implausible = Some(bpcc.force(0.05) + 2.0 * params.plausible_error);
+        let implausible = Some(0.0);
         map.observe(&bpcc, &params, 1, reading(0.05, implausible, true));
         assert_eq!(map.status(), ForceSensorStatus::Implausible);
         let log: Vec<String> = map.events().map(|e| e.to_string()).collect();

@@ -293,7 +293,8 @@ pub struct LearnedMapParams {
     pub limit: f64,
     /// Displacement prediction ahead of the encoder reading, in PWM periods, 1.
     pub lead: f64,
-    /// Largest force error a plausible reading shows once a press has settled, N.
+    /// Largest force error a plausible reading shows once a press has
+    /// settled, as a fraction of the reference (plus 20 N), 1.
     pub plausible_error: f64,
 }
 

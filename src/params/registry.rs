@@ -718,6 +718,10 @@ fn rig_noise() -> Vec<Param> {
 /// Tuning of the `rtzrc-learned-map` mode (docs/model.md §6): all tunable, so
 /// learning can be frozen (`rate` 0) or bounded differently mid-run.
 fn learned_map_entries() -> Vec<Param> {
+    // Defaults: learning settles within a few presses (the error shrinks
+    // 0.4 times per press); the limit is twice the largest correction any
+    // robustness case needs (30 N, hysteresis weight x 2); a plausible
+    // reading stays 4 times further from the reference than any case shows.
     vec![
         real(
             field!(controller.learned_map.rate),
@@ -749,10 +753,10 @@ fn learned_map_entries() -> Vec<Param> {
         real(
             field!(controller.learned_map.plausible_error),
             "learned_map_plausible_error",
-            "N",
-            100.0,
-            (1.0, 1.0e4),
-            "rtzrc-learned-map: largest force error a plausible force reading shows once a press has settled; beyond it, or with no reading, the mode falls back to RTZRC",
+            "1",
+            0.25,
+            (0.0, 100.0),
+            "rtzrc-learned-map: largest force error of a plausible force reading in a settled press, as a fraction of the reference force (plus 20 N); beyond it, or with no reading, the mode falls back to RTZRC",
         )
         .tunable(),
     ]
