@@ -128,6 +128,7 @@ fn print_table(r: &PaperResults) {
     for (what, holds) in checks(r) {
         println!("  [{}] {what}", if holds { "ok" } else { "MISS" });
     }
+    print_breakdown(&r.breakdown);
 }
 
 fn print_tracking(r: &PaperResults) {
@@ -184,6 +185,31 @@ fn print_braking(r: &PaperResults) {
         "  {:<42} {:>10.2} N",
         "intermittent braking (Fig. 14), RTZRC MAE", r.intermittent_mae
     );
+}
+
+fn figures_line(f: &experiments::ErrorFigures) -> String {
+    let mae: Vec<String> = f.mae.iter().map(|x| format!("{x:5.2}")).collect();
+    let bias: Vec<String> = f.bias_medium.iter().map(|x| format!("{x:+5.1}")).collect();
+    format!("{}  [{}]", mae.join(" "), bias.join(" "))
+}
+
+fn print_breakdown(rows: &[experiments::BreakdownRow]) {
+    println!("\nbreakdown of RTZRC's force error: one cause off at a time");
+    println!(
+        "  MAE (N) at 30 / 50 / 80 mm/s / intermittent, [bias (N) at 50 mm/s over 0-20 / 20-70 / 70-120 mm]"
+    );
+    println!(
+        "  {:<22} {:<42} static map exact too",
+        "cause off", "Eq. 14 kept"
+    );
+    for row in rows {
+        println!(
+            "  {:<22} {:<42} {}",
+            row.cause.name(),
+            figures_line(&row.off_alone),
+            figures_line(&row.off_with_exact_map)
+        );
+    }
 }
 
 fn series_of(rec: &Recording, f: impl Fn(&crate::sim::Sample) -> (f64, f64)) -> Vec<(f64, f64)> {
