@@ -91,6 +91,8 @@ pub struct PaperResults {
     pub emergency_max_speed_difference: f64,
     /// What RTZRC's force error is made of (docs/model.md §6).
     pub breakdown: Vec<BreakdownRow>,
+    /// The learned-map mode against RTZRC.
+    pub learned_map: LearnedMapResults,
 }
 
 /// Constant-velocity press with an imposed current profile (bench test).
@@ -272,7 +274,11 @@ pub fn run_all(params: &SystemParams) -> PaperResults {
     let mut tracking = Vec::new();
     for mode in ControllerMode::ALL {
         for (velocity, _) in VELOCITIES {
-            tracking.push(tracking_run(params, mode, velocity, sim::DEFAULT_STEP));
+            tracking.push(if mode.learns_across_presses() {
+                trained_tracking_run(params, mode, velocity)
+            } else {
+                tracking_run(params, mode, velocity, sim::DEFAULT_STEP)
+            });
         }
     }
     let braking = vec![
@@ -305,6 +311,7 @@ pub fn run_all(params: &SystemParams) -> PaperResults {
         stepped,
         emergency_max_speed_difference,
         breakdown: breakdown(params),
+        learned_map: learned_map_results(params),
     }
 }
 
@@ -325,6 +332,15 @@ impl PaperResults {
                 .map(|r| r.current_difference.max)
                 .fold(0.0, f64::max),
             mae: runs.iter().map(|r| r.current_difference.mae).sum::<f64>() / runs.len() as f64,
+        }
+    }
+
+    /// RTZRC's force MAE on scored scenario `k` of [`SCORED`] in a fresh
+    /// run (the figure `paper` compares with the paper's), N.
+    pub fn rtzrc_fresh(&self, k: usize) -> f64 {
+        match VELOCITIES.get(k) {
+            Some((v, _)) => self.tracking(ControllerMode::Rtzrc, v).mae_force,
+            None => self.intermittent_mae,
         }
     }
 
@@ -385,6 +401,7 @@ impl PaperResults {
             },
             "intermittent": {"mae_force_rtzrc": self.intermittent_mae},
             "rtzrc_breakdown": breakdown_json(&self.breakdown),
+            "learned_map": self.learned_map.to_json(self),
             "paper": {
                 "force_at_0A": paper::FORCE_AT_0A,
                 "force_at_1_1A": paper::FORCE_AT_1_1A,
@@ -715,4 +732,282 @@ fn breakdown_json(rows: &[BreakdownRow]) -> serde_json::Value {
             })
         })
         .collect()
+}
+
+// ---------------------------------------------------------------------------
+// The learned-map mode against RTZRC (docs/model.md §6): trained on presses
+// other than the scored ones, learning frozen while scored.
+
+/// How often the training scenarios are driven before a scored one.
+pub const TRAINING_ROUNDS: usize = 2;
+
+/// The presses a learning mode trains on before `scored` is scored: the
+/// other scored scenarios (never `scored` itself), [`TRAINING_ROUNDS`] times.
+pub fn training_for(scored: &str) -> Vec<Scenario> {
+    let mut out = Vec::new();
+    for _ in 0..TRAINING_ROUNDS {
+        for name in SCORED.iter().filter(|&&n| n != scored) {
+            out.push(scenario::by_name(name, 0).expect("known scenario"));
+        }
+    }
+    out
+}
+
+/// Presses in a list of scenarios: moves towards a larger displacement.
+pub fn presses_in(scenarios: &[Scenario]) -> usize {
+    let step = sim::DEFAULT_STEP;
+    let mut presses = 0;
+    for s in scenarios {
+        let mut pressing = false;
+        for k in 0..=(s.duration() / step).round() as usize {
+            let now = s.phase(k as f64 * step) == Phase::Pressing;
+            presses += usize::from(now && !pressing);
+            pressing = now;
+        }
+    }
+    presses
+}
+
+/// A run of `scored` on a system that has first driven `training` (pedal
+/// resting at 0 in between, each scenario starting on the control grid).
+/// Learning is frozen (`learned_map.rate` = 0) for the scored scenario, so
+/// nothing it measures shapes its own score. The recording's times start at
+/// 0 with the scored scenario.
+pub fn run_after_training(
+    params: &SystemParams,
+    training: &[Scenario],
+    scored: &Scenario,
+    vehicle: Option<VehicleKind>,
+) -> (Recording, crate::system::PedalSystem) {
+    let mut system = crate::system::PedalSystem::new(*params, 0.0).expect("validated");
+    let step = sim::DEFAULT_STEP;
+    let period = params.controller.pwm_period;
+    let per_period = (period / step).round().max(1.0) as usize;
+    let mut steps_done = 0usize;
+    for s in training {
+        let steps = (s.duration() / step).round() as usize;
+        // Rest until the next control instant, then the scenario.
+        let start = steps_done.div_ceil(per_period) * per_period;
+        for k in steps_done..start + steps {
+            let t = k.saturating_sub(start) as f64 * step;
+            system.set_pedal_displacement(if k < start { 0.0 } else { s.displacement(t) });
+            step_to(&mut system, (k + 1) as f64 * step);
+        }
+        steps_done = start + steps;
+    }
+    let start = steps_done.div_ceil(per_period) * per_period;
+    for k in steps_done..start {
+        system.set_pedal_displacement(0.0);
+        step_to(&mut system, (k + 1) as f64 * step);
+    }
+    let mut frozen = *params;
+    frozen.controller.learned_map.rate = 0.0;
+    system.set_params(frozen).expect("validated");
+    let recording = record(&mut system, scored, vehicle, start as f64 * step);
+    (recording, system)
+}
+
+/// Steps to the communication point `time`, as a master does that keeps
+/// its own time `k·h`: a minute of 1 ms steps summed would drift past the
+/// tolerance of the control grid (docs/model.md §6, Timing).
+fn step_to(system: &mut crate::system::PedalSystem, time: f64) {
+    system.do_step(time - system.time());
+}
+
+/// Records `scenario` on `system` from its present state, times shifted by `offset`.
+fn record(
+    system: &mut crate::system::PedalSystem,
+    scenario: &Scenario,
+    vehicle: Option<VehicleKind>,
+    offset: f64,
+) -> Recording {
+    let step = sim::DEFAULT_STEP;
+    let steps = (scenario.duration() / step).round() as usize;
+    let period = system.params().controller.pwm_period;
+    let mut vehicle = match (vehicle, scenario.initial_speed) {
+        (Some(kind), Some(speed)) => Some(crate::vehicle::Vehicle::new(
+            kind,
+            crate::vehicle::MrBrake::default(),
+            speed,
+        )),
+        _ => None,
+    };
+    let mut samples = Vec::with_capacity(steps + 1);
+    let mut updates_before = 0u64;
+    for k in 0..=steps {
+        let t = k as f64 * step;
+        system.set_pedal_displacement(scenario.displacement(t));
+        let mut outputs = system.outputs();
+        outputs.time -= offset;
+        // As sim::run counts them: the scored scenario starts on the grid.
+        let updates = ((t / period) + 1e-9).floor() as u64 + 1;
+        let control_update = updates != updates_before;
+        updates_before = updates;
+        let (brake_torque, vehicle_speed) = vehicle
+            .as_ref()
+            .map(|v| (v.brake_torque, v.speed))
+            .unwrap_or((0.0, 0.0));
+        samples.push(sim::Sample {
+            outputs,
+            phase: scenario.phase(t),
+            control_update,
+            brake_torque,
+            vehicle_speed,
+        });
+        if k < steps {
+            step_to(system, offset + (k + 1) as f64 * step);
+            if let Some(v) = vehicle.as_mut() {
+                v.advance(outputs.brake_demand, step);
+            }
+        }
+    }
+    Recording {
+        scenario: scenario.name.clone(),
+        samples,
+        has_vehicle: vehicle.is_some(),
+    }
+}
+
+/// One scored scenario after the training drive of [`training_for`].
+#[derive(Clone, Debug)]
+pub struct ScoredRun {
+    pub mode: ControllerMode,
+    pub scenario: &'static str,
+    /// Presses driven before the scored scenario.
+    pub presses_before: usize,
+    /// Presses the learned map learned from (the others were in a sensor fallback).
+    pub presses_learned: u32,
+    /// Force sensor fallbacks and recoveries logged over training and scoring.
+    pub sensor_events: u64,
+    pub recording: Recording,
+    pub mae_force: f64,
+    pub current_difference: CurrentDifference,
+}
+
+/// `mode` on `scenario` (one of [`SCORED`]) after the presses of [`training_for`].
+pub fn scored_run(
+    params: &SystemParams,
+    mode: ControllerMode,
+    scenario: &'static str,
+) -> ScoredRun {
+    let mut p = *params;
+    p.controller.mode = mode;
+    let training = training_for(scenario);
+    let scored = scenario::by_name(scenario, 0).expect("known scenario");
+    let (recording, system) = run_after_training(&p, &training, &scored, None);
+    let map = system.controller().learned_map();
+    let (max, mae) = recording.current_difference();
+    ScoredRun {
+        mode,
+        scenario,
+        presses_before: presses_in(&training),
+        presses_learned: map.presses_learned(),
+        sensor_events: map.events_written(),
+        mae_force: recording.force_tracking_mae(&p),
+        current_difference: CurrentDifference { max, mae },
+        recording,
+    }
+}
+
+/// A Fig. 12 run of a learning mode: scored after training on other presses.
+fn trained_tracking_run(
+    params: &SystemParams,
+    mode: ControllerMode,
+    velocity: &'static str,
+) -> TrackingRun {
+    let name = VELOCITIES
+        .iter()
+        .find(|(v, _)| *v == velocity)
+        .map(|(_, n)| *n)
+        .expect("known velocity");
+    let run = scored_run(params, mode, name);
+    TrackingRun {
+        mode,
+        velocity,
+        recording: run.recording,
+        mae_force: run.mae_force,
+        current_difference: run.current_difference,
+    }
+}
+
+/// The learned-map mode against RTZRC on the scored scenarios and the bench.
+#[derive(Clone, Debug)]
+pub struct LearnedMapResults {
+    /// The learned map on each of [`SCORED`], after its training drive.
+    pub learned: Vec<ScoredRun>,
+    /// RTZRC on the same scored presses after the same drive.
+    pub rtzrc: Vec<ScoredRun>,
+    /// Braking on the bench with the learned map after a training drive.
+    pub braking: Vec<BrakingRun>,
+}
+
+/// The learned-map mode's braking runs: the bench scenarios after training.
+fn learned_braking(params: &SystemParams) -> Vec<BrakingRun> {
+    let mut p = *params;
+    p.controller.mode = ControllerMode::RtzrcLearnedMap;
+    let training = training_for("");
+    [
+        ("emergency", 1, "emergency I"),
+        ("emergency", 2, "emergency II"),
+        ("normal", 1, "normal III"),
+    ]
+    .map(|(name, seed, label)| {
+        let s = scenario::by_name(name, seed).expect("known scenario");
+        let bench = Some(VehicleKind::Bench(FlywheelBench::default()));
+        let (recording, _) = run_after_training(&p, &training, &s, bench);
+        BrakingRun {
+            label,
+            braking_time: recording.braking_time().unwrap_or(f64::NAN),
+            recording,
+        }
+    })
+    .into()
+}
+
+pub fn learned_map_results(params: &SystemParams) -> LearnedMapResults {
+    let runs = |mode| SCORED.map(|name| scored_run(params, mode, name)).to_vec();
+    LearnedMapResults {
+        learned: runs(ControllerMode::RtzrcLearnedMap),
+        rtzrc: runs(ControllerMode::Rtzrc),
+        braking: learned_braking(params),
+    }
+}
+
+impl LearnedMapResults {
+    /// The `learned_map` object of `mrpedal paper --json`.
+    fn to_json(&self, all: &PaperResults) -> serde_json::Value {
+        use serde_json::json;
+        let mode = ControllerMode::RtzrcLearnedMap.name();
+        let mut scored = serde_json::Map::new();
+        for (k, key) in SCORED_KEYS.iter().enumerate() {
+            let (learned, rtzrc) = (&self.learned[k], &self.rtzrc[k]);
+            let fresh = all.rtzrc_fresh(k);
+            scored.insert((*key).into(), json!({
+                "rtzrc_fresh": fresh,
+                "rtzrc": rtzrc.mae_force,
+                mode: learned.mae_force,
+                "reduction": 1.0 - learned.mae_force / rtzrc.mae_force.min(fresh),
+                "presses_before": learned.presses_before,
+                "presses_learned": learned.presses_learned,
+                "sensor_events": learned.sensor_events,
+                "current_difference": {"max": learned.current_difference.max, "mae": learned.current_difference.mae},
+            }));
+        }
+        let braking = |label| {
+            self.braking
+                .iter()
+                .find(|b| b.label == label)
+                .map(|b| b.braking_time)
+        };
+        json!({
+            "mode": mode,
+            "training": format!("before each scored scenario the other scored scenarios, {TRAINING_ROUNDS} times; learning frozen while scored"),
+            "scored": scored,
+            "braking_time": {
+                "emergency": braking("emergency I"),
+                "emergency_II": braking("emergency II"),
+                "normal": braking("normal III"),
+            },
+        })
+    }
 }

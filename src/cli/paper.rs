@@ -129,6 +129,11 @@ fn print_table(r: &PaperResults) {
         println!("  [{}] {what}", if holds { "ok" } else { "MISS" });
     }
     print_breakdown(&r.breakdown);
+    print_learned_map(r);
+    println!("\nchecks (rtzrc-learned-map, docs/model.md §6)");
+    for (what, holds) in learned_map_checks(r) {
+        println!("  [{}] {what}", if holds { "ok" } else { "MISS" });
+    }
 }
 
 fn print_tracking(r: &PaperResults) {
@@ -142,6 +147,9 @@ fn print_tracking(r: &PaperResults) {
             ControllerMode::OpenLoop => format!("paper {:?}", paper::MAE_OPEN_LOOP),
             ControllerMode::Rtzrc => format!("paper {:?}", paper::MAE_RTZRC),
             ControllerMode::Pid => "paper: no number".into(),
+            m if m.learns_across_presses() => {
+                "not in the paper; after training on other presses".into()
+            }
             _ => "not in the paper".into(),
         };
         println!("  {:<42} {:<24} {}", mode.name(), m.join(" / "), p);
@@ -187,6 +195,67 @@ fn print_braking(r: &PaperResults) {
     );
 }
 
+/// RTZRC's MAE on scored scenario `k` fresh (the paper's figure) and after
+/// the learned map's training drive: `(fresh, after training)`, N.
+fn rtzrc_scores(r: &PaperResults, k: usize) -> (f64, f64) {
+    (r.rtzrc_fresh(k), r.learned_map.rtzrc[k].mae_force)
+}
+
+const SCORED_LABELS: [&str; 4] = [
+    "ramp 30 mm/s",
+    "ramp 50 mm/s",
+    "ramp 80 mm/s",
+    "intermittent (Fig. 14)",
+];
+
+fn print_learned_map(r: &PaperResults) {
+    let m = &r.learned_map;
+    println!(
+        "\nrtzrc-learned-map against RTZRC: force MAE over pressing (N); learning on the other \
+         scored scenarios ({} rounds), frozen while scored",
+        experiments::TRAINING_ROUNDS
+    );
+    println!(
+        "  {:<26} {:>11} {:>11} {:>10} {:>8} {:>9}",
+        "", "RTZRC", "RTZRC same", "learned", "change", "presses"
+    );
+    for (k, label) in SCORED_LABELS.iter().enumerate() {
+        let (fresh, same) = rtzrc_scores(r, k);
+        let learned = &m.learned[k];
+        println!(
+            "  {:<26} {:>11.2} {:>11.2} {:>10.2} {:>8} {:>4} ({})",
+            label,
+            fresh,
+            same,
+            learned.mae_force,
+            relative(learned.mae_force, fresh.min(same)),
+            learned.presses_before,
+            learned.presses_learned
+        );
+    }
+    println!(
+        "  (RTZRC: fresh run, the paper's figure; RTZRC same: the same scored press after the same"
+    );
+    println!("   presses; presses: driven before the scored ones (learned from))");
+    let d = r.pooled_current_difference(ControllerMode::RtzrcLearnedMap);
+    println!(
+        "  current difference I1 - I at updates, ramps: max {:.4} A, MAE {:.4} A",
+        d.max, d.mae
+    );
+    for b in &m.braking {
+        let rtzrc = r.braking_time(b.label);
+        println!(
+            "  braking {:<18} {:.3} s (RTZRC {:.3} s, {})",
+            b.label,
+            b.braking_time,
+            rtzrc,
+            format!("{:+.2} %", 100.0 * (b.braking_time / rtzrc - 1.0))
+        );
+    }
+    let events: u64 = m.learned.iter().map(|l| l.sensor_events).sum();
+    println!("  force sensor fallbacks logged: {events}");
+}
+
 fn figures_line(f: &experiments::ErrorFigures) -> String {
     let mae: Vec<String> = f.mae.iter().map(|x| format!("{x:5.2}")).collect();
     let bias: Vec<String> = f.bias_medium.iter().map(|x| format!("{x:+5.1}")).collect();
@@ -210,6 +279,36 @@ fn print_breakdown(rows: &[experiments::BreakdownRow]) {
             figures_line(&row.off_with_exact_map)
         );
     }
+}
+
+/// The targets of the learned-map mode against RTZRC (docs/model.md §6): `(what, holds)`.
+pub fn learned_map_checks(r: &PaperResults) -> Vec<(String, bool)> {
+    let m = &r.learned_map;
+    let mut out = Vec::new();
+    for (k, label) in SCORED_LABELS.iter().enumerate() {
+        let (fresh, same) = rtzrc_scores(r, k);
+        let learned = m.learned[k].mae_force;
+        out.push((
+            format!(
+                "{label}: at least 30 % below RTZRC ({learned:.2} vs {:.2} N)",
+                fresh.min(same)
+            ),
+            learned <= 0.7 * fresh.min(same),
+        ));
+    }
+    let d = r.pooled_current_difference(ControllerMode::RtzrcLearnedMap);
+    out.push((
+        format!("current difference within 0.04 A ({:.4} A)", d.max),
+        d.max <= paper::RTZRC_CURRENT_MAX,
+    ));
+    for b in &m.braking {
+        let rtzrc = r.braking_time(b.label);
+        out.push((
+            format!("braking time {} within 2 % of RTZRC's", b.label),
+            (b.braking_time / rtzrc - 1.0).abs() <= 0.02,
+        ));
+    }
+    out
 }
 
 fn series_of(rec: &Recording, f: impl Fn(&crate::sim::Sample) -> (f64, f64)) -> Vec<(f64, f64)> {
