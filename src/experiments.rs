@@ -93,6 +93,8 @@ pub struct PaperResults {
     pub breakdown: Vec<BreakdownRow>,
     /// The learned-map mode against RTZRC.
     pub learned_map: LearnedMapResults,
+    /// RTZRC, a searched PID and the learned map with the truth changed.
+    pub robustness: Robustness,
 }
 
 /// Constant-velocity press with an imposed current profile (bench test).
@@ -312,6 +314,7 @@ pub fn run_all(params: &SystemParams) -> PaperResults {
         emergency_max_speed_difference,
         breakdown: breakdown(params),
         learned_map: learned_map_results(params),
+        robustness: robustness(params),
     }
 }
 
@@ -402,6 +405,7 @@ impl PaperResults {
             "intermittent": {"mae_force_rtzrc": self.intermittent_mae},
             "rtzrc_breakdown": breakdown_json(&self.breakdown),
             "learned_map": self.learned_map.to_json(self),
+            "robustness": self.robustness.to_json(),
             "paper": {
                 "force_at_0A": paper::FORCE_AT_0A,
                 "force_at_1_1A": paper::FORCE_AT_1_1A,
@@ -1009,5 +1013,150 @@ impl LearnedMapResults {
                 "normal": braking("normal III"),
             },
         })
+    }
+}
+
+// ---------------------------------------------------------------------------
+// Robustness (docs/model.md §6): the truth changed, the controllers not told;
+// RTZRC, a PID tuned by search and the learned map.
+
+/// A change of the truth the controller is not told of.
+pub type TruthChange = fn(&mut SystemParams);
+
+/// The robustness cases: name and change of the plant (or rig).
+pub const ROBUSTNESS: [(&str, TruthChange); 7] = [
+    ("coil 40 K warm", |p| {
+        p.plant.effects.set(crate::effects::Effect::Thermal, true);
+        p.plant.thermal.initial_temperature_rise = 40.0;
+    }),
+    ("coil inductance +30 %", |p| p.plant.coil.inductance *= 1.3),
+    ("hysteresis weight x 2", |p| {
+        p.plant.hysteresis.weight *= 2.0
+    }),
+    ("spring x 2", |p| p.plant.spring.stiffness *= 2.0),
+    ("friction x 1.5", |p| p.plant.friction.force *= 1.5),
+    ("supply voltage -10 %", |p| {
+        p.plant.coil.supply_voltage *= 0.9
+    }),
+    ("typical sensor noise", |p| {
+        p.noise = crate::params::RigNoise::typical()
+    }),
+];
+
+/// The force MAE of RTZRC, the searched PID and the learned map in one case,
+/// on each of [`SCORED`], each after the same training drive, N.
+#[derive(Clone, Copy, Debug, Serialize)]
+pub struct RobustnessRow {
+    pub case: &'static str,
+    pub rtzrc: [f64; 4],
+    pub pid: [f64; 4],
+    pub learned_map: [f64; 4],
+}
+
+impl RobustnessRow {
+    /// `(RTZRC, PID, learned map)` averaged over the scored scenarios, N.
+    pub fn means(&self) -> (f64, f64, f64) {
+        let mean = |x: &[f64; 4]| x.iter().sum::<f64>() / 4.0;
+        (mean(&self.rtzrc), mean(&self.pid), mean(&self.learned_map))
+    }
+}
+
+/// One robustness case (`change` applied to `params`), all three controllers.
+pub fn robustness_row(
+    params: &SystemParams,
+    pid: crate::params::PidGains,
+    case: &'static str,
+    change: TruthChange,
+) -> RobustnessRow {
+    let mut p = *params;
+    p.controller.pid = pid;
+    change(&mut p);
+    let scores = |mode| SCORED.map(|name| scored_run(&p, mode, name).mae_force);
+    RobustnessRow {
+        case,
+        rtzrc: scores(ControllerMode::Rtzrc),
+        pid: scores(ControllerMode::Pid),
+        learned_map: scores(ControllerMode::RtzrcLearnedMap),
+    }
+}
+
+/// PID gains tuned by a grid search on the nominal model: the lowest mean
+/// force MAE over [`SCORED`] (fresh runs), as an external tool would tune them.
+pub fn tuned_pid(params: &SystemParams) -> crate::params::PidGains {
+    let mut best = (f64::INFINITY, params.controller.pid);
+    for kp in [0.5, 1.0, 2.0, 4.0, 8.0] {
+        for ki in [10.0, 20.0, 40.0, 80.0, 160.0] {
+            for kd in [0.0, 0.002] {
+                let mut p = *params;
+                p.controller.mode = ControllerMode::Pid;
+                p.controller.pid = crate::params::PidGains { kp, ki, kd };
+                let mae: f64 = SCORED
+                    .iter()
+                    .map(|name| {
+                        let s = scenario::by_name(name, 0).expect("known scenario");
+                        let rec = sim::run(&s, &RunOptions::new(p)).expect("validated");
+                        rec.force_tracking_mae(&p)
+                    })
+                    .sum();
+                if mae < best.0 {
+                    best = (mae, p.controller.pid);
+                }
+            }
+        }
+    }
+    best.1
+}
+
+/// The robustness comparison: the searched PID gains, the nominal model and the cases.
+#[derive(Clone, Debug)]
+pub struct Robustness {
+    pub pid: crate::params::PidGains,
+    pub nominal: RobustnessRow,
+    pub cases: Vec<RobustnessRow>,
+}
+
+impl Robustness {
+    /// Mean over the cases of each case's reduction of the mean MAE against RTZRC, 1.
+    pub fn mean_reduction(&self) -> f64 {
+        let n = self.cases.len() as f64;
+        self.cases
+            .iter()
+            .map(|r| {
+                let (rtzrc, _, learned) = r.means();
+                1.0 - learned / rtzrc
+            })
+            .sum::<f64>()
+            / n
+    }
+
+    /// The `robustness` object of `mrpedal paper --json`.
+    fn to_json(&self) -> serde_json::Value {
+        use serde_json::json;
+        let mode = ControllerMode::RtzrcLearnedMap.name();
+        let case = |r: &RobustnessRow| {
+            let (a, b, c) = r.means();
+            json!({"case": r.case,
+                "rtzrc": per_scored(r.rtzrc), "pid": per_scored(r.pid), mode: per_scored(r.learned_map),
+                "mean": {"rtzrc": a, "pid": b, mode: c}})
+        };
+        json!({
+            "pid_gains": {"kp": self.pid.kp, "ki": self.pid.ki, "kd": self.pid.kd},
+            "nominal": case(&self.nominal),
+            "cases": self.cases.iter().map(case).collect::<Vec<_>>(),
+            "mean_reduction": self.mean_reduction(),
+        })
+    }
+}
+
+/// RTZRC, the searched PID and the learned map in every robustness case.
+pub fn robustness(params: &SystemParams) -> Robustness {
+    let pid = tuned_pid(params);
+    Robustness {
+        pid,
+        nominal: robustness_row(params, pid, "nominal", |_| {}),
+        cases: ROBUSTNESS
+            .iter()
+            .map(|&(case, change)| robustness_row(params, pid, case, change))
+            .collect(),
     }
 }

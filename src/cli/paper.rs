@@ -130,8 +130,12 @@ fn print_table(r: &PaperResults) {
     }
     print_breakdown(&r.breakdown);
     print_learned_map(r);
+    print_robustness(&r.robustness);
     println!("\nchecks (rtzrc-learned-map, docs/model.md §6)");
-    for (what, holds) in learned_map_checks(r) {
+    for (what, holds) in learned_map_checks(r)
+        .into_iter()
+        .chain(robustness_checks(r))
+    {
         println!("  [{}] {what}", if holds { "ok" } else { "MISS" });
     }
 }
@@ -281,6 +285,33 @@ fn print_breakdown(rows: &[experiments::BreakdownRow]) {
     }
 }
 
+fn print_robustness(m: &experiments::Robustness) {
+    println!(
+        "\nrobustness: the truth changed, the controllers not told; mean force MAE over the four \
+         scored scenarios (N), PID searched: kp {} ki {} 1/s kd {} s",
+        m.pid.kp, m.pid.ki, m.pid.kd
+    );
+    println!(
+        "  {:<24} {:>8} {:>8} {:>9} {:>8}",
+        "case", "RTZRC", "PID", "learned", "change"
+    );
+    for row in std::iter::once(&m.nominal).chain(&m.cases) {
+        let (rtzrc, pid, learned) = row.means();
+        println!(
+            "  {:<24} {:>8.2} {:>8.2} {:>9.2} {:>8}",
+            row.case,
+            rtzrc,
+            pid,
+            learned,
+            relative(learned, rtzrc)
+        );
+    }
+    println!(
+        "  mean reduction against RTZRC over the seven cases: {:.0} %",
+        100.0 * m.mean_reduction()
+    );
+}
+
 /// The targets of the learned-map mode against RTZRC (docs/model.md §6): `(what, holds)`.
 pub fn learned_map_checks(r: &PaperResults) -> Vec<(String, bool)> {
     let m = &r.learned_map;
@@ -308,6 +339,30 @@ pub fn learned_map_checks(r: &PaperResults) -> Vec<(String, bool)> {
             (b.braking_time / rtzrc - 1.0).abs() <= 0.02,
         ));
     }
+    out
+}
+
+/// The robustness targets of the learned-map mode (docs/model.md §6): `(what, holds)`.
+pub fn robustness_checks(r: &PaperResults) -> Vec<(String, bool)> {
+    let mut out = Vec::new();
+    for row in &r.robustness.cases {
+        let (rtzrc, _, learned) = row.means();
+        out.push((
+            format!(
+                "{}: not worse than RTZRC ({learned:.2} vs {rtzrc:.2} N)",
+                row.case
+            ),
+            learned <= rtzrc,
+        ));
+    }
+    let reduction = r.robustness.mean_reduction();
+    out.push((
+        format!(
+            "robustness: at least 25 % better on average ({:.0} %)",
+            100.0 * reduction
+        ),
+        reduction >= 0.25,
+    ));
     out
 }
 
