@@ -249,11 +249,11 @@ fn print_learned_map(r: &PaperResults) {
     for b in &m.braking {
         let rtzrc = r.braking_time(b.label);
         println!(
-            "  braking {:<18} {:.3} s (RTZRC {:.3} s, {})",
+            "  braking {:<18} {:.3} s (RTZRC {:.3} s, {:+.2} %)",
             b.label,
             b.braking_time,
             rtzrc,
-            format!("{:+.2} %", 100.0 * (b.braking_time / rtzrc - 1.0))
+            100.0 * (b.braking_time / rtzrc - 1.0)
         );
     }
     let events: u64 = m.learned.iter().map(|l| l.sensor_events).sum();
