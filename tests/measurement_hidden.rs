@@ -208,9 +208,16 @@ fn two_hidden_effects_found_in_two_rounds() {
             );
         }
         assert_eq!(found, want);
-        assert_eq!(cal.rounds.len(), 3, "round 0 plus two rounds");
+        // One per round, or both in one round as a pair when neither alone is
+        // significant: a missing spring's preload (docs/model.md §4) masks the
+        // missing hysteresis.
+        let rounds = cal.rounds.len();
+        assert!(
+            rounds == 3 || (rounds == 2 && cal.added.len() == 2),
+            "{rounds} rounds"
+        );
         let maes: Vec<f64> = cal.rounds.iter().map(|r| r.mae_force).collect();
         assert!(maes.windows(2).all(|w| w[1] < w[0]), "{maes:?}");
-        assert!(maes[2] <= 1.3 * floor, "{maes:?} vs floor {floor}");
+        assert!(maes[rounds - 1] <= 1.3 * floor, "{maes:?} vs floor {floor}");
     }
 }

@@ -24,6 +24,9 @@ pub struct Kinematics {
     pub gear_ratio: f64,
     /// Full stroke of the pedal at the force point, m.
     pub max_displacement: f64,
+    /// Travel over which the elastic end stop at s = 0 hands the pedal's load
+    /// (the spring preload first) over to the foot, m (docs/model.md §1, §4).
+    pub stop_travel: f64,
 }
 
 impl Kinematics {
@@ -80,6 +83,9 @@ impl Coil {
 pub struct Spring {
     /// Stiffness at the pedal force point, N/m (Eq. 8: 0.015 N·m/mm at r = 0.15 m).
     pub stiffness: f64,
+    /// Installed preload (pre-twist) at the force point, N; the end stop
+    /// carries it at rest. At least the friction force, so the pedal returns.
+    pub preload: f64,
 }
 
 /// Coulomb friction of bearings and rotary rings (docs/model.md §4, Fig. 5(a)).

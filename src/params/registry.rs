@@ -383,6 +383,7 @@ fn build() -> Vec<Param> {
     r.extend(Effect::ALL.map(|e| switch(e, e != Effect::Thermal)));
     r.extend(effect_magnitudes());
     r.extend(rig_noise());
+    r.extend(pedal_return());
     r
 }
 
@@ -549,9 +550,10 @@ fn plant_core() -> Vec<Param> {
             (1.0e-7, 1.0),
             "working gap thickness h (Eq. 3)",
         ),
-        // B(I) is fitted with hysteresis on (friction and spring included) so
-        // that the static ascending force stays within ±3.7 % of the inverse
-        // of Eq. 14 over 0.2–1.1 A and gives 552 N at 1.1 A: about 0.35 T/A.
+        // B(I) is fitted with hysteresis on (friction, spring and its preload
+        // included) so that the static ascending force stays within ±4.1 % of
+        // the inverse of Eq. 14 over 0.2–1.1 A and gives 552 N at 1.1 A:
+        // about 0.35 T/A (docs/model.md §2).
         real(
             field!(plant.damper.flux_saturation),
             "flux_saturation",
@@ -564,7 +566,7 @@ fn plant_core() -> Vec<Param> {
             field!(plant.damper.flux_linear),
             "flux_linear",
             "T/A",
-            0.334_717,
+            0.338_38,
             (0.0, 100.0),
             "linear coefficient a of B(I)",
         ),
@@ -572,7 +574,7 @@ fn plant_core() -> Vec<Param> {
             field!(plant.damper.flux_quadratic),
             "flux_quadratic",
             "T/A2",
-            0.045_129,
+            0.041_703,
             (0.0, 100.0),
             "quadratic coefficient b of B(I)",
         ),
@@ -628,10 +630,11 @@ fn effect_magnitudes() -> Vec<Param> {
         real(field!(plant.spring.stiffness), "spring_stiffness", "N/m", 100.0, (0.0, 1.0e6),
             "return spring stiffness at the force point (spring effect)")
             .tunable().of(Spring).fitted(Linear, 100.0, (0.0, 20_000.0)),
-        // 15 N plus the spring near the start of the stroke is the paper's "about 16 N at 0 A".
-        real(field!(plant.friction.force), "friction_force", "N", 15.0, (0.0, 1.0e4),
+        // Friction + spring preload + spring over 10–20 mm is the paper's
+        // "about 16 N at 0 A": 6.5 + 8 + 1.5 N (docs/model.md §4).
+        real(field!(plant.friction.force), "friction_force", "N", 6.5, (0.0, 1.0e4),
             "sliding friction force at the pedal (friction effect)")
-            .tunable().of(Friction).fitted(Linear, 15.0, (0.0, 500.0)),
+            .tunable().of(Friction).fitted(Linear, 6.5, (0.0, 500.0)),
         real(field!(plant.friction.presliding_displacement), "friction_presliding_displacement", "m",
             0.2e-3, (1.0e-9, 1.0), "displacement over which friction builds up after a reversal (friction effect)")
             .tunable().of(Friction),
@@ -662,6 +665,22 @@ fn effect_magnitudes() -> Vec<Param> {
         real(field!(plant.inertia.rotor_mass), "rotor_mass", "kg", 0.33, (0.0, 1.0e3),
             "rotor and gears as an equivalent mass at the force point while the clutch is engaged (inertia effect)")
             .tunable().of(Inertia).fitted(Linear, 0.33, (0.0, 100.0)),
+    ]
+}
+
+/// Spring preload and end stop (docs/model.md §1, §4): after the rig noise so
+/// that earlier value references stay.
+fn pedal_return() -> Vec<Param> {
+    use Effect::*;
+    vec![
+        // 1.5 N above the friction: the pedal returns by itself from anywhere,
+        // with a margin for the rig's friction fluctuation.
+        real(field!(plant.spring.preload), "spring_preload", "N", 8.0, (0.0, 1.0e4),
+            "installed preload (pre-twist) of the return spring at the force point, carried by the end stop at rest (spring effect)")
+            .tunable().of(Spring),
+        // A rubber bumper of about 160 N/mm under the 8 N preload.
+        real(field!(plant.kinematics.stop_travel), "stop_travel", "m", 0.05e-3, (0.0, 0.01),
+            "travel over which the elastic end stop at 0 m hands the pedal's load over to the foot (0 N at rest on the stop)"),
     ]
 }
 

@@ -1,5 +1,6 @@
-//! The physical pedal simulator: pedal, gears, overrunning clutch, disk MR
-//! damper, coil, friction, return spring (MODEL.md §1–§5, §9).
+//! The physical pedal simulator: pedal, end stop, gears, overrunning clutch,
+//! disk MR damper, coil, friction, preloaded return spring (docs/model.md
+//! §1–§5, §9).
 //!
 //! The plant is displacement driven: the driver (or a measurement, or an FMI
 //! master) imposes the pedal displacement, the plant answers with the pedal
@@ -236,7 +237,8 @@ impl Plant {
             0.0
         };
         let spring = if fx.get(Effect::Spring) {
-            p.spring.stiffness * st.displacement
+            // The installed pre-twist: P ≥ friction, so the pedal returns by itself (§4).
+            p.spring.preload + p.spring.stiffness * st.displacement
         } else {
             0.0
         };
@@ -250,12 +252,28 @@ impl Plant {
         } else {
             0.0
         };
+        let share = self.foot_share();
         ForceBreakdown {
-            damper,
-            viscous,
-            friction,
-            spring,
-            inertia,
+            damper: share * damper,
+            viscous: share * viscous,
+            friction: share * friction,
+            spring: share * spring,
+            inertia: share * inertia,
+        }
+    }
+
+    /// Fraction of the pedal's load the foot carries; the end stop at s = 0
+    /// carries the rest (preload included), handing it over linearly as it
+    /// unloads over `stop_travel` (docs/model.md §1, §4).
+    pub fn foot_share(&self) -> f64 {
+        let s = self.state.displacement;
+        let travel = self.params.kinematics.stop_travel;
+        if s <= 0.0 {
+            0.0
+        } else if s >= travel {
+            1.0
+        } else {
+            s / travel
         }
     }
 
@@ -298,13 +316,20 @@ mod tests {
     }
 
     #[test]
-    fn spring_gives_12_newton_at_full_stroke() {
+    fn spring_gives_preload_plus_12_newton_at_full_stroke_and_nothing_on_the_stop() {
         let mut plant = Plant::new(PlantParams {
             effects: EffectSwitches::only(&[crate::effects::Effect::Spring]),
             ..Default::default()
         });
+        assert_eq!(plant.pedal_force(), 0.0);
         press(&mut plant, 0.120, 0.05, 0.001);
-        assert!((plant.pedal_force() - 12.0).abs() < 1e-9);
+        let preload = plant.params.spring.preload;
+        assert!((plant.pedal_force() - preload - 12.0).abs() < 1e-9);
+        // Halfway through the stop's travel the foot carries half of it.
+        plant.move_to(0.5 * plant.params.kinematics.stop_travel, 0.001);
+        assert!((plant.pedal_force() - 0.5 * preload).abs() < 0.01);
+        plant.move_to(0.0, 0.001);
+        assert_eq!(plant.pedal_force(), 0.0);
     }
 
     #[test]

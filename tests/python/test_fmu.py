@@ -119,7 +119,7 @@ def test_reset_starts_over(new_pedal):
     p.slave.enterInitializationMode()
     p.slave.exitInitializationMode()
     p.time = 0.0
-    assert p.get('friction_force') == 15.0
+    assert p.get('friction_force') == 6.5
     assert np.array_equal(drive(p, d, 1.5), first)
 
 
@@ -129,7 +129,7 @@ def test_tunable_parameter_changes_mid_run(new_pedal):
     drive(base, d, 1.3)
     drive(tuned, d, 1.3)
     tuned.set('bpcc_force_6', 250.0)   # 80 mm: 170 N -> 250 N
-    tuned.set('friction_force', 25.0)  # 15 N -> 25 N
+    tuned.set('friction_force', 25.0)  # 6.5 N -> 25 N
     drive(base, d, 1.9)
     drive(tuned, d, 1.9)
     assert tuned.get('reference_force') > base.get('reference_force') + 30.0

@@ -46,7 +46,7 @@ STEPS = int(round(DRIVER.t / H))
 INPUTS = [DRIVER(k * H) for k in range(STEPS)]
 
 FRICTION_STEP = 1000            # t = 1.0 s: mid-press
-FRICTION = 30.0                 # N (default 15 N)
+FRICTION = 30.0                 # N (default 6.5 N)
 
 # case -> (start values set before initialization ends, mid-run Real changes {step: {name: value}})
 CASES = {
