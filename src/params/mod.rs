@@ -139,6 +139,12 @@ pub struct Inertia {
     /// Rotor and gears as an equivalent mass at the force point while the
     /// clutch is engaged, kg (rotor `J ≈ 4.6e-4 kg·m²` times `(i/r)²`).
     pub rotor_mass: f64,
+    /// Stiffness of the foot–pedal contact through which the mass follows
+    /// the imposed displacement, N/m (docs/model.md §9).
+    pub contact_stiffness: f64,
+    /// Retardation time `c/k` of the foot–pedal contact (Kelvin–Voigt: its
+    /// damping `c` over its stiffness `k`), s.
+    pub contact_retardation_time: f64,
 }
 
 /// Which effects of the catalogue (docs/model.md §9) the plant has switched on.

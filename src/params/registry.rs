@@ -383,7 +383,7 @@ fn build() -> Vec<Param> {
     r.extend(Effect::ALL.map(|e| switch(e, e != Effect::Thermal)));
     r.extend(effect_magnitudes());
     r.extend(rig_noise());
-    r.extend(pedal_return());
+    r.extend(pedal_return_and_contact());
     r
 }
 
@@ -668,9 +668,9 @@ fn effect_magnitudes() -> Vec<Param> {
     ]
 }
 
-/// Spring preload and end stop (docs/model.md §1, §4): after the rig noise so
-/// that earlier value references stay.
-fn pedal_return() -> Vec<Param> {
+/// Spring preload, end stop and foot–pedal contact (docs/model.md §1, §4, §9):
+/// after the rig noise so that earlier value references stay.
+fn pedal_return_and_contact() -> Vec<Param> {
     use Effect::*;
     vec![
         // 1.5 N above the friction: the pedal returns by itself from anywhere,
@@ -681,6 +681,16 @@ fn pedal_return() -> Vec<Param> {
         // A rubber bumper of about 160 N/mm under the 8 N preload.
         real(field!(plant.kinematics.stop_travel), "stop_travel", "m", 0.05e-3, (0.0, 0.01),
             "travel over which the elastic end stop at 0 m hands the pedal's load over to the foot (0 N at rest on the stop)"),
+        // About 37 Hz with pedal and rotor, 59 Hz with the pedal alone: slow
+        // enough for 1 ms samples to resolve the inertial pulse (§9).
+        real(field!(plant.inertia.contact_stiffness), "contact_stiffness", "N/m", 3.0e4, (1.0e-3, 1.0e9),
+            "stiffness of the foot-pedal contact through which the pedal mass follows the imposed displacement (inertia effect)")
+            .tunable().of(Inertia),
+        // Damping 81 N·s/m: ratio 0.32 with the rotor, 0.50 without; above
+        // 0.5 the pulse would start at its peak and coarse steps miss it (§9).
+        real(field!(plant.inertia.contact_retardation_time), "contact_retardation_time", "s", 2.7e-3,
+            (0.0, 1.0), "retardation time c/k of the foot-pedal contact, its damping over its stiffness (inertia effect)")
+            .tunable().of(Inertia),
     ]
 }
 

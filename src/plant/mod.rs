@@ -1,15 +1,20 @@
 //! The physical pedal simulator: pedal, end stop, gears, overrunning clutch,
-//! disk MR damper, coil, friction, preloaded return spring (docs/model.md
-//! §1–§5, §9).
+//! disk MR damper, coil, friction, preloaded return spring, inertia
+//! (docs/model.md §1–§5, §9).
 //!
 //! The plant is displacement driven: the driver (or a measurement, or an FMI
 //! master) imposes the pedal displacement, the plant answers with the pedal
 //! force. Displacement arrives as samples; between samples it is held, and the
 //! rate-independent laws (pre-yield, pre-sliding friction, clutch) see each
 //! increment exactly, so there is no step-size-dependent chatter at v = 0.
+//! The pedal's mass follows the input through the foot–pedal contact, solved
+//! exactly with the input's velocity change spread over each interval
+//! ([`contact`]), so the inertial force is bounded and does not depend on the
+//! sample step.
 //! The coil is driven by a PWM average voltage (or, on a test bench, by an
 //! imposed current) and integrated exactly between updates.
 
+pub mod contact;
 pub mod damper;
 
 use serde::{Deserialize, Serialize};
@@ -20,6 +25,9 @@ use crate::params::PlantParams;
 /// Displacement changes below this are no motion, m (1 pm: far below any encoder).
 pub const MOTION_THRESHOLD: f64 = 1e-12;
 
+/// Below this force the foot–pedal contact is at rest, N.
+const CONTACT_REST_FORCE: f64 = 1e-9;
+
 /// Everything that evolves in the plant.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct PlantState {
@@ -27,8 +35,14 @@ pub struct PlantState {
     pub displacement: f64,
     /// Pedal velocity over the last displacement increment, m/s.
     pub velocity: f64,
-    /// Pedal acceleration from the last two increments, m/s².
+    /// Acceleration of the pedal mass following the input through the
+    /// foot–pedal contact, m/s² (docs/model.md §9).
     pub acceleration: f64,
+    /// Compression `δ = s − s_m` of the foot–pedal contact (`s_m` the pedal
+    /// mass's position), m (docs/model.md §9).
+    pub contact_compression: f64,
+    /// Its rate `dδ/dt`, m/s.
+    pub contact_compression_rate: f64,
     /// Overrunning clutch engaged (pressing or holding).
     pub engaged: bool,
     /// Pre-yield state φ ∈ [0, 1] of the MR fluid (MODEL.md §2).
@@ -50,6 +64,8 @@ impl PlantState {
             displacement,
             velocity: 0.0,
             acceleration: 0.0,
+            contact_compression: 0.0,
+            contact_compression_rate: 0.0,
             engaged: true,
             preyield: 0.0,
             friction_state: 0.0,
@@ -90,6 +106,7 @@ pub struct Plant {
     pub friction_scale: f64,
     /// `(dt·R/L, e^(−dt·R/L))` of the last coil update: steps repeat, exp need not.
     coil_decay: (f64, f64),
+    contact_propagator: contact::CachedPropagator,
 }
 
 /// `target − (target − x)·e^(−amount)`: the exact solution of a first-order
@@ -109,13 +126,15 @@ impl Plant {
             state: PlantState::at_rest(0.0, &params),
             friction_scale: 1.0,
             coil_decay: (0.0, 1.0),
+            contact_propagator: contact::CachedPropagator::default(),
         }
     }
 
     /// The pedal moves to `displacement`, `dt` seconds after the previous sample.
     ///
-    /// The increment is applied exactly to the rate-independent laws; velocity
-    /// and acceleration are the backward differences over `dt` (dt > 0).
+    /// The increment is applied exactly to the rate-independent laws; the
+    /// velocity is the backward difference over `dt` (dt > 0), and the pedal
+    /// mass follows the input through the foot–pedal contact (docs/model.md §9).
     pub fn move_to(&mut self, displacement: f64, dt: f64) {
         let st = &mut self.state;
         let mut ds = displacement - st.displacement;
@@ -127,7 +146,7 @@ impl Plant {
             displacement = st.displacement;
         }
         let velocity = ds / dt;
-        st.acceleration = (velocity - st.velocity) / dt;
+        let velocity_change = velocity - st.velocity;
         st.velocity = velocity;
         st.displacement = displacement;
         if ds > 0.0 {
@@ -154,6 +173,59 @@ impl Plant {
                 ds.abs() / self.params.friction.presliding_displacement,
             );
         }
+        self.advance_contact(velocity_change, dt);
+    }
+
+    /// The mass the foot moves: the rotor only while the clutch is engaged
+    /// (it freewheels on release, docs/model.md §1).
+    pub fn moving_mass(&self) -> f64 {
+        let inertia = &self.params.inertia;
+        if self.state.engaged {
+            inertia.pedal_mass + inertia.rotor_mass
+        } else {
+            inertia.pedal_mass
+        }
+    }
+
+    /// The contact over one interval. A foot's velocity cannot jump, so the
+    /// input's velocity change seen at this sample is spread over the
+    /// interval: constant acceleration `a`, under which `δ − m·a/k` obeys the
+    /// free oscillator and the exact solution applies (docs/model.md §9).
+    fn advance_contact(&mut self, velocity_change: f64, dt: f64) {
+        let mass = self.moving_mass();
+        let inertia = self.params.inertia;
+        let st = &mut self.state;
+        if !self.params.effects.get(Effect::Inertia) || mass <= 0.0 {
+            st.acceleration = 0.0;
+            st.contact_compression = 0.0;
+            st.contact_compression_rate = 0.0;
+            return;
+        }
+        let k = inertia.contact_stiffness;
+        let c = k * inertia.contact_retardation_time;
+        let phi = self.contact_propagator.get(mass, k, c, dt);
+        let steady = mass * (velocity_change / dt) / k;
+        let (x, v) = (st.contact_compression - steady, st.contact_compression_rate);
+        let (x, v) = (
+            phi[0][0] * x + phi[0][1] * v + steady,
+            phi[1][0] * x + phi[1][1] * v,
+        );
+        // A contact at rest carries exactly nothing (and decays no further
+        // into subnormal numbers): the force is then held while the pedal is.
+        let at_rest = (k * x).abs() + (c * v).abs() < CONTACT_REST_FORCE;
+        st.contact_compression = if at_rest { 0.0 } else { x };
+        st.contact_compression_rate = if at_rest { 0.0 } else { v };
+        // Not finite if the contact state is not, which restored states are checked for.
+        self.state.acceleration = self.contact_force() / mass;
+    }
+
+    /// The force the foot–pedal contact transmits, `k·δ + c·δ̇`, N: the pedal
+    /// mass's inertial force (docs/model.md §9).
+    pub fn contact_force(&self) -> f64 {
+        let inertia = &self.params.inertia;
+        let k = inertia.contact_stiffness;
+        let c = k * inertia.contact_retardation_time;
+        k * self.state.contact_compression + c * self.state.contact_compression_rate
     }
 
     /// Coil resistance at the present temperature, Ω.
@@ -243,12 +315,7 @@ impl Plant {
             0.0
         };
         let inertia = if fx.get(Effect::Inertia) {
-            let rotor = if st.engaged {
-                p.inertia.rotor_mass
-            } else {
-                0.0
-            };
-            (p.inertia.pedal_mass + rotor) * st.acceleration
+            self.contact_force()
         } else {
             0.0
         };
@@ -356,7 +423,15 @@ mod tests {
         plant.drive_current(0.8, 0.0);
         press(&mut plant, 0.05, 0.05, 0.001);
         plant.move_to(0.05, 0.001); // first held sample: velocity drops to 0
+        // The quasi-static force is held from the first held sample on; the
+        // pedal mass rings out on the contact and comes to rest.
         let held = plant.pedal_force() - plant.force_breakdown().inertia;
+        for _ in 0..1000 {
+            plant.move_to(0.05, 0.001);
+            let f = plant.pedal_force() - plant.force_breakdown().inertia;
+            assert!((f - held).abs() < 1e-9, "{f} vs {held}");
+        }
+        assert_eq!(plant.force_breakdown().inertia, 0.0);
         for _ in 0..1000 {
             plant.move_to(0.05, 0.001);
             let f = plant.pedal_force();
