@@ -2,7 +2,7 @@
 <fmiModelDescription
   fmiVersion="2.0"
   modelName="MRBrakePedal"
-  guid="{09053b7f-fd34-2eb4-5e29-c13f2bac34ed}"
+  guid="{3605a8a0-c26d-3315-f1ed-737b86abca50}"
   description="Magnetorheological-damper brake pedal simulator for brake-by-wire cars (Wang et al.): pedal, gears, overrunning clutch, disk MR damper, PWM-driven coil, sensors and the RTZRC controller with its comparison modes"
   author="mrpedal developers"
   version="0.1.0"
@@ -653,7 +653,7 @@
     <ScalarVariable
       name="enable_spring"
       valueReference="61"
-      description="switch on: torsion return spring on the pedal shaft, F = k·s, in both directions (Eq. 5-8)"
+      description="switch on: preloaded torsion return spring on the pedal shaft, F = P + k·s, in both directions (Eq. 5-8)"
       causality="parameter"
       variability="fixed">
       <Boolean start="true"/>

@@ -55,7 +55,7 @@ impl Effect {
     pub fn description(self) -> &'static str {
         match self {
             Effect::Spring => {
-                "torsion return spring on the pedal shaft, F = k·s, in both directions (Eq. 5-8)"
+                "preloaded torsion return spring on the pedal shaft, F = P + k·s, in both directions (Eq. 5-8)"
             }
             Effect::Friction => {
                 "Coulomb friction of bearings and rotary rings, opposing motion in both directions, rate-independent pre-sliding (Fig. 5(a))"

@@ -1,5 +1,5 @@
 //! The paper's experiments in simulation (Section 2.4, Section 4), with the
-//! paper's numbers beside them (MODEL.md §11).
+//! paper's numbers beside them (docs/model.md §11).
 //!
 //! Runs are noise-free (the virtual rig's sensor noise off) so the figures
 //! show the physics and the controllers, not a random draw; the encoder is
@@ -14,7 +14,7 @@ use crate::scenario::{self, Phase, Scenario};
 use crate::sim::{self, Recording, RunOptions};
 use crate::vehicle::{FlywheelBench, VehicleKind};
 
-/// The paper's figures (MODEL.md §11).
+/// The paper's figures (docs/model.md §11).
 pub mod paper {
     pub const FORCE_AT_0A: f64 = 16.0;
     pub const FORCE_AT_1_1A: f64 = 552.0;

@@ -1,4 +1,4 @@
-//! Named driver inputs: pedal displacement against time (MODEL.md §11,
+//! Named driver inputs: pedal displacement against time (docs/model.md §11,
 //! the paper's Figs. 12–17).
 //!
 //! A scenario is a chain of moves and holds. Each move has a plateau velocity

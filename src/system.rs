@@ -191,6 +191,8 @@ impl PedalSystem {
         let physical = (0.0..=stroke).contains(&st.displacement)
             && st.velocity.is_finite()
             && st.acceleration.is_finite()
+            && st.contact_compression.is_finite()
+            && st.contact_compression_rate.is_finite()
             && (0.0..=1.0).contains(&st.preyield)
             && unit(st.friction_state)
             && unit(st.hysteresis_state)

@@ -84,7 +84,7 @@ mod tests {
         let t = yield_torque_factor(&d) * yield_stress(0.44, 1.0)
             + 0.24 * omega * viscous_torque_factor(&d);
         assert!((t - 22.9).abs() < 0.15, "T = {t}");
-        // Viscous about 2.5 N at the pedal at 0.5 m/s (MODEL.md §9).
+        // Viscous about 2.5 N at the pedal at 0.5 m/s (docs/model.md §9).
         let fv = viscous_force(&d, &k, 0.24, 0.5);
         assert!((fv - 2.46).abs() < 0.05, "viscous {fv}");
     }

@@ -45,13 +45,13 @@ pub struct PlantState {
     pub contact_compression_rate: f64,
     /// Overrunning clutch engaged (pressing or holding).
     pub engaged: bool,
-    /// Pre-yield state φ ∈ [0, 1] of the MR fluid (MODEL.md §2).
+    /// Pre-yield state φ ∈ [0, 1] of the MR fluid (docs/model.md §2).
     pub preyield: f64,
     /// Pre-sliding friction state ψ ∈ [−1, 1].
     pub friction_state: f64,
     /// Coil current, A.
     pub current: f64,
-    /// Hysteresis state z ∈ [−1, 1] (MODEL.md §3).
+    /// Hysteresis state z ∈ [−1, 1] (docs/model.md §3).
     pub hysteresis_state: f64,
     /// Coil temperature above the reference temperature, K.
     pub temperature_rise: f64,
