@@ -102,24 +102,44 @@ fn bench_press(
     sim::run(scenario, &options).expect("validated parameters")
 }
 
+const MM: f64 = 1e-3;
+
 /// Fig. 5 and Fig. 7: static force–current behaviour with an imposed current.
 pub fn static_curves(params: &SystemParams) -> StaticCurves {
-    const MM: f64 = 1e-3;
-    // Fig. 5(a): 0 A at several velocities, force averaged over 10–20 mm.
-    let mut by_velocity = Vec::new();
-    for v in [0.010, 0.050, 0.100, 0.200, 0.300, 0.500] {
-        let s = scenario::ScenarioBuilder::new("static-0A", "")
-            .start_at(5.0 * MM)
-            .hold(0.1)
-            .move_to(25.0 * MM, v)
-            .build();
-        let rec = bench_press(params, &s, std::sync::Arc::new(|_| 0.0));
-        let f = mean_force_between(&rec, 10.0 * MM, 20.0 * MM);
-        by_velocity.push((v, f));
+    let by_velocity = force_at_0a_by_velocity(params);
+    let (ascending, descending, force_at_1_1a) = current_cycle(params);
+    StaticCurves {
+        force_at_0a: by_velocity[0].1,
+        force_at_0a_by_velocity: by_velocity,
+        force_at_1_1a,
+        ascending,
+        descending,
+        return_to_zero: return_to_zero_reads(params),
     }
-    let force_at_0a = by_velocity[0].1;
+}
 
-    // Fig. 5(c): 0 → 1.1 → 0 A over 2 s while pressing at 10 mm/s from 5 mm.
+/// Fig. 5(a): 0 A at several velocities, force averaged over 10–20 mm.
+fn force_at_0a_by_velocity(params: &SystemParams) -> Vec<(f64, f64)> {
+    [0.010, 0.050, 0.100, 0.200, 0.300, 0.500]
+        .into_iter()
+        .map(|v| {
+            let s = scenario::ScenarioBuilder::new("static-0A", "")
+                .start_at(5.0 * MM)
+                .hold(0.1)
+                .move_to(25.0 * MM, v)
+                .build();
+            let rec = bench_press(params, &s, std::sync::Arc::new(|_| 0.0));
+            (v, mean_force_between(&rec, 10.0 * MM, 20.0 * MM))
+        })
+        .collect()
+}
+
+/// Current–force pairs of one press.
+type Branch = Vec<(f64, f64)>;
+
+/// Fig. 5(c): 0 → 1.1 → 0 A over 2 s while pressing at 10 mm/s from 5 mm:
+/// the ascending and descending branches and the force at the peak current.
+fn current_cycle(params: &SystemParams) -> (Branch, Branch, f64) {
     let s = scenario::ScenarioBuilder::new("static-cycle", "")
         .start_at(5.0 * MM)
         .hold(0.1)
@@ -154,10 +174,12 @@ pub fn static_curves(params: &SystemParams) -> StaticCurves {
             descending.push(pair);
         }
     }
-    let force_at_1_1a = peak.1;
+    (ascending, descending, peak.1)
+}
 
-    // Fig. 7: 0 → 0.4 → 0 → 0.8 → 0 → 1.1 → 0 A, one press stroke per cycle
-    // from 3 mm, read at 0 A at 20 mm each time (same spring force).
+/// Fig. 7: 0 → 0.4 → 0 → 0.8 → 0 → 1.1 → 0 A, one press stroke per cycle
+/// from 3 mm, read at 0 A at 20 mm each time (same spring force).
+fn return_to_zero_reads(params: &SystemParams) -> Vec<(f64, f64)> {
     let mut return_to_zero = Vec::new();
     let stroke = scenario::ScenarioBuilder::new("static-rtz", "")
         .start_at(3.0 * MM)
@@ -193,15 +215,7 @@ pub fn static_curves(params: &SystemParams) -> StaticCurves {
         }
         return_to_zero.push((peak, read));
     }
-
-    StaticCurves {
-        force_at_0a_by_velocity: by_velocity,
-        force_at_0a,
-        force_at_1_1a,
-        ascending,
-        descending,
-        return_to_zero,
-    }
+    return_to_zero
 }
 
 fn mean_force_between(rec: &Recording, from: f64, to: f64) -> f64 {

@@ -1,4 +1,4 @@
-//! What issue 2 says must hold, on the plant and controller as shipped.
+//! The physics and the paper targets (docs/model.md §11) that must hold, on the plant and controller as shipped.
 
 use mrpedal::controller::{ControllerMode, inverse_eq14};
 use mrpedal::experiments::{self, VELOCITIES};

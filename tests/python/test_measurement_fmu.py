@@ -1,6 +1,6 @@
 """A parameter file calibrated by `mrpedal fit` and loaded into the FMU
 (through its `parameter_file` variable) reproduces the CLI's force error on
-the same record (issue 4)."""
+the same record."""
 
 import json
 import os
