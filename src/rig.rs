@@ -46,14 +46,16 @@ impl Rig {
         }
     }
 
-    /// What the force sensor reads for a true force, N.
+    /// What the force sensor reads for a true force, N: through its gain and offset.
     pub fn force_reading(&mut self, force: f64) -> f64 {
-        force + self.gaussian(self.noise.force_noise)
+        self.noise.force_gain * force
+            + self.noise.force_offset
+            + self.gaussian(self.noise.force_noise)
     }
 
-    /// What the current sensor reads for a true current, A.
+    /// What the current sensor reads for a true current, A (its offset included).
     pub fn current_reading(&mut self, current: f64) -> f64 {
-        current + self.gaussian(self.noise.current_noise)
+        current + self.noise.current_offset + self.gaussian(self.noise.current_noise)
     }
 
     /// Advances the friction fluctuation by `dt` (exact OU update) and

@@ -188,8 +188,10 @@ impl Controller {
         &self.bpcc
     }
 
-    /// Encoder reading of a true displacement: quantized to whole counts.
+    /// Encoder reading of a true displacement: shifted by its zero offset,
+    /// quantized to whole counts.
     pub fn encoder(&self, displacement: f64, pedal_arm: f64) -> f64 {
+        let displacement = displacement + self.params.displacement_offset;
         let counts = self.params.encoder_counts_per_rev;
         if counts > 0.0 {
             let step = std::f64::consts::TAU * pedal_arm / counts;

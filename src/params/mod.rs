@@ -278,6 +278,8 @@ pub struct ControllerParams {
     pub nominal_coil: Coil,
     /// Encoder counts per pedal-shaft revolution (after quadrature); 0 = ideal.
     pub encoder_counts_per_rev: f64,
+    /// Encoder zero offset, m: the controller reads the displacement plus this.
+    pub displacement_offset: f64,
     pub brake_demand: BrakeDemandMap,
 }
 
@@ -295,6 +297,12 @@ pub struct RigNoise {
     pub friction_correlation_time: f64,
     /// Seed of the random generator.
     pub seed: u64,
+    /// Force sensor zero offset, N: the reading is `gain·F + offset` (+ noise).
+    pub force_offset: f64,
+    /// Force sensor gain (calibration factor), 1.
+    pub force_gain: f64,
+    /// Current sensor zero offset, A; the controller's feedback reads it too.
+    pub current_offset: f64,
 }
 
 impl RigNoise {
@@ -454,7 +462,8 @@ impl SystemParams {
             "makes the coil resistance (nearly) vanish with this temperature_coefficient",
         )?;
         let resistance = p.coil.resistance * coldest;
-        let current = p.coil.supply_voltage / resistance;
+        // What the current sensor can read: the largest current plus its offset.
+        let current = p.coil.supply_voltage / resistance + self.noise.current_offset.abs();
         require(
             "plant.coil.supply_voltage",
             p.coil.supply_voltage,
@@ -468,7 +477,10 @@ impl SystemParams {
             !thermal || heating <= limits::TEMPERATURE_RISE.1,
             "lets the coil heat beyond 1000 K at full duty",
         )?;
-        let force = crate::plant::damper::yield_force_bound(&p.damper, &p.kinematics);
+        // What the force sensor can read: the largest yield force through its gain and offset.
+        let force = crate::plant::damper::yield_force_bound(&p.damper, &p.kinematics)
+            * self.noise.force_gain
+            + self.noise.force_offset.abs();
         require(
             "plant.damper.outer_radius",
             p.damper.outer_radius,

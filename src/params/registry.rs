@@ -54,6 +54,10 @@ pub enum Kind {
         default: f64,
         /// Accepted values, inclusive: every path into the model checks it.
         range: (f64, f64),
+        /// Values a rig like the paper's plausibly has, inside `range`: the
+        /// measurement workflow moves a candidate effect over it before it says
+        /// "the data cannot tell", and warns about fitted values outside it.
+        plausible: Option<(f64, f64)>,
         fit: Option<Fit>,
         field: Field,
     },
@@ -122,6 +126,14 @@ impl Param {
     pub fn fit(&self) -> Option<Fit> {
         match self.kind {
             Kind::Real { fit, .. } => fit,
+            _ => None,
+        }
+    }
+
+    /// The plausible values of a real parameter, if declared.
+    pub fn plausible(&self) -> Option<(f64, f64)> {
+        match self.kind {
+            Kind::Real { plausible, .. } => plausible,
             _ => None,
         }
     }
@@ -261,6 +273,7 @@ fn real(
             display_unit: display_unit(unit),
             default,
             range,
+            plausible: None,
             fit: None,
             field,
         },
@@ -278,6 +291,16 @@ impl Param {
 
     fn of(mut self, effect: Effect) -> Self {
         self.effect = Some(effect);
+        self
+    }
+
+    fn plausible_within(mut self, lower: f64, upper: f64) -> Self {
+        if let Kind::Real {
+            ref mut plausible, ..
+        } = self.kind
+        {
+            *plausible = Some((lower, upper));
+        }
         self
     }
 
@@ -383,6 +406,7 @@ fn build() -> Vec<Param> {
     r.extend(Effect::ALL.map(|e| switch(e, e != Effect::Thermal)));
     r.extend(effect_magnitudes());
     r.extend(rig_noise());
+    r.extend(sensor_faults());
     r
 }
 
@@ -615,7 +639,8 @@ fn plant_core() -> Vec<Param> {
             "coil inductance L (tau = L/R = 90 ms by default), parameter of the coil_lag effect",
         )
         .of(Effect::CoilLag)
-        .fitted(Transform::Log, 0.9, (0.005, 20.0)),
+        .fitted(Transform::Log, 0.9, (0.005, 20.0))
+        .plausible_within(0.1, 5.0),
     ]
 }
 
@@ -625,23 +650,23 @@ fn effect_magnitudes() -> Vec<Param> {
     vec![
         real(field!(plant.spring.stiffness), "spring_stiffness", "N/m", 100.0, (0.0, 1.0e6),
             "return spring stiffness at the force point (spring effect)")
-            .tunable().of(Spring).fitted(Linear, 100.0, (0.0, 20_000.0)),
+            .tunable().of(Spring).fitted(Linear, 100.0, (0.0, 20_000.0)).plausible_within(20.0, 1000.0),
         // 15 N plus the spring near the start of the stroke is the paper's "about 16 N at 0 A".
         real(field!(plant.friction.force), "friction_force", "N", 15.0, (0.0, 1.0e4),
             "sliding friction force at the pedal (friction effect)")
-            .tunable().of(Friction).fitted(Linear, 15.0, (0.0, 500.0)),
+            .tunable().of(Friction).fitted(Linear, 15.0, (0.0, 500.0)).plausible_within(2.0, 80.0),
         real(field!(plant.friction.presliding_displacement), "friction_presliding_displacement", "m",
             0.2e-3, (1.0e-9, 1.0), "displacement over which friction builds up after a reversal (friction effect)")
             .tunable().of(Friction),
         real(field!(plant.viscous.viscosity), "viscosity", "Pa.s", 0.24, (0.0, 1.0e3),
             "apparent viscosity eta of the MR fluid (viscous effect)")
-            .tunable().of(Viscous).fitted(Linear, 0.24, (0.0, 50.0)),
+            .tunable().of(Viscous).fitted(Linear, 0.24, (0.0, 50.0)).plausible_within(0.05, 2.0),
         real(field!(plant.hysteresis.weight), "hysteresis_weight", "1", 0.06, (0.0, 0.999),
             "weight w of the effective current I*(1 - w*z) (hysteresis effect)")
-            .tunable().of(Hysteresis).fitted(Linear, 0.06, (0.0, 0.5)),
+            .tunable().of(Hysteresis).fitted(Linear, 0.06, (0.0, 0.5)).plausible_within(0.0, 0.3),
         real(field!(plant.hysteresis.rate), "hysteresis_rate", "1/A", 8.0, (0.0, 1.0e4),
             "rate kappa of the branch change with the current (hysteresis effect)")
-            .tunable().of(Hysteresis).fitted(Log, 8.0, (0.2, 500.0)),
+            .tunable().of(Hysteresis).fitted(Log, 8.0, (0.2, 500.0)).plausible_within(1.0, 100.0),
         real(field!(plant.thermal.temperature_coefficient), "temperature_coefficient", "1/K", 0.003_93,
             (0.0, 0.01), "relative change of the coil resistance per kelvin (thermal effect)")
             .tunable().of(Thermal),
@@ -652,14 +677,14 @@ fn effect_magnitudes() -> Vec<Param> {
         // A record of seconds sees the coil warm or cold, hardly its heating.
         real(field!(plant.thermal.initial_temperature_rise), "initial_temperature_rise", "K", 0.0,
             (-199.0, 1000.0), "coil temperature above the reference at the start (thermal effect)")
-            .of(Thermal).fitted(Linear, 20.0, (-100.0, 300.0)),
+            .of(Thermal).fitted(Linear, 20.0, (-100.0, 300.0)).plausible_within(0.0, 80.0),
         real(field!(plant.inertia.pedal_mass), "pedal_mass", "kg", 0.22, (0.0, 1.0e3),
             "pedal arm and shaft as an equivalent mass at the force point (inertia effect)")
-            .tunable().of(Inertia).fitted(Linear, 0.22, (0.0, 100.0)),
+            .tunable().of(Inertia).fitted(Linear, 0.22, (0.0, 100.0)).plausible_within(0.02, 2.0),
         // Rotor J ≈ 4.6e-4 kg·m² times (i/r)².
         real(field!(plant.inertia.rotor_mass), "rotor_mass", "kg", 0.33, (0.0, 1.0e3),
             "rotor and gears as an equivalent mass at the force point while the clutch is engaged (inertia effect)")
-            .tunable().of(Inertia).fitted(Linear, 0.33, (0.0, 100.0)),
+            .tunable().of(Inertia).fitted(Linear, 0.33, (0.0, 100.0)).plausible_within(0.02, 3.0),
     ]
 }
 
@@ -708,5 +733,27 @@ fn rig_noise() -> Vec<Param> {
             effect: None,
             description: "seed of the virtual rig's random generator".into(),
         },
+    ]
+}
+
+// Sensor faults of the virtual rig, appended as one block after the first
+// edition (FMU value references of the earlier entries stay where they are).
+// Defaults: no offset, gain 1. The measurement workflow fits them as the
+// `sensor.*` candidates (docs/model.md §14).
+fn sensor_faults() -> Vec<Param> {
+    use Transform::Linear;
+    vec![
+        real(field!(noise.force_offset), "sensor_force_offset", "N", 0.0, (-1.0e4, 1.0e4),
+            "force sensor zero offset: the reading is gain*force + offset (+ noise)")
+            .tunable().fitted(Linear, 1.0, (-1.0e3, 1.0e3)).plausible_within(-20.0, 20.0),
+        real(field!(noise.force_gain), "sensor_force_gain", "1", 1.0, (0.01, 100.0),
+            "force sensor gain (calibration factor): the reading is gain*force + offset (+ noise)")
+            .tunable().fitted(Linear, 0.05, (0.2, 5.0)).plausible_within(0.9, 1.1),
+        real(field!(controller.displacement_offset), "sensor_displacement_offset", "m", 0.0, (-0.1, 0.1),
+            "encoder zero offset: the controller reads the pedal displacement plus this")
+            .tunable().fitted(Linear, 1.0e-3, (-0.02, 0.02)).plausible_within(-3.0e-3, 3.0e-3),
+        real(field!(noise.current_offset), "sensor_current_offset", "A", 0.0, (-10.0, 10.0),
+            "current sensor zero offset: the reading (and the controller's feedback) is current + offset (+ noise)")
+            .tunable().fitted(Linear, 0.01, (-1.0, 1.0)).plausible_within(-0.05, 0.05),
     ]
 }
