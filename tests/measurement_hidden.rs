@@ -70,7 +70,6 @@ fn check_detectable(hidden: Effect, truth: &[(&str, f64)]) {
         data: &m,
         drive: Drive::ClosedLoop,
         params: m2.fitted_parameters(),
-        force_offset: false,
         weights: Weights::estimate(&m, &m2),
         max_iterations: 25,
     };

@@ -8,10 +8,12 @@ use anyhow::{Result, anyhow};
 
 use crate::controller::ControllerMode;
 use crate::effects::Effect;
-use crate::measurement::calibrate::Round;
+use crate::measurement::calibrate::{Action, Round};
 use crate::measurement::data;
+use crate::measurement::fit;
 use crate::measurement::report;
 use crate::measurement::synth::{self, SynthSpec};
+use crate::measurement::warnings::Warning;
 use crate::measurement::workflow::{self, Outputs, ValidationOptions};
 use crate::params::{EffectSwitches, RigNoise};
 
@@ -107,7 +109,7 @@ pub struct CompareArgs {
     pub data: PathBuf,
     #[command(flatten)]
     pub model: ModelArgs,
-    /// Write plots and an index.md into this directory.
+    /// Write a self-contained report.html (and its plots, an index.md) into this directory.
     #[arg(long, value_name = "DIR")]
     pub report: Option<PathBuf>,
     #[arg(long)]
@@ -205,8 +207,16 @@ pub fn compare(args: CompareArgs) -> Result<()> {
         c.comparison.source,
         c.subject.effects.join(", ")
     );
+    print_warnings(&c.warnings);
     print!("{}", report::comparison_table(&c.comparison));
+    println!("{}", c.adequacy.message);
     Ok(())
+}
+
+fn print_warnings(warnings: &[Warning]) {
+    for w in warnings {
+        println!("warning: {}", w.message);
+    }
 }
 
 pub fn diagnose(args: DiagnoseArgs) -> Result<()> {
@@ -224,13 +234,23 @@ pub fn diagnose(args: DiagnoseArgs) -> Result<()> {
     }
     let diagnosis = &d.diagnosis;
     println!(
-        "{}: model [{}], force MAE {:.3} N (RMSE {:.3} N); existing parameters refitted: MAE {:.3} N",
+        "{}: model [{}], force MAE {:.3} N (RMSE {:.3} N); existing parameters refitted: MAE {:.3} N (RMSE {:.3} N)",
         d.subject.source,
         d.subject.effects.join(", "),
         diagnosis.baseline.mae_force,
         diagnosis.baseline.rmse_force,
-        diagnosis.refit.mae_force
+        diagnosis.refit.mae_force,
+        diagnosis.refit.rmse_force
     );
+    print_warnings(&d.warnings);
+    for p in &diagnosis.refit_parameters {
+        println!(
+            "    refitted: {} (was {})",
+            p.display(),
+            fit::significant(p.start)
+        );
+    }
+    println!("    {}", diagnosis.refit_finding.explanation);
     for (k, c) in diagnosis.ranking.iter().enumerate() {
         println!("{:>2}. {}", k + 1, c.explanation);
     }
@@ -268,27 +288,32 @@ pub fn fit(args: FitArgs) -> Result<()> {
             p.name, p.value, p.std_error, p.unit, p.start
         );
     }
-    for w in &f.outcome.warnings {
-        println!("  warning: {w}");
-    }
+    print_warnings(&f.warnings);
     println!("after:");
     print!("{}", report::comparison_table(&f.after));
+    println!("{}", f.adequacy.message);
     Ok(())
 }
 
 fn print_round(r: &Round) {
+    let did = match r.action {
+        Action::Start => r.why.clone(),
+        _ => r.label(),
+    };
     println!(
-        "round {}: {}: force MAE {:.3} N, RMSE {:.3} N{}",
+        "round {}: {did}: force MAE {:.3} N, RMSE {:.3} N{}",
         r.round,
-        r.added.as_deref().unwrap_or(&r.why),
         r.mae_force,
         r.rmse_force,
         r.validation_rmse_force
             .map(|v| format!(", validation RMSE {v:.3} N"))
             .unwrap_or_default()
     );
-    if r.added.is_some() {
+    if r.action != Action::Start {
         println!("    why: {}", r.why);
+        for m in &r.moved {
+            println!("    moved: {}", m.display());
+        }
     }
 }
 
@@ -323,8 +348,9 @@ pub fn calibrate(args: CalibrateArgs) -> Result<()> {
         c.calibration.added.join(", "),
         c.before.force.mae,
         c.after.force.mae,
-        c.calibration.final_diagnosis.summary
+        workflow::summary(&c.calibration)
     );
+    print_warnings(&c.warnings);
     if let Some(v) = &c.validation {
         println!(
             "validation {}: force MAE {:.3} N, RMSE {:.3} N",

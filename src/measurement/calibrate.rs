@@ -1,20 +1,41 @@
 //! The calibrate loop on any [`ModelUnderTest`]: compare → diagnose → add the
-//! top significant effect (fitted jointly with everything already in) → repeat,
-//! until nothing significant is left.
+//! top significant effect, physical or `sensor.*` (fitted jointly with
+//! everything already in) → repeat, until nothing significant is left.
+//!
+//! A wrong magnitude is a round of its own: when no addition is significant
+//! but refitting the effects already on is (docs/model.md §14), the refit is
+//! taken as a round (`refit`) naming the parameters that moved. An addition
+//! refits everything jointly, so it needs no refit round before it.
 
 use serde::Serialize;
 
+use super::adequacy::{self, Adequacy};
 use super::data::Measurement;
 use super::diagnose::{Diagnosis, Options, Validation, compare, diagnose, diagnose_from, refit};
 use super::error::Result;
-use super::fit::{self, FitOutcome, FittedParam};
+use super::fit::{FitOutcome, FittedParam};
 use super::model::{EffectId, ModelUnderTest};
+use super::score::{self, Moved};
+use super::warnings::Warning;
+
+/// What a round did.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Action {
+    /// Round 0: the model as given (its core fitted, for a rig that has one).
+    Start,
+    /// The parameters already in refitted: a magnitude was wrong.
+    Refit,
+    /// An effect (or a pair, or a sensor fault) switched on and fitted with the rest.
+    Add,
+}
 
 /// One round of the calibrate loop.
 #[derive(Clone, Debug, Serialize)]
 pub struct Round {
     pub round: usize,
-    /// The effect added this round (`None` for round 0, the start).
+    pub action: Action,
+    /// The effect added this round (`None` for the start and a refit).
     pub added: Option<String>,
     pub why: String,
     pub mae_force: f64,
@@ -22,30 +43,50 @@ pub struct Round {
     pub validation_mae_force: Option<f64>,
     pub validation_rmse_force: Option<f64>,
     pub parameters: Vec<FittedParam>,
+    /// The parameters this round moved beyond their uncertainty.
+    pub moved: Vec<Moved>,
     /// The effects added this round.
     #[serde(skip)]
     pub effects: Vec<EffectId>,
-    /// The model after this round, with its force-sensor offset.
+    /// The model after this round.
     #[serde(skip)]
     pub model: Box<dyn ModelUnderTest>,
-    #[serde(skip)]
-    pub offset: f64,
 }
 
 impl Round {
-    /// What the round did, in a table cell.
-    pub fn label(&self) -> &str {
-        self.added.as_deref().unwrap_or("start")
+    /// What the round did, in a table cell or a chart label.
+    pub fn label(&self) -> String {
+        match (self.action, &self.added) {
+            (Action::Add, Some(a)) => format!("+ {a}"),
+            (Action::Refit, _) => match self.moved.first() {
+                Some(m) => format!("refit {}", short(m.name)),
+                None => "refit".into(),
+            },
+            _ => "start".into(),
+        }
+    }
+}
+
+/// The last segment of a parameter path: `stiffness` of `plant.spring.stiffness`.
+fn short(name: &str) -> String {
+    let parts: Vec<&str> = name.rsplitn(3, '.').collect();
+    match parts.as_slice() {
+        [last, group, ..] => format!("{group}.{last}"),
+        _ => name.to_string(),
     }
 }
 
 #[derive(Debug)]
 pub struct Calibration {
     pub rounds: Vec<Round>,
+    /// The effects switched on (physical or `sensor.*`), in order; never a refit.
     pub added: Vec<String>,
     pub model: Box<dyn ModelUnderTest>,
     pub final_diagnosis: Diagnosis,
-    pub offset: f64,
+    /// The verdict on the final model's residual on the fitted data.
+    pub adequacy: Adequacy,
+    /// The final fit's parameter warnings.
+    pub warnings: Vec<Warning>,
 }
 
 /// What a round adds: effects, the fitted model, its fit, why.
@@ -64,47 +105,53 @@ struct Loop<'a> {
     progress: Option<&'a (dyn Fn() + Sync)>,
 }
 
-fn offset_of(params: &[FittedParam]) -> f64 {
-    params
-        .iter()
-        .find(|p| p.name == fit::FORCE_OFFSET)
-        .map(|p| p.value)
-        .unwrap_or(0.0)
-}
-
 impl Loop<'_> {
     /// Round 0: the model as given, its core parameters fitted if the rig has
     /// any (the simplest model a user writes first, such as Bingham's, fitted).
     fn start(&self, model: &dyn ModelUnderTest) -> Result<(Round, Option<FitOutcome>)> {
         if model.base_parameters().is_empty() {
+            let why = "the model as given".to_string();
             let round = self.round(
                 0,
+                Action::Start,
                 model.clone_box(),
                 Vec::new(),
-                "the model as given".into(),
-                Vec::new(),
+                why,
+                &[],
+                None,
             )?;
             return Ok((round, None));
         }
         let (fitted, outcome) = refit(model, self.data, self.options, self.progress)?;
         let why = "the model as given, its core parameters fitted".to_string();
-        let round = self.round(0, fitted, Vec::new(), why, outcome.params.clone())?;
+        let round = self.round(
+            0,
+            Action::Start,
+            fitted,
+            Vec::new(),
+            why,
+            &outcome.params,
+            None,
+        )?;
         Ok((round, Some(outcome)))
     }
 
-    /// A round's figures on the fitted and the validation data.
+    /// A round's figures on the fitted and the validation data; what moved is
+    /// against `before`, the previous round's model.
+    #[allow(clippy::too_many_arguments)]
     fn round(
         &self,
         number: usize,
+        action: Action,
         model: Box<dyn ModelUnderTest>,
         effects: Vec<EffectId>,
         why: String,
-        parameters: Vec<FittedParam>,
+        parameters: &[FittedParam],
+        before: Option<&dyn ModelUnderTest>,
     ) -> Result<Round> {
-        let offset = offset_of(&parameters);
-        let c = compare(model.as_ref(), self.data, self.options.drive, offset)?;
+        let c = compare(model.as_ref(), self.data, self.options.drive, 0.0)?;
         let v = match self.validation {
-            Some(v) => Some(v.compare(model.as_ref(), self.options.drive, offset)?),
+            Some(v) => Some(v.compare(model.as_ref(), self.options.drive, 0.0)?),
             None => None,
         };
         let added = (!effects.is_empty()).then(|| {
@@ -113,16 +160,17 @@ impl Loop<'_> {
         });
         Ok(Round {
             round: number,
+            action,
             added,
             why,
             mae_force: c.force.mae,
             rmse_force: c.force.rmse,
             validation_mae_force: v.as_ref().map(|v| v.force.mae),
             validation_rmse_force: v.as_ref().map(|v| v.force.rmse),
-            parameters,
+            moved: score::moved(&since(parameters, before)),
+            parameters: parameters.to_vec(),
             effects,
             model,
-            offset,
         })
     }
 
@@ -159,8 +207,9 @@ impl Loop<'_> {
         }))
     }
 
-    /// The picked model refitted from the start's values, kept if better:
-    /// earlier rounds may have bent parameters to mimic the effect still missing then.
+    /// The picked model refitted (full iteration cap) from the start's values,
+    /// kept if better: earlier rounds may have bent parameters to mimic the
+    /// effect still missing then.
     fn polish(&self, pick: Pick, start: &dyn ModelUnderTest) -> Result<Pick> {
         let mut restart = pick.model.clone();
         for p in restart.fitted_parameters() {
@@ -176,8 +225,9 @@ impl Loop<'_> {
     }
 }
 
-/// Compare → diagnose → add the top significant effect (fitted jointly) → repeat,
-/// at most `max_rounds` rounds; `validation` is only compared with, never fitted.
+/// Compare → diagnose → add the top significant effect (fitted jointly), or
+/// refit when only the magnitudes are off → repeat, at most `max_rounds`
+/// rounds; `validation` is only compared with, never fitted.
 pub fn calibrate(
     model: &dyn ModelUnderTest,
     data: &Measurement,
@@ -201,10 +251,7 @@ pub fn calibrate(
     let mut rounds = vec![first];
     let mut added = Vec::new();
     loop {
-        let present = rounds
-            .last()
-            .map(|r| r.model.clone())
-            .unwrap_or_else(|| start.clone());
+        let present = rounds[rounds.len() - 1].model.clone();
         let diagnosis = diagnose_from(
             present.as_ref(),
             present_fit.take(),
@@ -213,7 +260,25 @@ pub fn calibrate(
             progress,
         )?;
         let Some(pick) = work.pick(&diagnosis)? else {
-            return Ok(finish(rounds, added, diagnosis));
+            // Nothing to add: a significant refit is the last round (the ranking was against it).
+            if diagnosis.refit_finding.significant
+                && let (Some(model), Some(fit)) = (&diagnosis.refit_model, &diagnosis.refit_fit)
+                && rounds.len() <= max_rounds
+            {
+                let why = diagnosis.refit_finding.explanation.clone();
+                let round = work.round(
+                    rounds.len(),
+                    Action::Refit,
+                    model.clone(),
+                    Vec::new(),
+                    why,
+                    &fit.params,
+                    Some(present.as_ref()),
+                )?;
+                on_round(&round);
+                rounds.push(round);
+            }
+            return finish(rounds, added, diagnosis, &work);
         };
         let pick = work.polish(pick, start.as_ref())?;
         added.extend(
@@ -224,28 +289,63 @@ pub fn calibrate(
         present_fit = Some((pick.model.clone(), pick.fit.clone()));
         let round = work.round(
             rounds.len(),
+            Action::Add,
             pick.model,
             pick.effects,
             pick.why,
-            pick.fit.params,
+            &pick.fit.params,
+            Some(present.as_ref()),
         )?;
         on_round(&round);
         rounds.push(round);
         if rounds.len() > max_rounds {
             let last = &rounds[rounds.len() - 1];
             let diagnosis = diagnose(last.model.as_ref(), data, options, progress)?;
-            return Ok(finish(rounds, added, diagnosis));
+            return finish(rounds, added, diagnosis, &work);
         }
     }
 }
 
-fn finish(rounds: Vec<Round>, added: Vec<String>, final_diagnosis: Diagnosis) -> Calibration {
+/// The fitted parameters with `start` set to their value in `before` (an
+/// effect `before` lacked keeps the fit's start, its default).
+fn since(parameters: &[FittedParam], before: Option<&dyn ModelUnderTest>) -> Vec<FittedParam> {
+    parameters
+        .iter()
+        .map(|p| {
+            let mut p = p.clone();
+            if let (Some(m), Some(id)) = (before, p.param) {
+                let had = m.param(id).effect.is_none_or(|e| m.is_enabled(e));
+                if had {
+                    p.start = m.get(id);
+                }
+            }
+            p
+        })
+        .collect()
+}
+
+fn finish(
+    rounds: Vec<Round>,
+    added: Vec<String>,
+    final_diagnosis: Diagnosis,
+    work: &Loop,
+) -> Result<Calibration> {
     let last = &rounds[rounds.len() - 1];
-    Calibration {
+    let cmp = compare(last.model.as_ref(), work.data, work.options.drive, 0.0)?;
+    let adequacy = adequacy::judge(last.model.as_ref(), work.data, &cmp);
+    // The fit that made the final model is the final diagnosis' reference;
+    // a model as given, unfitted, has no fitted values to warn about.
+    let warnings = if last.parameters.is_empty() {
+        Vec::new()
+    } else {
+        final_diagnosis.warnings.clone()
+    };
+    Ok(Calibration {
         model: last.model.clone(),
-        offset: last.offset,
         rounds,
         added,
         final_diagnosis,
-    }
+        adequacy,
+        warnings,
+    })
 }

@@ -1,7 +1,11 @@
 //! Nonlinear least squares on the full simulation: Levenberg–Marquardt with
 //! finite-difference Jacobians (`nalgebra` for the normal equations),
 //! parameter uncertainties from the Jacobian, identifiability warnings from
-//! the correlations, an optional force-sensor offset as a nuisance parameter.
+//! the correlations, warnings for values on a physical bound or far from the
+//! plausible ones, and the error on held-out time blocks (blocked
+//! cross-validation, linearised at the optimum).
+
+use std::sync::Arc;
 
 use nalgebra::{DMatrix, DVector};
 use serde::Serialize;
@@ -9,7 +13,8 @@ use serde::Serialize;
 use super::data::Measurement;
 use super::error::{MeasurementError, Result};
 use super::model::{Channels, Drive, ModelUnderTest, ParamId, ParamInfo, Prediction, Transform};
-use super::regimes::white_noise_sigma;
+use super::regimes::noise_floor;
+use super::warnings::{self, Warning, WarningKind};
 
 /// Residual weights: the residual of a channel is divided by its noise level.
 #[derive(Clone, Copy, Debug, Serialize)]
@@ -21,8 +26,8 @@ pub struct Weights {
 }
 
 impl Weights {
-    /// Sensor noise estimated from the record itself (second differences)
-    /// on the rig's force and command channels.
+    /// Sensor noise estimated from the record itself (its high-frequency
+    /// part, [`noise_floor`]) on the rig's force and command channels.
     pub fn estimate(data: &Measurement, model: &dyn ModelUnderTest) -> Self {
         let floor = |y: &[f64]| {
             let rms = (y.iter().map(|v| v * v).sum::<f64>() / y.len().max(1) as f64).sqrt();
@@ -32,8 +37,8 @@ impl Weights {
         let f = data.channel(channels.force).unwrap_or(&[]);
         let i = data.channel(channels.command).unwrap_or(&[]);
         Self {
-            force_sigma: white_noise_sigma(f).max(floor(f)),
-            current_sigma: white_noise_sigma(i).max(floor(i)),
+            force_sigma: noise_floor(f).max(floor(f)),
+            current_sigma: noise_floor(i).max(floor(i)),
         }
     }
 }
@@ -43,8 +48,6 @@ pub struct Problem<'a> {
     pub data: &'a Measurement,
     pub drive: Drive,
     pub params: Vec<ParamId>,
-    /// Fit a constant force-sensor offset too.
-    pub force_offset: bool,
     pub weights: Weights,
     pub max_iterations: usize,
 }
@@ -55,7 +58,7 @@ pub struct FittedParam {
     pub name: &'static str,
     pub unit: &'static str,
     pub effect: Option<&'static str>,
-    /// The rig's handle (`None` for the force offset).
+    /// The rig's handle.
     #[serde(skip)]
     pub param: Option<ParamId>,
     pub start: f64,
@@ -102,18 +105,36 @@ pub struct FitOutcome {
     pub correlation_time: f64,
     /// Largest |correlation| between two fitted parameters.
     pub max_correlation: f64,
-    pub warnings: Vec<String>,
+    pub warnings: Vec<Warning>,
+    /// Weighted cost on held-out time blocks: each of [`CV_BLOCKS`] blocks
+    /// predicted by the parameters fitted to the others (one Gauss–Newton step
+    /// from the optimum without the block), summed. Equal to the cost when
+    /// nothing is fitted.
+    pub cv_cost: f64,
     #[serde(skip)]
     pub prediction: Prediction,
-    /// Residual force model − measured (offset included), N.
+    /// Residual force model − measured, N.
     #[serde(skip)]
     pub force_residual: Vec<f64>,
     /// Number of weighted residuals.
     pub residual_count: usize,
+    /// Weighted residuals and the Jacobian at the optimum (what a candidate's
+    /// one-step screening extends).
+    #[serde(skip)]
+    pub linearisation: Option<Arc<Linearisation>>,
 }
 
-/// Parameter name of the force-sensor offset nuisance.
-pub const FORCE_OFFSET: &str = "nuisance.force_offset";
+/// The fit linearised at its optimum.
+#[derive(Debug)]
+pub struct Linearisation {
+    pub residual: Vec<f64>,
+    pub jacobian: DMatrix<f64>,
+    /// Columns held at a bound (not free to move).
+    pub held: Vec<bool>,
+}
+
+/// Number of contiguous time blocks of the blocked cross-validation.
+pub const CV_BLOCKS: usize = 10;
 
 fn to_x(p: &ParamInfo, theta: f64) -> f64 {
     match p.transform {
@@ -247,7 +268,7 @@ impl<'a, 'b> Evaluator<'a, 'b> {
                 .channel(channels.force)
                 .map(|f| f.len())
                 .unwrap_or(0),
-            nx: problem.params.len() + usize::from(problem.force_offset),
+            nx: problem.params.len(),
         }
     }
 
@@ -272,7 +293,7 @@ impl<'a, 'b> Evaluator<'a, 'b> {
         let r = weighted_residual(
             self.problem.data,
             &prediction,
-            self.offset(x),
+            0.0,
             &self.problem.weights,
             &self.channels,
         );
@@ -282,26 +303,15 @@ impl<'a, 'b> Evaluator<'a, 'b> {
         Ok((r, prediction))
     }
 
-    fn offset(&self, x: &[f64]) -> f64 {
-        if self.problem.force_offset {
-            x[self.np()] * self.problem.weights.force_sigma
-        } else {
-            0.0
-        }
-    }
-
     /// The start: the model's values, clamped into the bounds.
     fn start(&self) -> Result<State> {
-        let mut x: Vec<f64> = self
+        let x: Vec<f64> = self
             .problem
             .params
             .iter()
             .zip(&self.info)
             .map(|(&p, info)| to_x(info, self.base.get(p).clamp(info.lower, info.upper)))
             .collect();
-        if self.problem.force_offset {
-            x.push(0.0);
-        }
         let (r, prediction) = self.eval(&x)?;
         Ok(State {
             cost: cost(&r),
@@ -314,8 +324,38 @@ impl<'a, 'b> Evaluator<'a, 'b> {
         })
     }
 
+    /// The start's state from a prediction already made at the model's values.
+    fn state_at(&self, prediction: Prediction) -> Result<State> {
+        let x = self
+            .problem
+            .params
+            .iter()
+            .zip(&self.info)
+            .map(|(&p, info)| to_x(info, self.base.get(p).clamp(info.lower, info.upper)))
+            .collect();
+        let r = weighted_residual(
+            self.problem.data,
+            &prediction,
+            0.0,
+            &self.problem.weights,
+            &self.channels,
+        );
+        if r.iter().any(|v| !v.is_finite()) {
+            return Err(MeasurementError::Diverged);
+        }
+        Ok(State {
+            cost: cost(&r),
+            jac: DMatrix::zeros(r.len(), self.nx),
+            x,
+            r,
+            prediction,
+            lambda: 1e-3,
+            simulations: 0,
+        })
+    }
+
     /// Forward-difference Jacobian at `x` (residual `r` there), one
-    /// simulation per parameter, columns in parallel; the offset's column is exact.
+    /// simulation per parameter, columns in parallel.
     fn jacobian(
         &self,
         x: &[f64],
@@ -362,18 +402,7 @@ impl<'a, 'b> Evaluator<'a, 'b> {
         for (j, col) in columns.into_iter().enumerate() {
             jac.set_column(j, &DVector::from_vec(col?));
         }
-        self.offset_column(&mut jac);
         Ok(jac)
-    }
-
-    /// The offset adds to every force row: its column is 1 there, 0 on the current rows.
-    fn offset_column(&self, jac: &mut DMatrix<f64>) {
-        if self.problem.force_offset {
-            let np = self.np();
-            for i in 0..jac.nrows() {
-                jac[(i, np)] = if i < self.force_rows { 1.0 } else { 0.0 };
-            }
-        }
     }
 
     /// JᵀJ and Jᵀr with the active set applied: a parameter at a bound that the
@@ -382,12 +411,8 @@ impl<'a, 'b> Evaluator<'a, 'b> {
     fn normal_equations(&self, s: &State) -> (DMatrix<f64>, DVector<f64>) {
         let mut jtj = s.jac.tr_mul(&s.jac);
         let mut jtr = s.jac.tr_mul(&DVector::from_column_slice(&s.r));
-        for (k, p) in self.info.iter().enumerate() {
-            let theta = to_theta(p, s.x[k]);
-            let tol = 1e-9 * p.scale.abs().max(1e-300);
-            let at_lower = theta <= p.lower + tol && jtr[k] > 0.0;
-            let at_upper = theta >= p.upper - tol && jtr[k] < 0.0;
-            if at_lower || at_upper {
+        for (k, held) in self.held(s, &jtr).into_iter().enumerate() {
+            if held {
                 jtj.row_mut(k).fill(0.0);
                 jtj.column_mut(k).fill(0.0);
                 jtj[(k, k)] = 1.0;
@@ -395,6 +420,19 @@ impl<'a, 'b> Evaluator<'a, 'b> {
             }
         }
         (jtj, jtr)
+    }
+
+    /// The parameters at a bound that the descent direction (gradient `jtr`) pushes further out.
+    fn held(&self, s: &State, jtr: &DVector<f64>) -> Vec<bool> {
+        self.info
+            .iter()
+            .enumerate()
+            .map(|(k, p)| {
+                let theta = to_theta(p, s.x[k]);
+                let tol = 1e-9 * p.scale.abs().max(1e-300);
+                (theta <= p.lower + tol && jtr[k] > 0.0) || (theta >= p.upper - tol && jtr[k] < 0.0)
+            })
+            .collect()
     }
 
     /// One step: raise λ until a step lowers the cost (at most 8 tries);
@@ -435,7 +473,6 @@ impl<'a, 'b> Evaluator<'a, 'b> {
                         DVector::from_iterator(rt.len(), rt.iter().zip(&s.r).map(|(a, b)| a - b));
                     let u = (dr - &s.jac * &step) / dd;
                     s.jac += u * step.transpose();
-                    self.offset_column(&mut s.jac);
                 }
                 (s.x, s.r, s.prediction, s.cost) = (trial, rt, pt, ct);
                 s.lambda = (s.lambda / 3.0).max(1e-9);
@@ -504,7 +541,7 @@ struct Uncertainty {
     std_x: Vec<f64>,
     max_correlation: f64,
     correlation_time: f64,
-    warnings: Vec<String>,
+    warnings: Vec<Warning>,
 }
 
 /// s²·(JᵀJ)⁻¹, inflated by the residual's correlation time, from the
@@ -537,10 +574,16 @@ fn uncertainty(
     let norms: Vec<f64> = (0..nx).map(|k| jtj[(k, k)].sqrt()).collect();
     for k in 0..nx {
         if norms[k] * (s2.max(1e-300)).sqrt().recip() < 1e-6 || norms[k] == 0.0 {
-            out.warnings.push(format!(
-                "{}: the record does not constrain it (the prediction does not change with it)",
-                names[k]
-            ));
+            out.warnings.push(
+                Warning::new(
+                    WarningKind::Unconstrained,
+                    format!(
+                        "{}: the record does not constrain it (the prediction does not change with it)",
+                        names[k]
+                    ),
+                )
+                .parameter(names[k]),
+            );
         }
     }
     let scaled = DMatrix::from_fn(nx, nx, |a, b| {
@@ -564,9 +607,12 @@ fn uncertainty(
         correlations(&inv, names, &mut out);
     }
     if smin <= smax * 1e-10 {
-        out.warnings.push(format!(
-            "the fit is ill-conditioned (condition number {:.1e}): some parameters are not identifiable",
-            smax / smin.max(1e-300)
+        out.warnings.push(Warning::new(
+            WarningKind::IllConditioned,
+            format!(
+                "the fit is ill-conditioned (condition number {:.1e}): some parameters are not identifiable",
+                smax / smin.max(1e-300)
+            ),
         ));
     }
     out
@@ -582,14 +628,75 @@ fn correlations(inv: &DMatrix<f64>, names: &[&str], out: &mut Uncertainty) {
                 let rho = inv[(a, b)] / d;
                 out.max_correlation = out.max_correlation.max(rho.abs());
                 if rho.abs() > 0.95 {
-                    out.warnings.push(format!(
-                        "{} and {} cannot be told apart from this record (correlation {:.3})",
-                        names[a], names[b], rho
-                    ));
+                    out.warnings.push(
+                        Warning::new(
+                            WarningKind::Correlated,
+                            format!(
+                                "{} and {} cannot be told apart from this record (correlation {:.3})",
+                                names[a], names[b], rho
+                            ),
+                        )
+                        .parameter(names[a]),
+                    );
                 }
             }
         }
     }
+}
+
+/// The block of each residual row: force rows, then current rows at the same samples.
+fn block_of(row: usize, samples: usize) -> usize {
+    let k = if row < samples { row } else { row - samples };
+    (k * CV_BLOCKS / samples.max(1)).min(CV_BLOCKS - 1)
+}
+
+/// Leave-one-block-out cost, linearised: block b is predicted by
+/// θ̂ + Δ_b with Δ_b = −(JᵀJ − J_bᵀJ_b)⁻¹·(Jᵀr − J_bᵀr_b), the Gauss–Newton
+/// step from the optimum to the fit without the block. Held columns stay put.
+pub fn blocked_cv_cost(lin: &Linearisation, samples: usize) -> f64 {
+    let free: Vec<usize> = (0..lin.jacobian.ncols())
+        .filter(|&k| !lin.held[k])
+        .collect();
+    let r = &lin.residual;
+    if free.is_empty() || samples < 2 * CV_BLOCKS {
+        return cost(r);
+    }
+    let p = free.len();
+    let mut a_block = vec![DMatrix::<f64>::zeros(p, p); CV_BLOCKS];
+    let mut g_block = vec![DVector::<f64>::zeros(p); CV_BLOCKS];
+    let mut row = DVector::<f64>::zeros(p);
+    for (i, ri) in r.iter().enumerate() {
+        for (c, &k) in free.iter().enumerate() {
+            row[c] = lin.jacobian[(i, k)];
+        }
+        let b = block_of(i, samples);
+        a_block[b].ger(1.0, &row, &row, 1.0);
+        g_block[b].axpy(*ri, &row, 1.0);
+    }
+    let a_all: DMatrix<f64> = a_block.iter().fold(DMatrix::zeros(p, p), |acc, a| acc + a);
+    let g_all: DVector<f64> = g_block.iter().fold(DVector::zeros(p), |acc, g| acc + g);
+    let steps: Vec<DVector<f64>> = (0..CV_BLOCKS)
+        .map(|b| {
+            let a = &a_all - &a_block[b];
+            let g = &g_all - &g_block[b];
+            // A parameter only this block excites stays where the full fit put it.
+            let tol = 1e-12 * a.diagonal().max().max(1e-300);
+            a.svd(true, true)
+                .solve(&(-g), tol)
+                .unwrap_or_else(|_| DVector::zeros(p))
+        })
+        .collect();
+    let mut total = 0.0;
+    for (i, ri) in r.iter().enumerate() {
+        let step = &steps[block_of(i, samples)];
+        let predicted: f64 = free
+            .iter()
+            .enumerate()
+            .map(|(c, &k)| lin.jacobian[(i, k)] * step[c])
+            .sum();
+        total += 0.5 * (ri + predicted).powi(2);
+    }
+    total
 }
 
 /// Fits `problem.params` (starting from `model`'s values) and returns the
@@ -608,20 +715,13 @@ pub fn fit(
         state.jac = ev.jacobian(&state.x, &state.r, progress)?;
         state.simulations += ev.np();
     }
-    let names: Vec<&'static str> = ev
-        .info
-        .iter()
-        .map(|p| p.name)
-        .chain(problem.force_offset.then_some(FORCE_OFFSET))
-        .collect();
+    let names: Vec<&'static str> = ev.info.iter().map(|p| p.name).collect();
     let mut u = uncertainty(&state.jac, &state.r, state.cost, ev.force_rows, &names);
     let fitted = ev.model_at(&state.x);
     let mut params = Vec::new();
     for (k, (&id, p)) in problem.params.iter().zip(&ev.info).enumerate() {
         let value = to_theta(p, state.x[k]);
-        if (value - p.lower).abs() < 1e-12 * p.scale || (value - p.upper).abs() < 1e-12 * p.scale {
-            u.warnings.push(format!("{}: at its bound {value}", p.name));
-        }
+        u.warnings.extend(warnings::of_fitted(p, value));
         params.push(FittedParam {
             name: p.name,
             unit: p.unit,
@@ -632,26 +732,21 @@ pub fn fit(
             std_error: u.std_x[k] * dtheta_dx(p, state.x[k]).abs(),
         });
     }
-    let offset = ev.offset(&state.x);
-    if problem.force_offset {
-        params.push(FittedParam {
-            name: FORCE_OFFSET,
-            unit: "N",
-            effect: None,
-            param: None,
-            start: 0.0,
-            value: offset,
-            std_error: u.std_x[ev.np()] * problem.weights.force_sigma,
-        });
-    }
     let measured = problem.data.channel(ev.channels.force).unwrap_or(&[]);
     let force_residual = state
         .prediction
         .force
         .iter()
         .zip(measured)
-        .map(|(m, y)| m + offset - y)
+        .map(|(m, y)| m - y)
         .collect();
+    let jtr = state.jac.tr_mul(&DVector::from_column_slice(&state.r));
+    let lin = Linearisation {
+        held: ev.held(&state, &jtr),
+        jacobian: std::mem::replace(&mut state.jac, DMatrix::zeros(0, 0)),
+        residual: state.r,
+    };
+    let cv_cost = blocked_cv_cost(&lin, ev.force_rows);
     Ok((
         fitted,
         FitOutcome {
@@ -663,9 +758,63 @@ pub fn fit(
             correlation_time: u.correlation_time,
             max_correlation: u.max_correlation,
             warnings: u.warnings,
-            residual_count: state.r.len(),
+            cv_cost,
+            residual_count: lin.residual.len(),
             prediction: state.prediction,
             force_residual,
+            linearisation: Some(Arc::new(lin)),
         },
     ))
+}
+
+/// The model's weighted residual on the problem's record and its
+/// finite-difference Jacobian in `problem.params` (one simulation each, in
+/// parallel), at the model's values: what a one-step screening extends.
+pub fn linearise(
+    model: &dyn ModelUnderTest,
+    problem: &Problem,
+    known: Option<Prediction>,
+    progress: Option<&(dyn Fn() + Sync)>,
+) -> Result<(Prediction, Linearisation)> {
+    let ev = Evaluator::new(model, problem);
+    let state = match known {
+        // The prediction at the model's values is known: no simulation for the point itself.
+        Some(prediction) => ev.state_at(prediction)?,
+        None => ev.start()?,
+    };
+    let jacobian = if ev.nx > 0 {
+        ev.jacobian(&state.x, &state.r, progress)?
+    } else {
+        DMatrix::zeros(state.r.len(), 0)
+    };
+    let held = vec![false; ev.nx];
+    Ok((
+        state.prediction,
+        Linearisation {
+            residual: state.r,
+            jacobian,
+            held,
+        },
+    ))
+}
+
+/// `model` with `params` moved by `delta` in the optimiser's space (a
+/// Gauss–Newton step), kept inside their bounds.
+pub fn moved(
+    model: &dyn ModelUnderTest,
+    params: &[ParamId],
+    delta: &[f64],
+) -> Box<dyn ModelUnderTest> {
+    let mut out = model.clone_box();
+    for (&p, d) in params.iter().zip(delta) {
+        let info = model.param(p);
+        let x = to_x(&info, model.get(p).clamp(info.lower, info.upper));
+        out.set(p, to_theta(&info, x + d));
+    }
+    out
+}
+
+/// ½·Σr²: the weighted cost of a residual.
+pub fn weighted_cost(r: &[f64]) -> f64 {
+    cost(r)
 }

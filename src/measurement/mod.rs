@@ -24,16 +24,21 @@
 //! bounds and scales, `simulate`, `drives`, `regimes`), and its module name
 //! in the list of `rigs/mod.rs`.
 
+pub mod adequacy;
 pub mod calibrate;
 pub mod data;
 pub mod diagnose;
 pub mod error;
 pub mod fit;
+pub mod html;
 pub mod model;
 pub mod regimes;
 pub mod report;
 pub mod rigs;
+pub mod sanity;
+pub mod score;
 pub mod synth;
+pub mod warnings;
 pub mod workflow;
 
 pub use data::{DataError, Measurement, ReadOptions};

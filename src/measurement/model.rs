@@ -43,6 +43,9 @@ pub struct ColumnDef {
     pub name: &'static str,
     pub quantity: Quantity,
     pub required: bool,
+    /// The spread (max − min) a record of this rig plausibly has, SI:
+    /// `(least, typical, most)`; outside it the unit is likely wrong.
+    pub span: Option<(f64, f64, f64)>,
 }
 
 impl ColumnDef {
@@ -52,6 +55,7 @@ impl ColumnDef {
             name,
             quantity,
             required: true,
+            span: None,
         }
     }
 
@@ -61,7 +65,14 @@ impl ColumnDef {
             name,
             quantity,
             required: false,
+            span: None,
         }
+    }
+
+    /// With the spread a record plausibly has: `(least, typical, most)`, SI.
+    pub const fn spanning(mut self, least: f64, typical: f64, most: f64) -> Self {
+        self.span = Some((least, typical, most));
+        self
     }
 }
 
@@ -84,13 +95,41 @@ pub struct EffectId(pub usize);
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub struct ParamId(pub usize);
 
+/// What an entry of the catalogue stands for.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum EffectKind {
+    /// A physical effect of the rig (spring, command lag, ...).
+    Physical,
+    /// A fault of a sensor (offset, gain), named `sensor.*`: off, the sensor reads true.
+    Sensor,
+}
+
 /// One switchable effect of a rig's catalogue.
 #[derive(Clone, Copy, Debug)]
 pub struct EffectInfo {
-    /// Name on the command line and in reports, e.g. `coil_lag`.
+    /// Name on the command line and in reports, e.g. `coil_lag`, `sensor.force_offset`.
     pub name: &'static str,
     /// One line of physics.
     pub description: &'static str,
+    pub kind: EffectKind,
+}
+
+impl EffectInfo {
+    pub const fn physical(name: &'static str, description: &'static str) -> Self {
+        Self {
+            name,
+            description,
+            kind: EffectKind::Physical,
+        }
+    }
+
+    pub const fn sensor(name: &'static str, description: &'static str) -> Self {
+        Self {
+            name,
+            description,
+            kind: EffectKind::Sensor,
+        }
+    }
 }
 
 /// How a fitted parameter is mapped to the optimiser's unknown.
@@ -105,11 +144,32 @@ pub struct ParamInfo {
     /// The effect it belongs to (`None` for the rig's always-fitted core).
     pub effect: Option<EffectId>,
     pub transform: Transform,
-    /// Typical magnitude: finite-difference steps and "could the data tell" tests use it.
+    /// Typical magnitude: finite-difference steps use it.
     pub scale: f64,
-    /// Hard bounds in physical units.
+    /// Fit bounds in physical units, inside `physical`.
     pub lower: f64,
     pub upper: f64,
+    /// The values the physics allows (a mass ≥ 0, a stiffness ≥ 0, ...): a fit
+    /// that ends on one of them is compensating for something the model lacks.
+    pub physical: (f64, f64),
+    /// The values a rig of this kind plausibly has: "the data cannot tell" is
+    /// said only after moving the effect over them; a fit outside is warned about.
+    pub plausible: (f64, f64),
+}
+
+impl ParamInfo {
+    /// Whether `value` sits on a bound of the physics (not only of the fit).
+    pub fn at_physical_bound(&self, value: f64) -> Option<f64> {
+        let tol = 1e-9 * self.scale.abs().max(1e-300);
+        [self.physical.0, self.physical.1]
+            .into_iter()
+            .find(|b| b.is_finite() && (value - b).abs() <= tol)
+    }
+
+    /// Whether `value` lies outside the plausible values.
+    pub fn implausible(&self, value: f64) -> bool {
+        value < self.plausible.0 || value > self.plausible.1
+    }
 }
 
 /// How the model is driven by the record.
@@ -253,6 +313,10 @@ pub trait ModelUnderTest: Send + Sync {
             .map(EffectId)
             .filter(|&e| self.is_enabled(e))
             .collect()
+    }
+
+    fn effect_kind(&self, effect: EffectId) -> EffectKind {
+        self.effects()[effect.0].kind
     }
 
     /// The switched-off effects, in catalogue order: the candidates of a diagnosis.

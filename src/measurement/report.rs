@@ -1,15 +1,22 @@
-//! `--report DIR`: the SVG plots a person would look at and the Markdown
-//! page that ties them together, one page per command, the same for every rig.
+//! `--report DIR`: one self-contained `report.html` a person reads (the
+//! verdict first, warnings, the rounds, the regime table, the worst windows
+//! with a plot each, the residual analysis, the charts), the SVG files it
+//! inlines and an `index.md` linking them; one page per command, the same for
+//! every rig.
 
 use std::fmt::Write as _;
 use std::path::Path;
 
-use super::calibrate::{Calibration, Round};
+use super::adequacy::Adequacy;
+use super::calibrate::Round;
 use super::data::{self, Measurement};
 use super::diagnose::{Comparison, Diagnosis, Validation};
 use super::error::{MeasurementError, Result};
+use super::fit::{FittedParam, significant};
+use super::html;
 use super::model::{Drive, ModelUnderTest, RegimeFamily};
-use super::workflow::Study;
+use super::warnings::Warning;
+use super::workflow::{CalibrateOutcome, CompareOutcome, DiagnoseOutcome, FitReport, Study};
 use crate::plot::{Panel, Series, write_svg};
 
 /// At most this many points per plotted series (SVGs stay small and fast).
@@ -81,18 +88,18 @@ fn bands(time: &[f64], family: &RegimeFamily) -> Vec<Series> {
         .collect()
 }
 
-/// Writes the comparison plots; returns the Markdown section linking them.
+/// Writes the comparison plots; returns the page part linking (Markdown) and inlining (HTML) them.
 pub fn comparison_plots(
     dir: &Path,
     prefix: &str,
     model: &dyn ModelUnderTest,
     data: &Measurement,
     cmp: &Comparison,
-) -> Result<String> {
+) -> Result<Part> {
     std::fs::create_dir_all(dir).map_err(|e| MeasurementError::io(dir, e))?;
     let mut charts = time_charts(model, data, cmp)?;
     charts.extend(motion_charts(model, data, cmp)?);
-    let mut md = String::new();
+    let mut part = Part::default();
     for c in charts {
         let file = format!("{prefix}{}.svg", c.name);
         let panel = Panel {
@@ -101,10 +108,9 @@ pub fn comparison_plots(
             y_label: c.axes.1,
             series: c.series,
         };
-        write_svg(&dir.join(&file), &[panel])?;
-        let _ = writeln!(md, "![{}]({file})\n", c.name);
+        part.svg(dir, &file, c.name, &[panel])?;
     }
-    Ok(md)
+    Ok(part)
 }
 
 /// Force, current (if predicted) and the residual over the regimes, against time.
@@ -187,60 +193,250 @@ fn motion_charts(
     ])
 }
 
-/// A comparison's table and plots under a heading.
-fn comparison_section(
+/// A piece of both pages: Markdown for `index.md`, HTML for `report.html`.
+#[derive(Default)]
+pub struct Part {
+    pub md: String,
+    pub html: String,
+}
+
+impl Part {
+    fn push(&mut self, other: Part) {
+        self.md.push_str(&other.md);
+        self.html.push_str(&other.html);
+    }
+
+    /// Under a heading in both.
+    fn headed(heading: &str, body: Part) -> Part {
+        Part {
+            md: format!("\n## {heading}\n\n{}", body.md),
+            html: html::section(heading, &body.html),
+        }
+    }
+
+    /// A chart file: linked in the Markdown, inlined in the HTML.
+    fn svg(&mut self, dir: &Path, file: &str, name: &str, panels: &[Panel]) -> Result<()> {
+        write_svg(&dir.join(file), panels)?;
+        let _ = writeln!(self.md, "![{name}]({file})\n");
+        self.html.push_str(&html::inline_svg(&dir.join(file))?);
+        Ok(())
+    }
+
+    fn text(md: String, html: String) -> Part {
+        Part { md, html }
+    }
+}
+
+/// The verdict, the summary line and the warnings: what a page opens with.
+fn opening(adequacy: &Adequacy, headline: &str, warnings: &[Warning]) -> Part {
+    let mut md = format!(
+        "**Verdict: {}** ({})\n\n**{headline}**\n\n",
+        match adequacy.verdict {
+            super::adequacy::Verdict::AtNoise => "at the noise",
+            super::adequacy::Verdict::Unexplained => "unexplained",
+        },
+        adequacy.message
+    );
+    if !warnings.is_empty() {
+        md.push_str("Warnings:\n\n");
+        for w in warnings {
+            let _ = writeln!(md, "- {}", w.message);
+        }
+        md.push('\n');
+    }
+    let mut h = html::verdict(adequacy, headline);
+    h.push_str(&html::paragraph(&adequacy.message));
+    h.push_str(&html::warnings(warnings));
+    Part::text(md, h)
+}
+
+/// A comparison's figures, regime table, worst windows (a plot each) and charts.
+fn comparison_part(
     dir: &Path,
-    heading: &str,
     prefix: &str,
     model: &dyn ModelUnderTest,
     data: &Measurement,
     cmp: &Comparison,
-) -> Result<String> {
-    let mut md = format!("\n## {heading}\n\n");
-    md.push_str(&comparison_table(cmp));
-    md.push_str(&comparison_plots(dir, prefix, model, data, cmp)?);
-    Ok(md)
+) -> Result<Part> {
+    let mut part = Part::text(comparison_table(cmp), comparison_html(cmp));
+    part.push(worst_window_plots(dir, prefix, model, data, cmp)?);
+    part.push(comparison_plots(dir, prefix, model, data, cmp)?);
+    Ok(part)
 }
 
-/// `compare --report`.
-pub fn compare_page(dir: &Path, study: &Study, cmp: &Comparison, force: bool) -> Result<()> {
-    let mut body = comparison_table(cmp);
-    body.push_str(&comparison_plots(
-        dir,
-        "",
-        study.model.as_ref(),
-        &study.data,
-        cmp,
-    )?);
-    write_page(
-        dir,
-        &format!("Compare: {}", study.data.source),
-        &body,
-        force,
+/// The figures and the regime table as HTML.
+fn comparison_html(cmp: &Comparison) -> String {
+    let mut out = html::paragraph(&format!(
+        "Drive: {}; {} samples over {:.2} s; force MAE {:.3} N, RMSE {:.3} N, max {:.3} N; estimated force noise {:.3} N.{}",
+        cmp.drive,
+        cmp.samples,
+        cmp.duration,
+        cmp.force.mae,
+        cmp.force.rmse,
+        cmp.force.max_abs,
+        cmp.estimated_force_noise,
+        cmp.current
+            .map(|c| format!(" Coil current MAE {:.4} A, max {:.4} A.", c.mae, c.max_abs))
+            .unwrap_or_default()
+    ));
+    let rows: Vec<Vec<String>> = cmp
+        .regimes
+        .iter()
+        .filter(|r| r.force.samples > 0)
+        .map(|r| {
+            vec![
+                format!("{}={}", r.family, r.regime),
+                format!("{:.1} %", 100.0 * r.share),
+                format!("{:.3}", r.force.mae),
+                format!("{:.3}", r.force.rmse),
+                format!("{:+.3}", r.force.bias),
+            ]
+        })
+        .collect();
+    out.push_str(&html::table(
+        &["regime", "share", "MAE (N)", "RMSE (N)", "bias (N)"],
+        &rows,
+    ));
+    out
+}
+
+/// Worst windows with a chart each: measured and model force, and the residual.
+fn worst_window_plots(
+    dir: &Path,
+    prefix: &str,
+    model: &dyn ModelUnderTest,
+    data: &Measurement,
+    cmp: &Comparison,
+) -> Result<Part> {
+    let f = data.require(model.channels().force)?;
+    let mut part = Part::text(
+        "\nWorst windows, plotted:\n\n".into(),
+        html::paragraph("The worst windows:"),
+    );
+    for (k, w) in cmp.worst_windows.iter().take(3).enumerate() {
+        let margin = 0.5 * (w.end - w.start);
+        let range: Vec<usize> = (0..data.len())
+            .filter(|&i| data.time[i] >= w.start - margin && data.time[i] <= w.end + margin)
+            .collect();
+        let (Some(&a), Some(&b)) = (range.first(), range.last()) else {
+            continue;
+        };
+        let t = &data.time[a..=b];
+        let title = format!(
+            "Worst window {}: {:.3}-{:.3} s, MAE {:.3} N ({})",
+            k + 1,
+            w.start,
+            w.end,
+            w.mae_force,
+            w.regimes.join(", ")
+        );
+        let panels = [
+            Panel {
+                title: &title,
+                x_label: "time (s)",
+                y_label: "force (N)",
+                series: measured_and_model(t, &f[a..=b], &cmp.force_model[a..=b], false),
+            },
+            Panel {
+                title: "residual (model - measured)",
+                x_label: "time (s)",
+                y_label: "residual (N)",
+                series: vec![Series::new(
+                    "residual",
+                    decimated(t, &cmp.force_residual[a..=b]),
+                )],
+            },
+        ];
+        let file = format!("{prefix}window{}.svg", k + 1);
+        part.svg(dir, &file, &format!("worst window {}", k + 1), &panels)?;
+    }
+    Ok(part)
+}
+
+/// The residual analysis of a verdict.
+fn residual_part(a: &Adequacy) -> Part {
+    let r = &a.residual_analysis;
+    let mut md = format!(
+        "Autocorrelation at one sample {:.3} (99 % bound {:.4}): {}.\n\n| input | peak correlation | lag (ms) | bound | independent |\n|---|---|---|---|---|\n",
+        r.autocorrelation.get(1).copied().unwrap_or(0.0),
+        r.autocorrelation_bound,
+        if r.white { "white" } else { "not white" }
+    );
+    for c in &r.cross {
+        let _ = writeln!(
+            md,
+            "| {} | {:+.3} | {:+.1} | {:.3} | {} |",
+            c.input,
+            c.peak,
+            1e3 * c.lag,
+            c.bound,
+            if c.independent() { "yes" } else { "no" }
+        );
+    }
+    Part::headed(
+        "Residual analysis",
+        Part::text(md, html::residual_analysis(r)),
     )
 }
 
-/// `diagnose --report`: the ranking, then the model as given.
-pub fn diagnose_page(
-    dir: &Path,
-    study: &Study,
-    d: &Diagnosis,
-    given: &Comparison,
-    force: bool,
-) -> Result<()> {
-    let mut body = diagnosis_section(d);
-    body.push_str(&comparison_section(
+/// Parameters with their uncertainty.
+fn parameters_part(params: &[FittedParam]) -> Part {
+    let mut md =
+        String::from("| parameter | value | std. error | unit | start |\n|---|---|---|---|---|\n");
+    let mut rows = Vec::new();
+    for p in params {
+        let row = vec![
+            p.name.to_string(),
+            significant(p.value),
+            significant(p.std_error),
+            p.unit.to_string(),
+            significant(p.start),
+        ];
+        let _ = writeln!(md, "| {} |", row.join(" | "));
+        rows.push(row);
+    }
+    let h = html::table(
+        &["parameter", "value", "std. error", "unit", "start"],
+        &rows,
+    );
+    Part::headed("Parameters", Part::text(md, h))
+}
+
+/// `compare --report`.
+pub fn compare_page(dir: &Path, study: &Study, c: &CompareOutcome, force: bool) -> Result<()> {
+    let mut page = opening(&c.adequacy, &c.adequacy.message, &c.warnings);
+    page.push(comparison_part(
         dir,
-        "The model as given",
         "",
         study.model.as_ref(),
         &study.data,
-        given,
+        &c.comparison,
     )?);
+    page.push(residual_part(&c.adequacy));
+    write_page(dir, &format!("Compare: {}", study.data.source), page, force)
+}
+
+/// `diagnose --report`: the verdict, the ranking, then the model as given.
+pub fn diagnose_page(
+    dir: &Path,
+    study: &Study,
+    d: &DiagnoseOutcome,
+    given: &Comparison,
+    force: bool,
+) -> Result<()> {
+    let diagnosis = &d.diagnosis;
+    let mut page = opening(&diagnosis.adequacy, &diagnosis.summary, &d.warnings);
+    page.push(Part::headed("Diagnosis", diagnosis_part(diagnosis)));
+    page.push(parameters_part(&diagnosis.refit_parameters));
+    page.push(residual_part(&diagnosis.adequacy));
+    page.push(Part::headed(
+        "The model as given",
+        comparison_part(dir, "", study.model.as_ref(), &study.data, given)?,
+    ));
     write_page(
         dir,
         &format!("Diagnose: {}", study.data.source),
-        &body,
+        page,
         force,
     )
 }
@@ -249,35 +445,47 @@ pub fn diagnose_page(
 pub fn fit_page(
     dir: &Path,
     study: &Study,
+    f: &FitReport,
     stages: &[(&str, &dyn ModelUnderTest, &Comparison)],
     force: bool,
 ) -> Result<()> {
-    let mut body = String::new();
+    let mut page = opening(&f.adequacy, &f.adequacy.message, &f.warnings);
+    page.push(parameters_part(&f.outcome.params));
     for (heading, model, cmp) in stages {
         let prefix = format!("{}_", heading.to_lowercase());
-        body.push_str(&comparison_section(
-            dir,
+        page.push(Part::headed(
             heading,
-            &prefix,
-            *model,
-            &study.data,
-            cmp,
-        )?);
+            comparison_part(dir, &prefix, *model, &study.data, cmp)?,
+        ));
     }
-    write_page(dir, &format!("Fit: {}", study.data.source), &body, force)
+    page.push(residual_part(&f.adequacy));
+    write_page(dir, &format!("Fit: {}", study.data.source), page, force)
 }
 
-/// `calibrate --report`: the error per round, each round's force loops, the
-/// model before and after, on the validation data, and what is left.
+/// `calibrate --report`: the verdict, the error per round, each round's
+/// force loops, the model before and after, on the validation data, and what is left.
 pub fn calibrate_page(
     dir: &Path,
     study: &Study,
-    c: &Calibration,
-    [before, after]: [&Comparison; 2],
+    outcome: &CalibrateOutcome,
     validation: Option<(&Validation, &Comparison)>,
     force: bool,
 ) -> Result<()> {
-    let mut body = rounds_plot(dir, &c.rounds)?;
+    let c = &outcome.calibration;
+    let headline = super::workflow::summary(c);
+    let mut page = opening(&c.adequacy, &headline, &outcome.warnings);
+    page.push(Part::headed("Rounds", rounds_plot(dir, &c.rounds)?));
+    let last = c
+        .rounds
+        .last()
+        .map(|r| r.parameters.as_slice())
+        .unwrap_or(&[]);
+    page.push(parameters_part(last));
+    page.push(Part::headed(
+        "After",
+        comparison_part(dir, "after_", c.model.as_ref(), &study.data, &outcome.after)?,
+    ));
+    page.push(residual_part(&c.adequacy));
     // The loops show the validation data if there is any: what the fit never saw.
     let fitted;
     let shown = match validation {
@@ -287,7 +495,7 @@ pub fn calibrate_page(
             &fitted
         }
     };
-    body.push_str(&round_loops(
+    page.push(round_loops(
         dir,
         &c.rounds,
         shown,
@@ -295,38 +503,24 @@ pub fn calibrate_page(
         study.model.report_window(),
     )?);
     let first = c.rounds[0].model.as_ref();
-    body.push_str(&comparison_section(
-        dir,
+    page.push(Part::headed(
         "Before",
-        "before_",
-        first,
-        &study.data,
-        before,
-    )?);
-    body.push_str(&comparison_section(
-        dir,
-        "After",
-        "after_",
-        c.model.as_ref(),
-        &study.data,
-        after,
-    )?);
+        comparison_part(dir, "before_", first, &study.data, &outcome.before)?,
+    ));
     if let Some((v, cmp)) = validation {
-        body.push_str(&comparison_section(
-            dir,
+        page.push(Part::headed(
             "Validation",
-            "validation_",
-            c.model.as_ref(),
-            &v.scored,
-            cmp,
-        )?);
+            comparison_part(dir, "validation_", c.model.as_ref(), &v.scored, cmp)?,
+        ));
     }
-    body.push_str("\n## What is left\n\n");
-    body.push_str(&diagnosis_section(&c.final_diagnosis));
+    page.push(Part::headed(
+        "What is left",
+        diagnosis_part(&c.final_diagnosis),
+    ));
     write_page(
         dir,
         &format!("Calibrate: {}", study.data.source),
-        &body,
+        page,
         force,
     )
 }
@@ -341,7 +535,7 @@ fn round_loops(
     shown: &Validation,
     drive: Drive,
     window: Option<f64>,
-) -> Result<String> {
+) -> Result<Part> {
     let (data, end) = (&shown.data, shown.data.len());
     let range = match window {
         Some(w) => {
@@ -354,50 +548,47 @@ fn round_loops(
         }
         None => shown.from..end,
     };
-    let part = data.slice(range.clone());
-    let mut md = format!(
-        "\n## Force loops by round\n\nMeasured and model on `{}`, {:.2}–{:.2} s.\n\n",
+    let part_data = data.slice(range.clone());
+    let intro = format!(
+        "Measured and model on `{}`, {:.2}–{:.2} s.\n\n",
         shown.scored.source,
-        part.time[0],
-        part.time[part.len() - 1]
+        part_data.time[0],
+        part_data.time[part_data.len() - 1]
     );
+    let mut part = Part::text(intro.clone(), html::paragraph(&intro));
     for round in rounds {
         let model = round.model.as_ref();
         let channels = model.channels();
         let (x, f) = (
-            part.require(channels.displacement)?,
-            part.require(channels.force)?,
+            part_data.require(channels.displacement)?,
+            part_data.require(channels.force)?,
         );
-        let v = model.velocity(&part);
-        let predicted: Vec<f64> = model.simulate(data, drive)?.force[range.clone()]
-            .iter()
-            .map(|p| p + round.offset)
-            .collect();
+        let v = model.velocity(&part_data);
+        let predicted = &model.simulate(data, drive)?.force[range.clone()];
         let title_v = format!(
             "round {}: {} - force against velocity",
             round.round,
             round.label()
         );
         let title_x = format!("round {}: force against displacement", round.round);
-        let name = format!("round{}_loops.svg", round.round);
         let panels = [
             Panel {
                 title: &title_v,
                 x_label: "velocity (m/s)",
                 y_label: "force (N)",
-                series: measured_and_model(&v, f, &predicted, false),
+                series: measured_and_model(&v, f, predicted, false),
             },
             Panel {
                 title: &title_x,
                 x_label: "displacement (m)",
                 y_label: "force (N)",
-                series: measured_and_model(x, f, &predicted, false),
+                series: measured_and_model(x, f, predicted, false),
             },
         ];
-        write_svg(&dir.join(&name), &panels)?;
-        let _ = writeln!(md, "![round {}]({name})\n", round.round);
+        let name = format!("round{}_loops.svg", round.round);
+        part.svg(dir, &name, &format!("round {}", round.round), &panels)?;
     }
-    Ok(md)
+    Ok(Part::headed("Force loops by round", part))
 }
 
 /// Markdown table of a comparison.
@@ -453,30 +644,63 @@ pub fn comparison_table(cmp: &Comparison) -> String {
     md
 }
 
+/// The ranking: a table, then each candidate's line.
+fn diagnosis_part(d: &Diagnosis) -> Part {
+    let md = diagnosis_section(d);
+    let mut h = html::paragraph(&d.summary);
+    h.push_str(&html::paragraph(&d.refit_finding.explanation));
+    h.push_str(&html::table(
+        &[
+            "effect",
+            "kind",
+            "explained",
+            "held-out",
+            "significant",
+            "χ² / threshold",
+            "MAE after (N)",
+            "magnitude",
+        ],
+        &ranking_rows(d),
+    ));
+    h.push_str("<ul>");
+    for c in &d.ranking {
+        let _ = write!(h, "<li>{}</li>", html::escape(&c.explanation));
+    }
+    h.push_str("</ul>");
+    Part::text(md, h)
+}
+
+fn ranking_rows(d: &Diagnosis) -> Vec<Vec<String>> {
+    d.ranking
+        .iter()
+        .map(|c| {
+            vec![
+                c.effect.clone(),
+                c.kind.to_string(),
+                format!("{:.2} %", 100.0 * c.explained_fraction),
+                format!("{:.2} %", 100.0 * c.held_out_fraction),
+                if c.significant { "yes" } else { "no" }.into(),
+                format!("{:.1} / {:.1}", c.chi2, c.chi2_threshold),
+                format!("{:.3}", c.mae_force_after),
+                c.magnitude
+                    .as_ref()
+                    .map(|m| m.display())
+                    .unwrap_or_else(|| "-".into()),
+            ]
+        })
+        .collect()
+}
+
 pub fn diagnosis_section(d: &Diagnosis) -> String {
     let mut md = String::new();
     let _ = writeln!(md, "**{}**\n", d.summary);
+    let _ = writeln!(md, "{}\n", d.refit_finding.explanation);
     let _ = writeln!(
         md,
-        "| effect | explained | significant | χ² / threshold | MAE after (N) | magnitude |\n|---|---|---|---|---|---|"
+        "| effect | kind | explained | held-out | significant | χ² / threshold | MAE after (N) | magnitude |\n|---|---|---|---|---|---|---|---|"
     );
-    for c in &d.ranking {
-        let mag = c
-            .magnitude
-            .as_ref()
-            .map(|m| m.display())
-            .unwrap_or_else(|| "-".into());
-        let _ = writeln!(
-            md,
-            "| {} | {:.2} % | {} | {:.1} / {:.1} | {:.3} | {} |",
-            c.effect,
-            100.0 * c.explained_fraction,
-            if c.significant { "yes" } else { "no" },
-            c.chi2,
-            c.chi2_threshold,
-            c.mae_force_after,
-            mag
-        );
+    for row in ranking_rows(d) {
+        let _ = writeln!(md, "| {} |", row.join(" | "));
     }
     let _ = writeln!(md);
     for c in &d.ranking {
@@ -485,8 +709,9 @@ pub fn diagnosis_section(d: &Diagnosis) -> String {
     md
 }
 
-/// Error per calibrate round (fitted data and, if any, validation): plot and table.
-pub fn rounds_plot(dir: &Path, rounds: &[Round]) -> Result<String> {
+/// Error per calibrate round (fitted data and, if any, validation), each
+/// round labelled by what it did: chart and table.
+pub fn rounds_plot(dir: &Path, rounds: &[Round]) -> Result<Part> {
     std::fs::create_dir_all(dir).map_err(|e| MeasurementError::io(dir, e))?;
     let per_round = |f: fn(&Round) -> Option<f64>| -> Vec<(f64, f64)> {
         rounds
@@ -525,32 +750,68 @@ pub fn rounds_plot(dir: &Path, rounds: &[Round]) -> Result<String> {
             ),
         ],
     )?;
+    let labels: Vec<String> = rounds
+        .iter()
+        .map(|r| format!("{} {}", r.round, r.label()))
+        .collect();
+    let mut series = vec![(
+        "fitted data",
+        rounds.iter().map(|r| Some(r.rmse_force)).collect(),
+    )];
+    if rounds.iter().any(|r| r.validation_rmse_force.is_some()) {
+        series.push((
+            "validation data",
+            rounds.iter().map(|r| r.validation_rmse_force).collect(),
+        ));
+    }
+    let mut h = html::rounds_chart(&labels, &series, "force RMSE (N)");
     let mut md = String::from(
-        "![rounds](rounds.svg)\n\n| round | added | force MAE (N) | force RMSE (N) | validation MAE (N) | validation RMSE (N) | why |\n|---|---|---|---|---|---|---|\n",
+        "![rounds](rounds.svg)\n\n| round | did | force MAE (N) | force RMSE (N) | validation MAE (N) | validation RMSE (N) | why |\n|---|---|---|---|---|---|---|\n",
     );
     let cell = |v: Option<f64>| v.map(|v| format!("{v:.3}")).unwrap_or_else(|| "-".into());
+    let mut rows = Vec::new();
     for r in rounds {
-        let _ = writeln!(
-            md,
-            "| {} | {} | {:.3} | {:.3} | {} | {} | {} |",
-            r.round,
+        let row = vec![
+            r.round.to_string(),
             r.label(),
-            r.mae_force,
-            r.rmse_force,
+            format!("{:.3}", r.mae_force),
+            format!("{:.3}", r.rmse_force),
             cell(r.validation_mae_force),
             cell(r.validation_rmse_force),
-            r.why
-        );
+            r.why.clone(),
+        ];
+        let _ = writeln!(md, "| {} |", row.join(" | "));
+        rows.push(row);
     }
-    Ok(md)
+    h.push_str(&html::table(
+        &[
+            "round",
+            "did",
+            "force MAE (N)",
+            "force RMSE (N)",
+            "validation MAE (N)",
+            "validation RMSE (N)",
+            "why",
+        ],
+        &rows,
+    ));
+    Ok(Part::text(md, h))
 }
 
-/// Writes `index.md` (refusing to replace one without `force`).
-pub fn write_page(dir: &Path, title: &str, body: &str, force: bool) -> Result<()> {
+/// Writes `index.md` and `report.html` (refusing to replace them without `force`).
+fn write_page(dir: &Path, title: &str, page: Part, force: bool) -> Result<()> {
     std::fs::create_dir_all(dir).map_err(|e| MeasurementError::io(dir, e))?;
     data::write_output(
         &dir.join("index.md"),
-        &format!("# {title}\n\n{body}"),
+        &format!(
+            "# {title}\n\nA self-contained version with the plots inline: [report.html](report.html).\n\n{}",
+            page.md
+        ),
+        force,
+    )?;
+    data::write_output(
+        &dir.join("report.html"),
+        &html::page(title, &[page.html]),
         force,
     )
 }

@@ -6,14 +6,17 @@ use std::path::{Path, PathBuf};
 
 use serde_json::{Value, json};
 
+use super::adequacy::{self, Adequacy};
 use super::calibrate::{Calibration, Round, calibrate as calibration_loop};
 use super::data::{self, Measurement, ReadOptions};
 use super::diagnose::{self, Comparison, Diagnosis, Options, Validation};
 use super::error::{MeasurementError, Result};
 use super::fit::{self, FitOutcome, FittedParam, Problem, Weights};
-use super::model::{Drive, ModelUnderTest};
+use super::model::{Drive, EffectId, EffectKind, ModelUnderTest};
 use super::report;
 use super::rigs;
+use super::sanity;
+use super::warnings::Warning;
 
 /// Model options shared by compare, diagnose, fit and calibrate.
 #[derive(clap::Args, Clone, Debug)]
@@ -25,7 +28,8 @@ pub struct ModelOptions {
     /// Damper rig: unit of the command, `A` (coil current) or `V` (driver voltage); default A.
     #[arg(long, value_name = "A|V")]
     pub command_unit: Option<String>,
-    /// Effects the model has switched on, comma-separated (`none`, `all`); default: the rig's start.
+    /// Physical effects the model has switched on, comma-separated (`none`, `all`); default:
+    /// the rig's start. Sensor faults (`sensor.*`) named here are switched on too.
     #[arg(long)]
     pub effects: Option<String>,
     /// Pedal rig: controller mode the rig ran (open-loop, rtzrc, pid, rtz-only, tracking-only).
@@ -43,7 +47,7 @@ pub struct ModelOptions {
     /// Unit of a column in the file, e.g. `pedal_displacement=cm` (repeatable).
     #[arg(long = "unit", value_name = "NAME=UNIT")]
     pub units: Vec<String>,
-    /// Also fit a constant force-sensor offset (nuisance parameter).
+    /// Start with the force-sensor offset (`sensor.force_offset`) switched on.
     #[arg(long)]
     pub offset: bool,
     /// Maximum Levenberg–Marquardt iterations per fit.
@@ -82,7 +86,7 @@ pub struct ValidationOptions {
 /// What a command writes besides what it prints.
 #[derive(Clone, Copy, Debug, Default)]
 pub struct Outputs<'a> {
-    /// Plots and an `index.md` into this directory.
+    /// `report.html` (self-contained), plots and an `index.md` into this directory.
     pub report: Option<&'a Path>,
     /// The calibrated parameter file (fit, calibrate).
     pub params: Option<&'a Path>,
@@ -98,6 +102,7 @@ impl Outputs<'_> {
         }
         if let Some(d) = self.report {
             data::guard_output(&d.join("index.md"), self.force)?;
+            data::guard_output(&d.join("report.html"), self.force)?;
         }
         Ok(())
     }
@@ -117,6 +122,8 @@ pub struct Study {
     pub model: Box<dyn ModelUnderTest>,
     pub data: Measurement,
     pub options: Options,
+    /// What a glance at the record shows (units, sampling), before any model runs.
+    pub warnings: Vec<Warning>,
     read: ReadOptions,
 }
 
@@ -134,6 +141,11 @@ impl Study {
         if let Some(list) = &options.effects {
             switch_exactly(model.as_mut(), list)?;
         }
+        if options.offset {
+            let offset = model.effect("sensor.force_offset")?;
+            model.set_enabled(offset, true);
+        }
+        let warnings = sanity::check(&data, &read.columns, &read.units);
         let drives = model.drives();
         let drive = if options.open_loop {
             Drive::OpenLoop
@@ -151,10 +163,10 @@ impl Study {
             data,
             options: Options {
                 drive,
-                force_offset: options.offset,
                 max_iterations: options.max_iterations,
                 weights: None,
             },
+            warnings,
             read,
         })
     }
@@ -177,26 +189,33 @@ impl Study {
         }
     }
 
-    fn compare(&self, model: &dyn ModelUnderTest, offset: f64) -> Result<Comparison> {
-        diagnose::compare(model, &self.data, self.options.drive, offset)
+    fn compare(&self, model: &dyn ModelUnderTest) -> Result<Comparison> {
+        diagnose::compare(model, &self.data, self.options.drive, 0.0)
     }
 }
 
-/// Exactly the effects of `list` on (`none`, `all` or names of the rig's catalogue).
+/// Exactly the physical effects of `list` on (`none`, `all` or names of the
+/// rig's catalogue); sensor faults named in it are switched on, the others keep their state.
 fn switch_exactly(model: &mut dyn ModelUnderTest, list: &str) -> Result<()> {
     let list = list.trim();
-    let all = (0..model.effects().len()).map(super::model::EffectId);
+    let physical: Vec<EffectId> = (0..model.effects().len())
+        .map(EffectId)
+        .filter(|&e| model.effect_kind(e) == EffectKind::Physical)
+        .collect();
     let on = match list {
         "" | "none" => Vec::new(),
-        "all" => all.clone().collect(),
+        "all" => physical.clone(),
         _ => list
             .split(',')
             .map(|name| model.effect(name))
             .collect::<Result<Vec<_>>>()
             .map_err(|e| MeasurementError::option("--effects", e.to_string()))?,
     };
-    for e in all {
+    for &e in &physical {
         model.set_enabled(e, on.contains(&e));
+    }
+    for e in on {
+        model.set_enabled(e, true);
     }
     Ok(())
 }
@@ -244,6 +263,11 @@ fn params_json(params: &[FittedParam]) -> Value {
     Value::Object(m)
 }
 
+/// The verdict as the JSON's `adequacy` object.
+fn adequacy_json(a: &Adequacy) -> Value {
+    serde_json::to_value(a).unwrap_or(Value::Null)
+}
+
 /// What a command ran on: the rig, the record, the effects the model had.
 #[derive(Clone, Debug)]
 pub struct Subject {
@@ -266,6 +290,9 @@ impl Study {
 pub struct CompareOutcome {
     pub subject: Subject,
     pub comparison: Comparison,
+    pub adequacy: Adequacy,
+    /// The record's input warnings.
+    pub warnings: Vec<Warning>,
 }
 
 impl CompareOutcome {
@@ -277,6 +304,8 @@ impl CompareOutcome {
             "mae_force": c.force.mae, "rmse_force": c.force.rmse, "max_force": c.force.max_abs,
             "current": c.current, "estimated_force_noise": c.estimated_force_noise,
             "regimes": c.regimes, "worst_windows": c.worst_windows,
+            "adequacy": adequacy_json(&self.adequacy),
+            "warnings": self.warnings,
         })
     }
 }
@@ -285,20 +314,26 @@ impl CompareOutcome {
 pub fn compare(options: &ModelOptions, record: &Path, outputs: &Outputs) -> Result<CompareOutcome> {
     outputs.guard()?;
     let study = Study::open(options, record)?;
-    let comparison = study.compare(study.model.as_ref(), 0.0)?;
-    if let Some(dir) = outputs.report {
-        report::compare_page(dir, &study, &comparison, outputs.force)?;
-    }
-    Ok(CompareOutcome {
+    let comparison = study.compare(study.model.as_ref())?;
+    let adequacy = adequacy::judge(study.model.as_ref(), &study.data, &comparison);
+    let outcome = CompareOutcome {
         subject: study.subject(),
         comparison,
-    })
+        adequacy,
+        warnings: study.warnings.clone(),
+    };
+    if let Some(dir) = outputs.report {
+        report::compare_page(dir, &study, &outcome, outputs.force)?;
+    }
+    Ok(outcome)
 }
 
 /// What `diagnose` found.
 pub struct DiagnoseOutcome {
     pub subject: Subject,
     pub diagnosis: Diagnosis,
+    /// The record's input warnings, then the refit's parameter warnings.
+    pub warnings: Vec<Warning>,
 }
 
 impl DiagnoseOutcome {
@@ -307,10 +342,19 @@ impl DiagnoseOutcome {
         json!({
             "rig": self.subject.rig,
             "baseline": {"mae_force": d.baseline.mae_force, "rmse_force": d.baseline.rmse_force},
-            "refit_existing": {"mae_force": d.refit.mae_force, "rmse_force": d.refit.rmse_force},
+            "refit_existing": {
+                "mae_force": d.refit.mae_force, "rmse_force": d.refit.rmse_force,
+                "significant": d.refit_finding.significant,
+                "explained_fraction": d.refit_finding.evidence.explained_fraction,
+                "held_out_fraction": d.refit_finding.evidence.held_out_fraction,
+                "moved": d.refit_finding.moved,
+                "parameters": params_json(&d.refit_parameters),
+            },
             "ranking": d.ranking,
             "pairs": d.pairs,
             "summary": d.summary,
+            "adequacy": adequacy_json(&d.adequacy),
+            "warnings": self.warnings,
         })
     }
 }
@@ -326,14 +370,18 @@ pub fn diagnose(
     let study = Study::open(options, record)?;
     let diagnosis =
         diagnose::diagnose(study.model.as_ref(), &study.data, &study.options, progress)?;
-    if let Some(dir) = outputs.report {
-        let given = study.compare(study.model.as_ref(), 0.0)?;
-        report::diagnose_page(dir, &study, &diagnosis, &given, outputs.force)?;
-    }
-    Ok(DiagnoseOutcome {
+    let mut warnings = study.warnings.clone();
+    warnings.extend(diagnosis.warnings.iter().cloned());
+    let outcome = DiagnoseOutcome {
         subject: study.subject(),
         diagnosis,
-    })
+        warnings,
+    };
+    if let Some(dir) = outputs.report {
+        let given = study.compare(study.model.as_ref())?;
+        report::diagnose_page(dir, &study, &outcome, &given, outputs.force)?;
+    }
+    Ok(outcome)
 }
 
 /// What `fit` did.
@@ -343,6 +391,9 @@ pub struct FitReport {
     pub before: Comparison,
     pub after: Comparison,
     pub outcome: FitOutcome,
+    pub adequacy: Adequacy,
+    /// The record's input warnings, then the fit's.
+    pub warnings: Vec<Warning>,
 }
 
 impl FitReport {
@@ -353,7 +404,8 @@ impl FitReport {
             "after": stats_json(&self.after),
             "added": self.added,
             "parameters": params_json(&self.outcome.params),
-            "warnings": self.outcome.warnings,
+            "warnings": self.warnings,
+            "adequacy": adequacy_json(&self.adequacy),
             "iterations": self.outcome.iterations,
             "simulations": self.outcome.simulations,
         })
@@ -384,42 +436,42 @@ pub fn fit(
         model.set_enabled(effect, true);
         added.push(model.effect_name(effect));
     }
-    let before = study.compare(study.model.as_ref(), 0.0)?;
+    let before = study.compare(study.model.as_ref())?;
     let problem = Problem {
         data: &study.data,
         drive: study.options.drive,
         params: model.fitted_parameters(),
-        force_offset: study.options.force_offset,
         weights: Weights::estimate(&study.data, model.as_ref()),
         max_iterations: study.options.max_iterations,
     };
     let (fitted, outcome) = fit::fit(model.as_ref(), &problem, progress)?;
-    let offset = outcome
-        .params
-        .iter()
-        .find(|p| p.name == fit::FORCE_OFFSET)
-        .map_or(0.0, |p| p.value);
-    let after = study.compare(fitted.as_ref(), offset)?;
+    let after = study.compare(fitted.as_ref())?;
+    let adequacy = adequacy::judge(fitted.as_ref(), &study.data, &after);
     let comment = format!(
         "mrpedal fit {} --add {}",
         study.data.source,
         added.join(",")
     );
     outputs.write_params(fitted.as_ref(), comment)?;
-    if let Some(dir) = outputs.report {
-        let fitted = [
-            ("Before", study.model.as_ref(), &before),
-            ("After", fitted.as_ref(), &after),
-        ];
-        report::fit_page(dir, &study, &fitted, outputs.force)?;
-    }
-    Ok(FitReport {
+    let mut warnings = study.warnings.clone();
+    warnings.extend(outcome.warnings.iter().cloned());
+    let report = FitReport {
         subject: study.subject(),
         added,
         before,
         after,
         outcome,
-    })
+        adequacy,
+        warnings,
+    };
+    if let Some(dir) = outputs.report {
+        let stages = [
+            ("Before", study.model.as_ref(), &report.before),
+            ("After", fitted.as_ref(), &report.after),
+        ];
+        report::fit_page(dir, &study, &report, &stages, outputs.force)?;
+    }
+    Ok(report)
 }
 
 /// What `calibrate` did.
@@ -431,6 +483,8 @@ pub struct CalibrateOutcome {
     pub after: Comparison,
     /// The calibrated model on the validation data.
     pub validation: Option<Comparison>,
+    /// The record's input warnings, then the final fit's parameter warnings.
+    pub warnings: Vec<Warning>,
 }
 
 impl CalibrateOutcome {
@@ -441,7 +495,8 @@ impl CalibrateOutcome {
             .iter()
             .map(|r| {
                 json!({
-                    "round": r.round, "added": r.added, "why": r.why,
+                    "round": r.round, "action": r.action, "added": r.added, "why": r.why,
+                    "moved": r.moved,
                     "mae_force": r.mae_force, "rmse_force": r.rmse_force,
                     "validation_mae_force": r.validation_mae_force,
                     "validation_rmse_force": r.validation_rmse_force,
@@ -462,8 +517,28 @@ impl CalibrateOutcome {
             "rounds": rounds,
             "validation": self.validation.as_ref().map(|v| json!({"mae_force": v.force.mae, "rmse_force": v.force.rmse})),
             "remaining": c.final_diagnosis.summary,
-            "summary": c.final_diagnosis.summary,
+            "summary": summary(c),
+            "adequacy": adequacy_json(&c.adequacy),
+            "warnings": self.warnings,
         })
+    }
+}
+
+/// One line: what calibrate did and what the residual is now.
+pub fn summary(c: &Calibration) -> String {
+    let d = &c.final_diagnosis;
+    if d.ranking.iter().any(|r| r.significant) || !d.pairs.is_empty() {
+        // Stopped by --max-rounds with something left.
+        return d.summary.clone();
+    }
+    match c.adequacy.verdict {
+        adequacy::Verdict::AtNoise => {
+            format!("nothing significant is missing: {}", c.adequacy.message)
+        }
+        adequacy::Verdict::Unexplained => format!(
+            "{}; no effect of the catalogue explains it",
+            c.adequacy.message
+        ),
     }
 }
 
@@ -490,15 +565,10 @@ pub fn calibrate(
         progress,
         on_round,
     )?;
-    let first = &calibration.rounds[0];
-    let before = study.compare(first.model.as_ref(), first.offset)?;
-    let after = study.compare(calibration.model.as_ref(), calibration.offset)?;
+    let before = study.compare(calibration.rounds[0].model.as_ref())?;
+    let after = study.compare(calibration.model.as_ref())?;
     let checked = match &validation {
-        Some(v) => Some(v.compare(
-            calibration.model.as_ref(),
-            study.options.drive,
-            calibration.offset,
-        )?),
+        Some(v) => Some(v.compare(calibration.model.as_ref(), study.options.drive, 0.0)?),
         None => None,
     };
     let comment = format!(
@@ -508,22 +578,19 @@ pub fn calibrate(
         calibration.added.join(",")
     );
     outputs.write_params(calibration.model.as_ref(), comment)?;
-    if let Some(dir) = outputs.report {
-        let shown = validation.as_ref().zip(checked.as_ref());
-        report::calibrate_page(
-            dir,
-            &study,
-            &calibration,
-            [&before, &after],
-            shown,
-            outputs.force,
-        )?;
-    }
-    Ok(CalibrateOutcome {
+    let mut warnings = study.warnings.clone();
+    warnings.extend(calibration.warnings.iter().cloned());
+    let outcome = CalibrateOutcome {
         subject: study.subject(),
         calibration,
         before,
         after,
         validation: checked,
-    })
+        warnings,
+    };
+    if let Some(dir) = outputs.report {
+        let shown = validation.as_ref().zip(outcome.validation.as_ref());
+        report::calibrate_page(dir, &study, &outcome, shown, outputs.force)?;
+    }
+    Ok(outcome)
 }

@@ -145,6 +145,35 @@ pub struct DamperRigParams {
     pub accumulator_force: f64,
     /// Moving mass, kg.
     pub moving_mass: f64,
+    /// The machine's sensors, as the `sensor.*` candidates fit them.
+    pub sensor: DamperSensors,
+}
+
+/// What the machine's sensors add to the record: `F_read = gain·F + offset`,
+/// the displacement and the command read with a zero offset each.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct DamperSensors {
+    /// Force reading at zero force, N.
+    pub force_offset: f64,
+    /// Force reading per newton, 1.
+    pub force_gain: f64,
+    /// Displacement reading at the true zero, m.
+    pub displacement_offset: f64,
+    /// Command reading at zero command, A or V.
+    pub command_offset: f64,
+}
+
+impl Default for DamperSensors {
+    /// Sensors that read true.
+    fn default() -> Self {
+        Self {
+            force_offset: 0.0,
+            force_gain: 1.0,
+            displacement_offset: 0.0,
+            command_offset: 0.0,
+        }
+    }
 }
 
 impl Default for DamperRigParams {
@@ -164,6 +193,7 @@ impl Default for DamperRigParams {
             accumulator_stiffness: 2000.0,
             accumulator_force: 0.0,
             moving_mass: 1.0,
+            sensor: DamperSensors::default(),
         }
     }
 }
@@ -227,32 +257,34 @@ impl DamperEffects {
     }
 }
 
-/// The catalogue, in [`DamperEffect::ALL`] order: name, one line of physics.
-static EFFECTS: [EffectInfo; 6] = [
-    EffectInfo {
-        name: "preyield_hysteresis",
-        description: "pre-yield hysteresis of the MR fluid (rate-independent Bouc-Wen in displacement): force-velocity loops, low-velocity roll-off",
-    },
-    EffectInfo {
-        name: "command_lag",
-        description: "current driver and coil lag behind the command (first order)",
-    },
-    EffectInfo {
-        name: "lag_asymmetry",
-        description: "the driver and coil follow a falling command at another pace than a rising one",
-    },
-    EffectInfo {
-        name: "yield_saturation",
-        description: "yield force saturating with the command (magnetic saturation of the fluid)",
-    },
-    EffectInfo {
-        name: "accumulator",
-        description: "gas accumulator: stiffness and pre-charge force",
-    },
-    EffectInfo {
-        name: "inertia",
-        description: "moving mass of rod and piston",
-    },
+/// The sensor faults, after the physical effects in the catalogue.
+const SENSORS: usize = 4;
+
+/// The catalogue: the physical effects in [`DamperEffect::ALL`] order, then
+/// the sensor faults; name, one line of physics.
+static EFFECTS: [EffectInfo; DamperEffect::ALL.len() + SENSORS] = [
+    EffectInfo::physical(
+        "preyield_hysteresis",
+        "pre-yield hysteresis of the MR fluid (rate-independent Bouc-Wen in displacement): force-velocity loops, low-velocity roll-off",
+    ),
+    EffectInfo::physical(
+        "command_lag",
+        "current driver and coil lag behind the command (first order)",
+    ),
+    EffectInfo::physical(
+        "lag_asymmetry",
+        "the driver and coil follow a falling command at another pace than a rising one",
+    ),
+    EffectInfo::physical(
+        "yield_saturation",
+        "yield force saturating with the command (magnetic saturation of the fluid)",
+    ),
+    EffectInfo::physical("accumulator", "gas accumulator: stiffness and pre-charge force"),
+    EffectInfo::physical("inertia", "moving mass of rod and piston"),
+    EffectInfo::sensor("sensor.force_offset", "load cell zero offset"),
+    EffectInfo::sensor("sensor.force_gain", "load cell gain (calibration) error"),
+    EffectInfo::sensor("sensor.displacement_offset", "displacement transducer zero offset"),
+    EffectInfo::sensor("sensor.command_offset", "command reading zero offset"),
 ];
 
 /// The fitted parameters, in catalogue order: the Bingham core, then the effects'.
@@ -270,9 +302,13 @@ enum Param {
     AccumulatorStiffness,
     AccumulatorForce,
     MovingMass,
+    ForceOffset,
+    ForceGain,
+    DisplacementOffset,
+    CommandOffset,
 }
 
-const PARAMS: [Param; 12] = [
+const PARAMS: [Param; 16] = [
     Param::YieldForce,
     Param::YieldPerCommand,
     Param::Viscous,
@@ -285,47 +321,76 @@ const PARAMS: [Param; 12] = [
     Param::AccumulatorStiffness,
     Param::AccumulatorForce,
     Param::MovingMass,
+    Param::ForceOffset,
+    Param::ForceGain,
+    Param::DisplacementOffset,
+    Param::CommandOffset,
 ];
 
+/// Where an entry of the parameter catalogue belongs.
+#[derive(Clone, Copy)]
+enum Owner {
+    Core,
+    Effect(DamperEffect),
+    /// The k-th sensor fault of the catalogue.
+    Sensor(usize),
+}
+
+/// Bounds of one entry: `(scale, fit lower, fit upper)`, physical, plausible.
+type Bounds = ((f64, f64, f64), (f64, f64), (f64, f64));
+
 /// One catalogue entry; the units per command depend on the command's unit.
+/// The fit bounds are kept inside the physical range.
 const fn info(
     name: &'static str,
     unit: &'static str,
-    effect: Option<DamperEffect>,
+    owner: Owner,
     transform: Transform,
-    (scale, lower, upper): (f64, f64, f64),
+    ((scale, lower, upper), physical, plausible): Bounds,
 ) -> ParamInfo {
     ParamInfo {
         name,
         unit,
-        effect: match effect {
-            Some(e) => Some(e.id()),
-            None => None,
+        effect: match owner {
+            Owner::Core => None,
+            Owner::Effect(e) => Some(e.id()),
+            Owner::Sensor(k) => Some(EffectId(DamperEffect::ALL.len() + k)),
         },
         transform,
         scale,
-        lower,
-        upper,
+        lower: lower.max(physical.0),
+        upper: upper.min(physical.1),
+        physical,
+        plausible,
     }
 }
 
+const ANY: (f64, f64) = (f64::NEG_INFINITY, f64::INFINITY);
+const POSITIVE: (f64, f64) = (0.0, f64::INFINITY);
+
 /// The parameter catalogue for a command in amperes or volts, in [`PARAMS`] order.
-const fn catalogue(volts: bool) -> [ParamInfo; 12] {
+/// Plausible values are of the order of Spencer et al.'s damper and its kin.
+const fn catalogue(volts: bool) -> [ParamInfo; 16] {
     use DamperEffect as E;
+    use Owner::{Core, Effect, Sensor};
     use Transform::{Linear, Log};
     [
-        info("yield_force", "N", None, Linear, (100.0, -1e4, 1e5)),
-        info("yield_force_per_command", per(volts, "N/A", "N/V"), None, Linear, (400.0, -1e5, 1e6)),
-        info("viscous", "N.s/m", None, Linear, (2000.0, -1e5, 1e6)),
-        info("viscous_per_command", per(volts, "N.s/m/A", "N.s/m/V"), None, Linear, (400.0, -1e5, 1e6)),
-        info("preyield_displacement", "m", Some(E::PreyieldHysteresis), Log, (2e-4, 1e-6, 0.02)),
-        info("preyield_shape", "1", Some(E::PreyieldHysteresis), Linear, (0.2, 0.05, 1.0)),
-        info("command_lag", "s", Some(E::CommandLag), Log, (0.01, 1e-4, 1.0)),
-        info("command_lag_fall", "s", Some(E::LagAsymmetry), Log, (0.01, 1e-4, 1.0)),
-        info("saturation_command", per(volts, "A", "V"), Some(E::YieldSaturation), Log, (2.0, 0.05, 100.0)),
-        info("accumulator_stiffness", "N/m", Some(E::Accumulator), Linear, (2000.0, -1e6, 1e6)),
-        info("accumulator_force", "N", Some(E::Accumulator), Linear, (100.0, -1e5, 1e5)),
-        info("moving_mass", "kg", Some(E::Inertia), Linear, (1.0, -100.0, 1000.0)),
+        info("yield_force", "N", Core, Linear, ((100.0, -1e4, 1e5), POSITIVE, (0.0, 5e3))),
+        info("yield_force_per_command", per(volts, "N/A", "N/V"), Core, Linear, ((400.0, -1e5, 1e6), POSITIVE, (0.0, 1e4))),
+        info("viscous", "N.s/m", Core, Linear, ((2000.0, -1e5, 1e6), POSITIVE, (0.0, 1e5))),
+        info("viscous_per_command", per(volts, "N.s/m/A", "N.s/m/V"), Core, Linear, ((400.0, -1e5, 1e6), POSITIVE, (0.0, 1e5))),
+        info("preyield_displacement", "m", Effect(E::PreyieldHysteresis), Log, ((2e-4, 1e-6, 0.02), POSITIVE, (1e-5, 5e-3))),
+        info("preyield_shape", "1", Effect(E::PreyieldHysteresis), Linear, ((0.2, 0.05, 1.0), (0.0, 1.0), (0.05, 1.0))),
+        info("command_lag", "s", Effect(E::CommandLag), Log, ((0.01, 1e-4, 1.0), POSITIVE, (1e-3, 0.1))),
+        info("command_lag_fall", "s", Effect(E::LagAsymmetry), Log, ((0.01, 1e-4, 1.0), POSITIVE, (1e-3, 0.1))),
+        info("saturation_command", per(volts, "A", "V"), Effect(E::YieldSaturation), Log, ((2.0, 0.05, 100.0), POSITIVE, (0.2, 20.0))),
+        info("accumulator_stiffness", "N/m", Effect(E::Accumulator), Linear, ((2000.0, -1e6, 1e6), POSITIVE, (0.0, 1e5))),
+        info("accumulator_force", "N", Effect(E::Accumulator), Linear, ((100.0, -1e5, 1e5), ANY, (-2e3, 2e3))),
+        info("moving_mass", "kg", Effect(E::Inertia), Linear, ((1.0, -100.0, 1000.0), POSITIVE, (0.0, 20.0))),
+        info("sensor.force_offset", "N", Sensor(0), Linear, ((1.0, -1e4, 1e4), ANY, (-50.0, 50.0))),
+        info("sensor.force_gain", "1", Sensor(1), Linear, ((0.05, 0.2, 5.0), POSITIVE, (0.9, 1.1))),
+        info("sensor.displacement_offset", "m", Sensor(2), Linear, ((1e-3, -0.1, 0.1), ANY, (-5e-3, 5e-3))),
+        info("sensor.command_offset", per(volts, "A", "V"), Sensor(3), Linear, ((0.05, -5.0, 5.0), ANY, (-0.1, 0.1))),
     ]
 }
 
@@ -333,16 +398,22 @@ const fn per(volts: bool, amperes: &'static str, volt: &'static str) -> &'static
     if volts { volt } else { amperes }
 }
 
-static AMPERE_PARAMETERS: [ParamInfo; 12] = catalogue(false);
-static VOLT_PARAMETERS: [ParamInfo; 12] = catalogue(true);
+static AMPERE_PARAMETERS: [ParamInfo; 16] = catalogue(false);
+static VOLT_PARAMETERS: [ParamInfo; 16] = catalogue(true);
 
 /// The columns of a damper record; the command's quantity is its unit's.
+/// Plausible spreads: a stroke of a tenth of a millimetre to a metre, a
+/// force of at least a newton, a command below 100 A or 1000 V.
 fn columns(unit: CommandUnit) -> Vec<ColumnDef> {
+    let command = match unit {
+        CommandUnit::Ampere => (1e-3, 1.0, 100.0),
+        CommandUnit::Volt => (1e-3, 2.0, 1000.0),
+    };
     vec![
-        ColumnDef::required("displacement", Quantity::Length),
-        ColumnDef::required("force", Quantity::Force),
-        ColumnDef::required("command", unit.quantity()),
-        ColumnDef::optional("velocity", Quantity::Velocity),
+        ColumnDef::required("displacement", Quantity::Length).spanning(1e-4, 0.01, 1.0),
+        ColumnDef::required("force", Quantity::Force).spanning(1.0, 1000.0, 1e6),
+        ColumnDef::required("command", unit.quantity()).spanning(command.0, command.1, command.2),
+        ColumnDef::optional("velocity", Quantity::Velocity).spanning(1e-4, 0.1, 100.0),
     ]
 }
 
@@ -365,22 +436,47 @@ impl FileFormat for DamperFile {
 pub struct DamperRigModel {
     pub params: DamperRigParams,
     pub command_unit: CommandUnit,
+    /// Which sensor faults (catalogue order) the model has; off, a fault is
+    /// taken at its default whatever `params.sensor` holds.
+    pub sensors: [bool; SENSORS],
 }
 
 impl DamperRigModel {
     /// The Bingham model (no effect on) with the command in `command_unit`.
     pub fn bingham(command_unit: CommandUnit) -> Self {
+        Self::new(DamperRigParams::default(), command_unit)
+    }
+
+    /// The model of `params`; a sensor fault away from its default is switched on.
+    pub fn new(params: DamperRigParams, command_unit: CommandUnit) -> Self {
+        let (s, d) = (params.sensor, DamperSensors::default());
+        let sensors = [
+            s.force_offset != d.force_offset,
+            s.force_gain != d.force_gain,
+            s.displacement_offset != d.displacement_offset,
+            s.command_offset != d.command_offset,
+        ];
         Self {
-            params: DamperRigParams::default(),
+            params,
             command_unit,
+            sensors,
         }
     }
 
     /// The model a saved damper parameter file holds.
     pub fn from_file(file: VersionedFile<DamperFile>) -> Self {
-        Self {
-            params: file.body.parameters,
-            command_unit: file.body.command_unit,
+        Self::new(file.body.parameters, file.body.command_unit)
+    }
+
+    /// The sensors as the model has them: the faults that are off read true.
+    pub fn effective_sensors(&self) -> DamperSensors {
+        let (s, d) = (self.params.sensor, DamperSensors::default());
+        let pick = |k: usize, on: f64, off: f64| if self.sensors[k] { on } else { off };
+        DamperSensors {
+            force_offset: pick(0, s.force_offset, d.force_offset),
+            force_gain: pick(1, s.force_gain, d.force_gain),
+            displacement_offset: pick(2, s.displacement_offset, d.displacement_offset),
+            command_offset: pick(3, s.command_offset, d.command_offset),
         }
     }
 
@@ -399,10 +495,14 @@ impl DamperRigModel {
             Param::AccumulatorStiffness => &mut p.accumulator_stiffness,
             Param::AccumulatorForce => &mut p.accumulator_force,
             Param::MovingMass => &mut p.moving_mass,
+            Param::ForceOffset => &mut p.sensor.force_offset,
+            Param::ForceGain => &mut p.sensor.force_gain,
+            Param::DisplacementOffset => &mut p.sensor.displacement_offset,
+            Param::CommandOffset => &mut p.sensor.command_offset,
         }
     }
 
-/// Predicted force for the record, N.
+    /// The damper's force for true motion and command, N (no sensor in between).
     pub fn force(&self, time: &[f64], x: &[f64], v: &[f64], command: &[f64]) -> Vec<f64> {
         // Acceleration as the local slope of the velocity over ±1 ms: a plain
         // difference of a measured velocity would feed its noise, amplified, into m·a.
@@ -536,11 +636,17 @@ impl ModelUnderTest for DamperRigModel {
     }
 
     fn is_enabled(&self, effect: EffectId) -> bool {
-        self.params.effects.get(DamperEffect::ALL[effect.0])
+        match DamperEffect::ALL.get(effect.0) {
+            Some(&e) => self.params.effects.get(e),
+            None => self.sensors[effect.0 - DamperEffect::ALL.len()],
+        }
     }
 
     fn set_enabled(&mut self, effect: EffectId, on: bool) {
-        self.params.effects.set(DamperEffect::ALL[effect.0], on);
+        match DamperEffect::ALL.get(effect.0) {
+            Some(&e) => self.params.effects.set(e, on),
+            None => self.sensors[effect.0 - DamperEffect::ALL.len()] = on,
+        }
     }
 
     fn get(&self, param: ParamId) -> f64 {
@@ -551,11 +657,21 @@ impl ModelUnderTest for DamperRigModel {
         *self.field(PARAMS[param.0]) = value;
     }
 
+    /// The record holds the sensors' readings: the damper sees the true motion
+    /// and command, the load cell reads its gain and offset on the true force.
     fn simulate(&self, data: &Measurement, _drive: Drive) -> Result<Prediction> {
-        let x = data.require("displacement")?;
-        let command = data.require("command")?;
+        let sensor = self.effective_sensors();
+        let shifted = |reading: &[f64], offset: f64| -> Vec<f64> {
+            reading.iter().map(|r| r - offset).collect()
+        };
+        let x = shifted(data.require("displacement")?, sensor.displacement_offset);
+        let command = shifted(data.require("command")?, sensor.command_offset);
+        let force = self.force(&data.time, &x, &self.velocity(data), &command);
         Ok(Prediction {
-            force: self.force(&data.time, x, &self.velocity(data), command),
+            force: force
+                .into_iter()
+                .map(|f| sensor.force_gain * f + sensor.force_offset)
+                .collect(),
             current: None,
         })
     }
@@ -592,10 +708,14 @@ impl ModelUnderTest for DamperRigModel {
         Some(0.15)
     }
 
+    /// The parameters the model runs with: a sensor fault that is off at its default.
     fn parameter_file(&self, comment: Option<String>) -> Result<String> {
         let file = DamperFile {
             command_unit: self.command_unit,
-            parameters: self.params,
+            parameters: DamperRigParams {
+                sensor: self.effective_sensors(),
+                ..self.params
+            },
         };
         Ok(VersionedFile::new(file, comment).to_json()?)
     }
@@ -687,6 +807,7 @@ fn command_change_regimes(time: &[f64], command: &[f64]) -> RegimeFamily {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::measurement::model::EffectKind;
 
     #[test]
     fn bouc_wen_with_half_shape_is_dahl_and_saturates() {
@@ -722,14 +843,51 @@ mod tests {
         assert!(back.params.effects.command_lag);
         assert_eq!(back.command_unit, CommandUnit::Volt);
         assert!(CommandUnit::parse("W").is_err());
-        // The catalogue's names are the file's field names.
+        // The catalogue's names are the file's field paths (`sensor.force_offset`: nested).
         let value: serde_json::Value = serde_json::from_str(&text).unwrap();
+        let at = |path: &str| {
+            path.split('.')
+                .fold(&value["parameters"], |node, key| &node[key])
+                .clone()
+        };
         for p in m.parameters() {
-            assert!(value["parameters"][p.name].is_number(), "{}", p.name);
+            assert!(at(p.name).is_number(), "{}", p.name);
         }
         for e in m.effects() {
-            assert!(value["parameters"]["effects"][e.name].is_boolean(), "{}", e.name);
+            match e.kind {
+                EffectKind::Physical => {
+                    assert!(value["parameters"]["effects"][e.name].is_boolean(), "{}", e.name)
+                }
+                // A sensor fault is on when its value is not the default.
+                EffectKind::Sensor => assert!(at(e.name).is_number(), "{}", e.name),
+            }
         }
+    }
+
+    #[test]
+    fn sensor_faults_read_the_true_force_and_round_trip() {
+        let mut m = DamperRigModel::bingham(CommandUnit::Ampere);
+        let (t, x, v, u) = ([0.0, 0.001], [0.0, 1e-5], [0.01, 0.01], [1.0, 1.0]);
+        let truth = m.force(&t, &x, &v, &u);
+        let mut data = Measurement {
+            time: t.to_vec(),
+            ..Default::default()
+        };
+        for (name, values) in [("displacement", &x), ("velocity", &v), ("command", &u)] {
+            data.channels.insert(name.into(), values.to_vec());
+        }
+        m.params.sensor.force_gain = 1.1;
+        m.params.sensor.force_offset = 5.0;
+        // Off, the faults are ignored; on, the load cell reads 1.1·F + 5.
+        let off = m.simulate(&data, Drive::OpenLoop).unwrap().force;
+        assert_eq!(off, truth);
+        m.set_enabled(m.effect("sensor.force_gain").unwrap(), true);
+        m.set_enabled(m.effect("sensor.force_offset").unwrap(), true);
+        let on = m.simulate(&data, Drive::OpenLoop).unwrap().force;
+        assert!((on[0] - (1.1 * truth[0] + 5.0)).abs() < 1e-9);
+        let text = m.parameter_file(None).unwrap();
+        let back = DamperRigModel::from_file(VersionedFile::parse(&text, "x.json").unwrap());
+        assert_eq!(back.sensors, [true, true, false, false]);
     }
 
     #[test]

@@ -53,7 +53,7 @@ fn build(options: &ModelOptions, record: Option<&Measurement>) -> Result<Box<dyn
             )
         })?;
     }
-    params.noise = RigNoise::off();
+    // The noise levels are ignored (the model predicts the mean); the sensor faults are kept.
     Ok(Box::new(PedalModel::new(params)))
 }
 
@@ -61,14 +61,19 @@ fn build(options: &ModelOptions, record: Option<&Measurement>) -> Result<Box<dyn
 #[derive(Clone, Debug)]
 pub struct PedalModel {
     pub params: SystemParams,
+    /// Which sensor faults ([`SensorFault::ALL`] order) the model has; off, the
+    /// fault's parameter is taken at its default whatever `params` holds.
+    pub sensors: [bool; SensorFault::ALL.len()],
 }
 
 /// The columns of a pedal record (docs/model.md §10).
+/// Plausible spreads: a stroke of millimetres to a metre (120 mm full), a
+/// force of at least a newton, a coil current below 20 A.
 pub const PEDAL_COLUMNS: [ColumnDef; 7] = [
-    ColumnDef::required("pedal_displacement", Quantity::Length),
-    ColumnDef::required("pedal_force", Quantity::Force),
-    ColumnDef::required("coil_current", Quantity::Current),
-    ColumnDef::optional("pedal_velocity", Quantity::Velocity),
+    ColumnDef::required("pedal_displacement", Quantity::Length).spanning(1e-3, 0.1, 1.0),
+    ColumnDef::required("pedal_force", Quantity::Force).spanning(1.0, 300.0, 1e5),
+    ColumnDef::required("coil_current", Quantity::Current).spanning(1e-3, 1.0, 20.0),
+    ColumnDef::optional("pedal_velocity", Quantity::Velocity).spanning(1e-3, 0.2, 20.0),
     ColumnDef::optional("pwm_duty", Quantity::Ratio),
     ColumnDef::optional("brake_torque", Quantity::Torque),
     ColumnDef::optional("vehicle_speed", Quantity::Velocity),
@@ -87,12 +92,95 @@ const OPEN_LOOP_SMOOTHING: f64 = 0.003;
 /// Velocity below this counts as holding, m/s.
 const HOLD_VELOCITY: f64 = 2e-3;
 
-/// The pedal's catalogues: effects in [`Effect::ALL`] order, and each
-/// effect's fitted parameters with the registry entry that reaches them.
+/// A sensor fault of the pedal rig: a candidate of its own (`sensor.*`)
+/// with one registry parameter; off, the parameter keeps its default.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum SensorFault {
+    ForceOffset,
+    ForceGain,
+    DisplacementOffset,
+    CurrentOffset,
+}
+
+impl SensorFault {
+    pub const ALL: [SensorFault; 4] = [
+        SensorFault::ForceOffset,
+        SensorFault::ForceGain,
+        SensorFault::DisplacementOffset,
+        SensorFault::CurrentOffset,
+    ];
+
+    /// The candidate's name.
+    pub const fn name(self) -> &'static str {
+        match self {
+            Self::ForceOffset => "sensor.force_offset",
+            Self::ForceGain => "sensor.force_gain",
+            Self::DisplacementOffset => "sensor.displacement_offset",
+            Self::CurrentOffset => "sensor.current_offset",
+        }
+    }
+
+    /// Its parameter's path in the registry (and the parameter file).
+    pub const fn path(self) -> &'static str {
+        match self {
+            Self::ForceOffset => "noise.force_offset",
+            Self::ForceGain => "noise.force_gain",
+            Self::DisplacementOffset => "controller.displacement_offset",
+            Self::CurrentOffset => "noise.current_offset",
+        }
+    }
+
+    const fn description(self) -> &'static str {
+        match self {
+            Self::ForceOffset => "force sensor zero offset",
+            Self::ForceGain => "force sensor gain (calibration) error",
+            Self::DisplacementOffset => "encoder zero offset: the record's displacement is the true one plus it",
+            Self::CurrentOffset => "current sensor zero offset (the controller's feedback reads it too)",
+        }
+    }
+
+    fn param(self) -> &'static Param {
+        registry::find(self.path()).expect("the registry declares every sensor fault")
+    }
+
+    /// The value that means "no fault".
+    pub fn default_value(self) -> f64 {
+        self.param().get(&SystemParams::default()).unwrap_or(0.0)
+    }
+
+    /// The fault's value in `params`.
+    pub fn get(self, params: &SystemParams) -> f64 {
+        self.param().get(params).unwrap_or(0.0)
+    }
+
+    pub fn set(self, params: &mut SystemParams, value: f64) {
+        self.param().set(params, value);
+    }
+}
+
+/// The pedal's catalogues: effects in [`Effect::ALL`] order then the sensor
+/// faults, and each one's fitted parameters with the registry entry that reaches them.
 struct Catalogue {
     effects: Vec<EffectInfo>,
     parameters: Vec<ParamInfo>,
     accessors: Vec<&'static Param>,
+}
+
+/// A registry entry with fit bounds as a fitted parameter of `effect`; the
+/// fit bounds kept inside the accepted (physical) range.
+fn param_info(p: &'static Param, fit: Fit, effect: EffectId) -> ParamInfo {
+    let physical = p.range().unwrap_or((f64::NEG_INFINITY, f64::INFINITY));
+    ParamInfo {
+        name: p.path.as_str(),
+        unit: p.unit(),
+        effect: Some(effect),
+        transform: fit.transform,
+        scale: fit.scale,
+        lower: fit.lower.max(physical.0),
+        upper: fit.upper.min(physical.1),
+        physical,
+        plausible: p.plausible().unwrap_or(physical),
+    }
 }
 
 static CATALOGUE: LazyLock<Catalogue> = LazyLock::new(|| {
@@ -102,34 +190,35 @@ static CATALOGUE: LazyLock<Catalogue> = LazyLock::new(|| {
     for (k, effect) in Effect::ALL.into_iter().enumerate() {
         // Only real numbers are fitted: `get` then always has a value.
         for (p, fit) in fit_specs(effect).filter(|(p, _)| p.get(&defaults).is_some()) {
-            parameters.push(ParamInfo {
-                name: p.path.as_str(),
-                unit: p.unit(),
-                effect: Some(EffectId(k)),
-                transform: fit.transform,
-                scale: fit.scale,
-                lower: fit.lower,
-                upper: fit.upper,
-            });
+            parameters.push(param_info(p, fit, EffectId(k)));
             accessors.push(p);
         }
     }
+    for (k, fault) in SensorFault::ALL.into_iter().enumerate() {
+        let p = fault.param();
+        if let Some(fit) = p.fit() {
+            parameters.push(param_info(p, fit, EffectId(Effect::ALL.len() + k)));
+            accessors.push(p);
+        }
+    }
+    let physical = Effect::ALL
+        .iter()
+        .map(|e| EffectInfo::physical(e.name(), e.description()));
+    let sensors = SensorFault::ALL
+        .iter()
+        .map(|f| EffectInfo::sensor(f.name(), f.description()));
     Catalogue {
-        effects: Effect::ALL
-            .iter()
-            .map(|e| EffectInfo {
-                name: e.name(),
-                description: e.description(),
-            })
-            .collect(),
+        effects: physical.chain(sensors).collect(),
         parameters,
         accessors,
     }
 });
 
 impl PedalModel {
+    /// The model of `params`; a sensor fault away from its default is switched on.
     pub fn new(params: SystemParams) -> Self {
-        Self { params }
+        let sensors = SensorFault::ALL.map(|f| f.get(&params) != f.default_value());
+        Self { params, sensors }
     }
 
     /// The handle of one of the pedal's effects.
@@ -137,10 +226,37 @@ impl PedalModel {
         EffectId(Effect::ALL.iter().position(|&e| e == effect).unwrap_or(0))
     }
 
+    /// The handle of one of the pedal's sensor faults.
+    pub fn sensor_id(fault: SensorFault) -> EffectId {
+        let k = SensorFault::ALL.iter().position(|&f| f == fault).unwrap_or(0);
+        EffectId(Effect::ALL.len() + k)
+    }
+
+    /// The parameters the simulation runs with: the sensor faults that are off
+    /// at their defaults, the rig's noise off (the model predicts the mean).
+    fn effective(&self) -> SystemParams {
+        let mut params = self.params;
+        for (fault, on) in SensorFault::ALL.into_iter().zip(self.sensors) {
+            if !on {
+                fault.set(&mut params, fault.default_value());
+            }
+        }
+        params.noise = RigNoise {
+            force_noise: 0.0,
+            current_noise: 0.0,
+            friction_fluctuation: 0.0,
+            ..params.noise
+        };
+        params
+    }
+
     /// Sets a real parameter by its path (`plant.spring.stiffness`, or
     /// `spring.stiffness`) or FMI name, as `--effect-param` does.
     pub fn set_by_path(&mut self, path: &str, value: f64) -> Result<()> {
-        let param = registry::find(path)
+        let fault = SensorFault::ALL.into_iter().find(|f| f.name() == path.trim());
+        let param = fault
+            .map(SensorFault::param)
+            .or_else(|| registry::find(path))
             .or_else(|| registry::find(&format!("plant.{path}")))
             .filter(|p| p.get(&self.params).is_some())
             .ok_or_else(|| MeasurementError::UnknownParameter {
@@ -149,10 +265,12 @@ impl PedalModel {
                     .iter()
                     .flat_map(|e| e.parameters())
                     .map(|p| p.path.as_str())
+                    .chain(SensorFault::ALL.map(SensorFault::name))
                     .collect::<Vec<_>>()
                     .join(", "),
             })?;
         param.set(&mut self.params, value);
+        *self = Self::new(self.params);
         Ok(())
     }
 }
@@ -183,11 +301,17 @@ impl ModelUnderTest for PedalModel {
     }
 
     fn is_enabled(&self, effect: EffectId) -> bool {
-        self.params.plant.effects.get(Effect::ALL[effect.0])
+        match Effect::ALL.get(effect.0) {
+            Some(&e) => self.params.plant.effects.get(e),
+            None => self.sensors[effect.0 - Effect::ALL.len()],
+        }
     }
 
     fn set_enabled(&mut self, effect: EffectId, on: bool) {
-        self.params.plant.effects.set(Effect::ALL[effect.0], on);
+        match Effect::ALL.get(effect.0) {
+            Some(&e) => self.params.plant.effects.set(e, on),
+            None => self.sensors[effect.0 - Effect::ALL.len()] = on,
+        }
     }
 
     fn get(&self, param: ParamId) -> f64 {
@@ -202,7 +326,17 @@ impl ModelUnderTest for PedalModel {
     }
 
     fn simulate(&self, data: &Measurement, drive: Drive) -> Result<Prediction> {
-        let s = data.require("pedal_displacement")?;
+        let params = self.effective();
+        // The record holds what the sensors read: the plant moves by the true
+        // displacement (the controller's encoder adds the offset back) and an
+        // imposed current is the reading less the sensor's offset.
+        let d0 = params.controller.displacement_offset;
+        let i0 = params.noise.current_offset;
+        let s: Vec<f64> = data
+            .require("pedal_displacement")?
+            .iter()
+            .map(|s| s - d0)
+            .collect();
         let raw_current = data.require("coil_current")?;
         // Open loop, the measured current drives the plant: sensor noise on it would
         // otherwise stir the rate-independent hysteresis state at every sample.
@@ -217,25 +351,24 @@ impl ModelUnderTest for PedalModel {
             raw_current
         };
         let t = &data.time;
-        let mut params = self.params;
-        params.noise = RigNoise::off();
         let mut system = PedalSystem::new(params, t[0])?;
         let n = t.len();
         let mut force = Vec::with_capacity(n);
         let mut current = Vec::with_capacity(n);
         if drive == Drive::OpenLoop {
-            system.set_coil_drive(CoilDrive::Current(measured_current[0]));
+            system.set_coil_drive(CoilDrive::Current(measured_current[0] - i0));
         }
         for k in 0..n {
             system.set_pedal_displacement(s[k]);
             let out = system.outputs();
+            // Noise off, the force reading is the sensor's gain and offset on the true force.
             force.push(out.pedal_force);
-            current.push(out.true_coil_current);
+            current.push(out.true_coil_current + i0);
             if k + 1 < n {
                 if drive == Drive::OpenLoop {
                     // The measured current at the end of the step holds over it:
                     // the plant reaches the sample's current at the sample's time.
-                    system.set_coil_drive(CoilDrive::Current(measured_current[k + 1]));
+                    system.set_coil_drive(CoilDrive::Current(measured_current[k + 1] - i0));
                 }
                 system.do_step(t[k + 1] - t[k]);
             }
@@ -321,10 +454,10 @@ impl ModelUnderTest for PedalModel {
         vec![phase, velocity, stage, current]
     }
 
+    /// The parameters the model ran with (a sensor fault that is off at its
+    /// default), the rig's noise off.
     fn parameter_file(&self, comment: Option<String>) -> Result<String> {
-        let mut params = self.params;
-        params.noise = RigNoise::off();
-        Ok(ParameterFile::new(params, comment).to_json())
+        Ok(ParameterFile::new(self.effective(), comment).to_json())
     }
 
     fn clone_box(&self) -> Box<dyn ModelUnderTest> {

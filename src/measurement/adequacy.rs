@@ -1,0 +1,378 @@
+//! Is the model adequate? The final residual judged against the noise floor
+//! the record itself shows, and analysed as system-identification tools do
+//! (the residual's autocorrelation and its cross-correlation with the inputs,
+//! each with its 99 % bound): at the noise, or unexplained, and then where
+//! the residual lives.
+
+use serde::Serialize;
+
+use super::data::Measurement;
+use super::diagnose::Comparison;
+use super::model::ModelUnderTest;
+use super::regimes::{hold_noise, local_slope, noise_floor};
+
+/// A residual RMSE up to this multiple of the noise floor is "at the noise".
+/// The floor sees the white noise and what varies within a hold; a model run
+/// without the rig's sensor noise also misses what that noise does through a
+/// controller acting on it (each hold settles a little off, the hysteresis
+/// state is stirred): on the virtual rig's typical noise (1 N, 3 mA, ±5 %
+/// friction) the noise-free truth itself sits at 1.3–1.8 times the floor.
+pub const AT_NOISE_RATIO: f64 = 2.0;
+
+/// Two-sided 99 % quantile of the normal distribution.
+const Z99: f64 = 2.576;
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Verdict {
+    /// The residual is what the sensors' noise leaves: nothing more to learn from this record.
+    AtNoise,
+    /// The residual is above the noise and the catalogue does not explain it.
+    Unexplained,
+}
+
+/// The correlation of the residual with one input over lags, and its bound.
+#[derive(Clone, Debug, Serialize)]
+pub struct CrossCorrelation {
+    pub input: String,
+    /// The largest |correlation| over the lags, with its sign.
+    pub peak: f64,
+    /// Lag of the peak, s (positive: the input leads the residual).
+    pub lag: f64,
+    /// 99 % bound for an independent residual (Bartlett, both autocorrelations).
+    pub bound: f64,
+    /// Correlation at lags −M..=M samples.
+    pub values: Vec<f64>,
+}
+
+impl CrossCorrelation {
+    pub fn independent(&self) -> bool {
+        self.peak.abs() <= self.bound
+    }
+}
+
+/// The residual analysis of system identification.
+#[derive(Clone, Debug, Serialize)]
+pub struct ResidualAnalysis {
+    /// Largest lag, samples (and its time, s).
+    pub max_lag: usize,
+    pub max_lag_time: f64,
+    /// Autocorrelation at lags 0..=M.
+    pub autocorrelation: Vec<f64>,
+    /// 99 % bound of a white residual, ±2.58/√N.
+    pub autocorrelation_bound: f64,
+    /// Whether every autocorrelation at lags 1..=M lies within its bound.
+    pub white: bool,
+    pub cross: Vec<CrossCorrelation>,
+}
+
+/// What the record itself says a perfect model would leave on a signal.
+#[derive(Clone, Copy, Debug, Serialize)]
+pub struct NoiseFloor {
+    /// The larger of the two estimates below.
+    pub rmse: f64,
+    /// White sensor noise, from the signal's high-frequency part.
+    pub white: f64,
+    /// Noise over the record's holds (colored disturbances included), if it has holds.
+    pub holds: Option<f64>,
+}
+
+impl NoiseFloor {
+    /// The floor of the signal `y` of the record (motion `velocity`).
+    pub fn of(data: &Measurement, y: &[f64], velocity: &[f64]) -> Self {
+        let white = noise_floor(y);
+        let fastest = velocity.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        let holds = hold_noise(&data.time, y, velocity, 0.02 * fastest);
+        Self {
+            rmse: white.max(holds.unwrap_or(0.0)).max(1e-12),
+            white,
+            holds,
+        }
+    }
+}
+
+/// The verdict on a model's residual.
+#[derive(Clone, Debug, Serialize)]
+pub struct Adequacy {
+    /// Force noise floor estimated from the record, N: the larger of its
+    /// high-frequency (white) part and its spread over the holds.
+    pub noise_floor_rmse: f64,
+    pub residual_rmse: f64,
+    pub ratio: f64,
+    pub verdict: Verdict,
+    pub force_floor: NoiseFloor,
+    /// The same for the current, when the model predicts it (closed loop), A.
+    pub current_noise_floor_rmse: Option<f64>,
+    pub current_residual_rmse: Option<f64>,
+    pub current_ratio: Option<f64>,
+    /// Where the residual is largest: regimes with their RMSE, worst windows.
+    pub lives_in: Vec<String>,
+    pub residual_analysis: ResidualAnalysis,
+    /// One paragraph a person reads.
+    pub message: String,
+}
+
+/// The record's inputs a residual may depend on: motion, its rates, the command and its rate.
+fn inputs(model: &dyn ModelUnderTest, data: &Measurement) -> Vec<(String, Vec<f64>)> {
+    let channels = model.channels();
+    let v = model.velocity(data);
+    let a = local_slope(&data.time, &v, 0.005);
+    let mut out = Vec::new();
+    if let Some(x) = data.channel(channels.displacement) {
+        out.push((channels.displacement.to_string(), x.to_vec()));
+    }
+    out.push(("velocity".to_string(), v));
+    out.push(("acceleration".to_string(), a));
+    if let Some(u) = data.channel(channels.command) {
+        out.push((
+            format!("{} rate", channels.command),
+            local_slope(&data.time, u, 0.005),
+        ));
+        out.push((channels.command.to_string(), u.to_vec()));
+    }
+    out
+}
+
+fn standardised(y: &[f64]) -> Vec<f64> {
+    let n = y.len().max(1) as f64;
+    let mean = y.iter().sum::<f64>() / n;
+    let sd = (y.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / n).sqrt();
+    if sd > 0.0 {
+        y.iter().map(|v| (v - mean) / sd).collect()
+    } else {
+        vec![0.0; y.len()]
+    }
+}
+
+/// Correlation of standardised `a` and `b` at `lag` (b leading by `lag` samples if positive).
+fn correlation_at(a: &[f64], b: &[f64], lag: isize) -> f64 {
+    let n = a.len().min(b.len());
+    let (lo, hi) = (lag.max(0) as usize, (n as isize + lag.min(0)) as usize);
+    let s: f64 = (lo..hi)
+        .map(|t| a[t] * b[(t as isize - lag) as usize])
+        .sum();
+    s / n.max(1) as f64
+}
+
+/// The residual's autocorrelation and its cross-correlation with each input.
+pub fn analyse(
+    model: &dyn ModelUnderTest,
+    data: &Measurement,
+    residual: &[f64],
+) -> ResidualAnalysis {
+    let n = residual.len();
+    let dt = if n > 1 {
+        data.duration() / (n - 1) as f64
+    } else {
+        1.0
+    };
+    // Lags up to 50 ms: longer than the control period and the coil's lag.
+    let max_lag = ((0.05 / dt).round() as usize).clamp(5, 200).min(n / 4);
+    let e = standardised(residual);
+    let autocorrelation: Vec<f64> = (0..=max_lag)
+        .map(|k| correlation_at(&e, &e, k as isize))
+        .collect();
+    let bound = Z99 / (n.max(1) as f64).sqrt();
+    let white = autocorrelation[1..].iter().all(|r| r.abs() <= bound);
+    let cross = inputs(model, data)
+        .into_iter()
+        .map(|(name, u)| {
+            cross_correlation(name, &e, &standardised(&u), &autocorrelation, max_lag, dt)
+        })
+        .collect();
+    ResidualAnalysis {
+        max_lag,
+        max_lag_time: max_lag as f64 * dt,
+        autocorrelation,
+        autocorrelation_bound: bound,
+        white,
+        cross,
+    }
+}
+
+fn cross_correlation(
+    name: String,
+    e: &[f64],
+    u: &[f64],
+    e_auto: &[f64],
+    max_lag: usize,
+    dt: f64,
+) -> CrossCorrelation {
+    let m = max_lag as isize;
+    let values: Vec<f64> = (-m..=m).map(|k| correlation_at(e, u, k)).collect();
+    // Bartlett: var r_eu ≈ (1/N)·Σ_k ρ_e(k)·ρ_u(k), so a colored residual and a
+    // colored input widen the bound as they should.
+    let u_auto: Vec<f64> = (0..=max_lag)
+        .map(|k| correlation_at(u, u, k as isize))
+        .collect();
+    let sum: f64 =
+        e_auto[0] * u_auto[0] + 2.0 * (1..=max_lag).map(|k| e_auto[k] * u_auto[k]).sum::<f64>();
+    let bound = Z99 * (sum.max(1.0) / e.len().max(1) as f64).sqrt();
+    let (k, peak) = values
+        .iter()
+        .enumerate()
+        .max_by(|a, b| a.1.abs().total_cmp(&b.1.abs()))
+        .map(|(k, v)| (k as isize - m, *v))
+        .unwrap_or((0, 0.0));
+    CrossCorrelation {
+        input: name,
+        peak,
+        lag: k as f64 * dt,
+        bound,
+        values,
+    }
+}
+
+/// Regimes where the RMSE is clearly above the overall, and the worst windows.
+fn lives_in(cmp: &Comparison) -> Vec<String> {
+    let overall = cmp.force.rmse.max(1e-300);
+    let mut regimes: Vec<_> = cmp
+        .regimes
+        .iter()
+        .filter(|r| r.force.samples > 0 && r.force.rmse > 1.2 * overall)
+        .collect();
+    regimes.sort_by(|a, b| b.force.rmse.total_cmp(&a.force.rmse));
+    let mut out: Vec<String> = regimes
+        .iter()
+        .take(3)
+        .map(|r| {
+            format!(
+                "{}={} (RMSE {:.3} N over {:.0} % of the samples)",
+                r.family,
+                r.regime,
+                r.force.rmse,
+                100.0 * r.share
+            )
+        })
+        .collect();
+    out.extend(cmp.worst_windows.iter().take(2).map(|w| {
+        format!(
+            "{:.3}–{:.3} s (MAE {:.3} N{})",
+            w.start,
+            w.end,
+            w.mae_force,
+            if w.regimes.is_empty() {
+                String::new()
+            } else {
+                format!(", {}", w.regimes.join(", "))
+            }
+        )
+    }));
+    out
+}
+
+/// The verdict on the residual of `cmp` (the model on `data`): at the noise
+/// when the force residual, and the current's if predicted, are within
+/// [`AT_NOISE_RATIO`] of their floors.
+pub fn judge(model: &dyn ModelUnderTest, data: &Measurement, cmp: &Comparison) -> Adequacy {
+    let channels = model.channels();
+    let velocity = model.velocity(data);
+    let force = data.channel(channels.force).unwrap_or(&[]);
+    let floor = NoiseFloor::of(data, force, &velocity);
+    let rmse = cmp.force.rmse;
+    let ratio = rmse / floor.rmse;
+    let current = match (&cmp.current, data.channel(channels.command)) {
+        (Some(stats), Some(i)) => {
+            let f = NoiseFloor::of(data, i, &velocity);
+            Some((f.rmse, stats.rmse, stats.rmse / f.rmse))
+        }
+        _ => None,
+    };
+    let current_ok = current.is_none_or(|(_, _, r)| r <= AT_NOISE_RATIO);
+    let verdict = if ratio <= AT_NOISE_RATIO && current_ok {
+        Verdict::AtNoise
+    } else {
+        Verdict::Unexplained
+    };
+    let analysis = analyse(model, data, &cmp.force_residual);
+    let lives = lives_in(cmp);
+    let mut message = message(verdict, rmse, floor.rmse, ratio, &lives, &analysis);
+    if let Some((f, r, q)) = current {
+        message.push_str(&format!(
+            "; current RMSE {:.2} mA against {:.2} mA ({q:.2})",
+            1e3 * r,
+            1e3 * f
+        ));
+    }
+    Adequacy {
+        noise_floor_rmse: floor.rmse,
+        residual_rmse: rmse,
+        ratio,
+        verdict,
+        force_floor: floor,
+        current_noise_floor_rmse: current.map(|c| c.0),
+        current_residual_rmse: current.map(|c| c.1),
+        current_ratio: current.map(|c| c.2),
+        lives_in: lives,
+        residual_analysis: analysis,
+        message,
+    }
+}
+
+impl Adequacy {
+    /// Why nothing more is worth having, when the residual is at the noise.
+    pub fn gate(&self) -> Option<String> {
+        (self.verdict == Verdict::AtNoise).then(|| {
+            format!(
+                "the residual is already at the noise (force RMSE {:.3} N against {:.3} N)",
+                self.residual_rmse, self.noise_floor_rmse
+            )
+        })
+    }
+}
+
+fn message(
+    verdict: Verdict,
+    rmse: f64,
+    noise: f64,
+    ratio: f64,
+    lives: &[String],
+    analysis: &ResidualAnalysis,
+) -> String {
+    let figures = format!("force RMSE {rmse:.3} N against a noise floor of {noise:.3} N");
+    let mut correlated: Vec<&CrossCorrelation> =
+        analysis.cross.iter().filter(|c| !c.independent()).collect();
+    correlated.sort_by(|a, b| b.peak.abs().total_cmp(&a.peak.abs()));
+    let with: Vec<String> = correlated
+        .iter()
+        .take(3)
+        .map(|c| {
+            format!(
+                "{} (r = {:+.2} at {:+.0} ms, bound {:.2})",
+                c.input,
+                c.peak,
+                1e3 * c.lag,
+                c.bound
+            )
+        })
+        .collect();
+    match verdict {
+        Verdict::AtNoise => {
+            let mut m = format!("at the noise: {figures} (ratio {ratio:.2})");
+            if !with.is_empty() {
+                m.push_str(&format!(
+                    "; the residual still correlates with {}",
+                    with.join(", ")
+                ));
+            }
+            m
+        }
+        Verdict::Unexplained => {
+            let mut m = format!("unexplained: {figures}, {ratio:.1} times the noise");
+            if !lives.is_empty() {
+                m.push_str(&format!("; it lives in {}", lives.join("; ")));
+            }
+            if !with.is_empty() {
+                m.push_str(&format!("; it correlates with {}", with.join(", ")));
+            }
+            if !analysis.white {
+                let lag1 = analysis.autocorrelation.get(1).copied().unwrap_or(0.0);
+                m.push_str(&format!(
+                    "; it is not white (autocorrelation {lag1:.2} at one sample, bound {:.3})",
+                    analysis.autocorrelation_bound
+                ));
+            }
+            m
+        }
+    }
+}
