@@ -2,7 +2,7 @@
 <fmiModelDescription
   fmiVersion="2.0"
   modelName="MRBrakePedal"
-  guid="{86e47a04-581b-2afa-bc07-ebb6a31bb083}"
+  guid="{86e6494e-d44e-2ebe-8b42-01ee50748bcf}"
   description="Magnetorheological-damper brake pedal simulator for brake-by-wire cars (Wang et al.): pedal, gears, overrunning clutch, disk MR damper, PWM-driven coil, sensors and the RTZRC controller with its comparison modes"
   author="mrpedal developers"
   version="0.1.0"
@@ -593,7 +593,7 @@
       description="linear coefficient a of B(I)"
       causality="parameter"
       variability="fixed">
-      <Real unit="T/A" start="0.334717" min="0" max="100"/>
+      <Real unit="T/A" start="0.33838" min="0" max="100"/>
     </ScalarVariable>
     <!-- index 56 -->
     <ScalarVariable
@@ -602,7 +602,7 @@
       description="quadratic coefficient b of B(I)"
       causality="parameter"
       variability="fixed">
-      <Real unit="T/A2" start="0.045129" min="0" max="100"/>
+      <Real unit="T/A2" start="0.041703" min="0" max="100"/>
     </ScalarVariable>
     <!-- index 57 -->
     <ScalarVariable
@@ -653,7 +653,7 @@
     <ScalarVariable
       name="enable_spring"
       valueReference="61"
-      description="switch on: torsion return spring on the pedal shaft, F = k·s, in both directions (Eq. 5-8)"
+      description="switch on: preloaded torsion return spring on the pedal shaft, F = P + k·s, in both directions (Eq. 5-8)"
       causality="parameter"
       variability="fixed">
       <Boolean start="true"/>
@@ -728,7 +728,7 @@
       description="sliding friction force at the pedal (friction effect)"
       causality="parameter"
       variability="tunable">
-      <Real unit="N" start="15" min="0" max="10000"/>
+      <Real unit="N" start="6.5" min="0" max="10000"/>
     </ScalarVariable>
     <!-- index 71 -->
     <ScalarVariable
@@ -876,35 +876,107 @@
     </ScalarVariable>
     <!-- index 87 -->
     <ScalarVariable
-      name="learned_map_rate"
+      name="spring_preload"
       valueReference="86"
+      description="installed preload (pre-twist) of the return spring at the force point, carried by the end stop at rest (spring effect)"
+      causality="parameter"
+      variability="tunable">
+      <Real unit="N" start="8" min="0" max="10000"/>
+    </ScalarVariable>
+    <!-- index 88 -->
+    <ScalarVariable
+      name="stop_travel"
+      valueReference="87"
+      description="travel over which the elastic end stop at 0 m hands the pedal's load over to the foot (0 N at rest on the stop)"
+      causality="parameter"
+      variability="fixed">
+      <Real unit="m" displayUnit="mm" start="0.00005" min="0" max="0.01"/>
+    </ScalarVariable>
+    <!-- index 89 -->
+    <ScalarVariable
+      name="contact_stiffness"
+      valueReference="88"
+      description="stiffness of the foot-pedal contact through which the pedal mass follows the imposed displacement (inertia effect)"
+      causality="parameter"
+      variability="tunable">
+      <Real unit="N/m" start="30000" min="0.001" max="1000000000"/>
+    </ScalarVariable>
+    <!-- index 90 -->
+    <ScalarVariable
+      name="contact_retardation_time"
+      valueReference="89"
+      description="retardation time c/k of the foot-pedal contact, its damping over its stiffness (inertia effect)"
+      causality="parameter"
+      variability="tunable">
+      <Real unit="s" displayUnit="ms" start="0.0027" min="0" max="1"/>
+    </ScalarVariable>
+    <!-- index 91 -->
+    <ScalarVariable
+      name="sensor_force_offset"
+      valueReference="90"
+      description="force sensor zero offset: the reading is gain*force + offset (+ noise)"
+      causality="parameter"
+      variability="tunable">
+      <Real unit="N" start="0" min="-10000" max="10000"/>
+    </ScalarVariable>
+    <!-- index 92 -->
+    <ScalarVariable
+      name="sensor_force_gain"
+      valueReference="91"
+      description="force sensor gain (calibration factor): the reading is gain*force + offset (+ noise)"
+      causality="parameter"
+      variability="tunable">
+      <Real unit="1" start="1" min="0.01" max="100"/>
+    </ScalarVariable>
+    <!-- index 93 -->
+    <ScalarVariable
+      name="sensor_displacement_offset"
+      valueReference="92"
+      description="encoder zero offset: the controller reads the pedal displacement plus this"
+      causality="parameter"
+      variability="tunable">
+      <Real unit="m" displayUnit="mm" start="0" min="-0.1" max="0.1"/>
+    </ScalarVariable>
+    <!-- index 94 -->
+    <ScalarVariable
+      name="sensor_current_offset"
+      valueReference="93"
+      description="current sensor zero offset: the reading (and the controller's feedback) is current + offset (+ noise)"
+      causality="parameter"
+      variability="tunable">
+      <Real unit="A" start="0" min="-10" max="10"/>
+    </ScalarVariable>
+    <!-- index 95 -->
+    <ScalarVariable
+      name="learned_map_rate"
+      valueReference="94"
       description="rtzrc-learned-map: fraction of a press's mean force error at a node added to its correction at the release (0 = learning frozen)"
       causality="parameter"
       variability="tunable">
       <Real unit="1" start="0.6" min="0" max="1"/>
     </ScalarVariable>
-    <!-- index 88 -->
+    <!-- index 96 -->
     <ScalarVariable
       name="learned_map_limit"
-      valueReference="87"
+      valueReference="95"
       description="rtzrc-learned-map: largest force correction the learned map may hold at any displacement"
       causality="parameter"
       variability="tunable">
       <Real unit="N" start="60" min="0" max="500"/>
     </ScalarVariable>
-    <!-- index 89 -->
+    <!-- index 97 -->
     <ScalarVariable
       name="learned_map_lead"
-      valueReference="88"
+      valueReference="96"
       description="rtzrc-learned-map: displacement prediction ahead of the encoder reading, in PWM periods (1: where the pedal is when Eq. 12 reaches the current)"
       causality="parameter"
       variability="tunable">
       <Real unit="1" start="1" min="0" max="5"/>
     </ScalarVariable>
-    <!-- index 90 -->
+    <!-- index 98 -->
     <ScalarVariable
       name="learned_map_plausible_error"
-      valueReference="89"
+      valueReference="97"
       description="rtzrc-learned-map: largest force error of a plausible force reading in a settled press, as a fraction of the reference force (plus 20 N); beyond it, or with no reading, the mode falls back to RTZRC"
       causality="parameter"
       variability="tunable">
@@ -926,17 +998,17 @@
       <Unknown index="12" dependencies=""/>
     </Outputs>
     <InitialUnknowns>
-      <Unknown index="2" dependencies="1 13 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73 74 75 76 77 78 79 80 81 82 83 84 85 86 87 88 89 90"/>
-      <Unknown index="3" dependencies="13 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73 74 75 76 77 78 79 80 81 82 83 84 85 86 87 88 89 90"/>
-      <Unknown index="4" dependencies="1 13 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73 74 75 76 77 78 79 80 81 82 83 84 85 86 87 88 89 90"/>
-      <Unknown index="5" dependencies="1 13 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73 74 75 76 77 78 79 80 81 82 83 84 85 86 87 88 89 90"/>
-      <Unknown index="6" dependencies="1 13 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73 74 75 76 77 78 79 80 81 82 83 84 85 86 87 88 89 90"/>
-      <Unknown index="7" dependencies="1 13 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73 74 75 76 77 78 79 80 81 82 83 84 85 86 87 88 89 90"/>
-      <Unknown index="8" dependencies="1 13 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73 74 75 76 77 78 79 80 81 82 83 84 85 86 87 88 89 90"/>
-      <Unknown index="9" dependencies="1 13 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73 74 75 76 77 78 79 80 81 82 83 84 85 86 87 88 89 90"/>
-      <Unknown index="10" dependencies="1 13 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73 74 75 76 77 78 79 80 81 82 83 84 85 86 87 88 89 90"/>
-      <Unknown index="11" dependencies="13 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73 74 75 76 77 78 79 80 81 82 83 84 85 86 87 88 89 90"/>
-      <Unknown index="12" dependencies="13 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73 74 75 76 77 78 79 80 81 82 83 84 85 86 87 88 89 90"/>
+      <Unknown index="2" dependencies="1 13 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73 74 75 76 77 78 79 80 81 82 83 84 85 86 87 88 89 90 91 92 93 94 95 96 97 98"/>
+      <Unknown index="3" dependencies="13 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73 74 75 76 77 78 79 80 81 82 83 84 85 86 87 88 89 90 91 92 93 94 95 96 97 98"/>
+      <Unknown index="4" dependencies="1 13 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73 74 75 76 77 78 79 80 81 82 83 84 85 86 87 88 89 90 91 92 93 94 95 96 97 98"/>
+      <Unknown index="5" dependencies="1 13 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73 74 75 76 77 78 79 80 81 82 83 84 85 86 87 88 89 90 91 92 93 94 95 96 97 98"/>
+      <Unknown index="6" dependencies="1 13 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73 74 75 76 77 78 79 80 81 82 83 84 85 86 87 88 89 90 91 92 93 94 95 96 97 98"/>
+      <Unknown index="7" dependencies="1 13 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73 74 75 76 77 78 79 80 81 82 83 84 85 86 87 88 89 90 91 92 93 94 95 96 97 98"/>
+      <Unknown index="8" dependencies="1 13 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73 74 75 76 77 78 79 80 81 82 83 84 85 86 87 88 89 90 91 92 93 94 95 96 97 98"/>
+      <Unknown index="9" dependencies="1 13 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73 74 75 76 77 78 79 80 81 82 83 84 85 86 87 88 89 90 91 92 93 94 95 96 97 98"/>
+      <Unknown index="10" dependencies="1 13 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73 74 75 76 77 78 79 80 81 82 83 84 85 86 87 88 89 90 91 92 93 94 95 96 97 98"/>
+      <Unknown index="11" dependencies="13 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73 74 75 76 77 78 79 80 81 82 83 84 85 86 87 88 89 90 91 92 93 94 95 96 97 98"/>
+      <Unknown index="12" dependencies="13 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73 74 75 76 77 78 79 80 81 82 83 84 85 86 87 88 89 90 91 92 93 94 95 96 97 98"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

@@ -24,6 +24,9 @@ pub struct Kinematics {
     pub gear_ratio: f64,
     /// Full stroke of the pedal at the force point, m.
     pub max_displacement: f64,
+    /// Travel over which the elastic end stop at s = 0 hands the pedal's load
+    /// (the spring preload first) over to the foot, m (docs/model.md §1, §4).
+    pub stop_travel: f64,
 }
 
 impl Kinematics {
@@ -80,6 +83,9 @@ impl Coil {
 pub struct Spring {
     /// Stiffness at the pedal force point, N/m (Eq. 8: 0.015 N·m/mm at r = 0.15 m).
     pub stiffness: f64,
+    /// Installed preload (pre-twist) at the force point, N; the end stop
+    /// carries it at rest. At least the friction force, so the pedal returns.
+    pub preload: f64,
 }
 
 /// Coulomb friction of bearings and rotary rings (docs/model.md §4, Fig. 5(a)).
@@ -133,6 +139,12 @@ pub struct Inertia {
     /// Rotor and gears as an equivalent mass at the force point while the
     /// clutch is engaged, kg (rotor `J ≈ 4.6e-4 kg·m²` times `(i/r)²`).
     pub rotor_mass: f64,
+    /// Stiffness of the foot–pedal contact through which the mass follows
+    /// the imposed displacement, N/m (docs/model.md §9).
+    pub contact_stiffness: f64,
+    /// Retardation time `c/k` of the foot–pedal contact (Kelvin–Voigt: its
+    /// damping `c` over its stiffness `k`), s.
+    pub contact_retardation_time: f64,
 }
 
 /// Which effects of the catalogue (docs/model.md §9) the plant has switched on.
@@ -279,6 +291,8 @@ pub struct ControllerParams {
     pub nominal_coil: Coil,
     /// Encoder counts per pedal-shaft revolution (after quadrature); 0 = ideal.
     pub encoder_counts_per_rev: f64,
+    /// Encoder zero offset, m: the controller reads the displacement plus this.
+    pub displacement_offset: f64,
     pub brake_demand: BrakeDemandMap,
     pub learned_map: LearnedMapParams,
 }
@@ -312,6 +326,12 @@ pub struct RigNoise {
     pub friction_correlation_time: f64,
     /// Seed of the random generator.
     pub seed: u64,
+    /// Force sensor zero offset, N: the reading is `gain·F + offset` (+ noise).
+    pub force_offset: f64,
+    /// Force sensor gain (calibration factor), 1.
+    pub force_gain: f64,
+    /// Current sensor zero offset, A; the controller's feedback reads it too.
+    pub current_offset: f64,
 }
 
 impl RigNoise {
@@ -472,7 +492,8 @@ impl SystemParams {
             "makes the coil resistance (nearly) vanish with this temperature_coefficient",
         )?;
         let resistance = p.coil.resistance * coldest;
-        let current = p.coil.supply_voltage / resistance;
+        // What the current sensor can read: the largest current plus its offset.
+        let current = p.coil.supply_voltage / resistance + self.noise.current_offset.abs();
         require(
             "plant.coil.supply_voltage",
             p.coil.supply_voltage,
@@ -486,7 +507,10 @@ impl SystemParams {
             !thermal || heating <= limits::TEMPERATURE_RISE.1,
             "lets the coil heat beyond 1000 K at full duty",
         )?;
-        let force = crate::plant::damper::yield_force_bound(&p.damper, &p.kinematics);
+        // What the force sensor can read: the largest yield force through its gain and offset.
+        let force = crate::plant::damper::yield_force_bound(&p.damper, &p.kinematics)
+            * self.noise.force_gain
+            + self.noise.force_offset.abs();
         require(
             "plant.damper.outer_radius",
             p.damper.outer_radius,
