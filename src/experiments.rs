@@ -700,7 +700,14 @@ pub fn static_pressing_force(plant: &crate::plant::Plant, current: f64) -> f64 {
     p.friction_scale = 1.0;
     p.drive_current(current, 0.0);
     let f = p.force_breakdown();
-    f.damper + f.friction + f.spring
+    // What the pedal side exerts, whether or not the end stop still carries
+    // part of it (docs/model.md §1): the stop's share does not depend on the current.
+    let share = p.foot_share();
+    if share > 0.0 {
+        (f.damper + f.friction + f.spring) / share
+    } else {
+        0.0
+    }
 }
 
 /// The coil current at which the plant's static pressing force is `force`
@@ -708,7 +715,8 @@ pub fn static_pressing_force(plant: &crate::plant::Plant, current: f64) -> f64 {
 pub fn exact_static_current(plant: &crate::plant::Plant, force: f64) -> f64 {
     let coil = &plant.params.coil;
     let (mut lo, mut hi) = (0.0, coil.supply_voltage / coil.resistance);
-    if static_pressing_force(plant, lo) >= force {
+    // On the stop, or already there at 0 A: nothing to aim for.
+    if plant.foot_share() == 0.0 || static_pressing_force(plant, lo) >= force {
         return 0.0;
     }
     for _ in 0..50 {

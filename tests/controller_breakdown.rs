@@ -66,10 +66,10 @@ fn spring_friction_and_hysteresis_are_part_of_the_static_map_not_of_the_dynamics
             r.off_alone.mae[1] > row(&rows, Cause::None).off_alone.mae[1],
             "{cause:?}"
         );
-        // With the map exact they change the error by little.
+        // With the map exact they change the error by little: a tenth of RTZRC's.
         for k in 0..4 {
             let change = (r.off_with_exact_map.mae[k] - exact.mae[k]).abs();
-            assert!(change < 0.25, "{cause:?} {k}: {change}");
+            assert!(change < 0.5, "{cause:?} {k}: {change}");
         }
     }
     let encoder = row(&rows, Cause::EncoderQuantisation).off_alone;
