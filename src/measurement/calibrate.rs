@@ -95,6 +95,8 @@ struct Pick {
     model: Box<dyn ModelUnderTest>,
     fit: FitOutcome,
     why: String,
+    /// Only the effect's own parameters were fitted: the next diagnosis refits the rest.
+    alone: bool,
 }
 
 /// What every round of one calibration shares.
@@ -174,7 +176,8 @@ impl Loop<'_> {
         })
     }
 
-    /// The top significant effect, else a non-additive pair fitted together, else nothing.
+    /// The top significant effect, else a non-additive pair fitted together,
+    /// else one that alone explains as much as a refit, else nothing.
     fn pick(&self, diagnosis: &Diagnosis) -> Result<Option<Pick>> {
         if let Some(top) = diagnosis.ranking.iter().find(|c| c.significant)
             && let (Some(model), Some(fit)) = (&top.model, &top.fit)
@@ -184,6 +187,18 @@ impl Loop<'_> {
                 model: model.clone(),
                 fit: fit.clone(),
                 why: top.explanation.clone(),
+                alone: false,
+            }));
+        }
+        if let Some(c) = &diagnosis.alone
+            && let (Some(model), Some(fit)) = (&c.model, &c.fit)
+        {
+            return Ok(Some(Pick {
+                effects: c.effects.clone(),
+                model: model.clone(),
+                fit: fit.clone(),
+                why: format!("{} (alone, the rest as given: the cheaper explanation than refitting everything)", c.explanation),
+                alone: true,
             }));
         }
         let (Some(pair), Some(refit_model)) = (diagnosis.pairs.first(), &diagnosis.refit_model)
@@ -204,6 +219,7 @@ impl Loop<'_> {
                 pair.effects.join(" and "),
                 100.0 * pair.explained_fraction
             ),
+            alone: false,
         }))
     }
 
@@ -280,13 +296,17 @@ pub fn calibrate(
             }
             return finish(rounds, added, diagnosis, &work);
         };
-        let pick = work.polish(pick, start.as_ref())?;
+        let pick = if pick.alone {
+            pick
+        } else {
+            work.polish(pick, start.as_ref())?
+        };
         added.extend(
             pick.effects
                 .iter()
                 .map(|&e| pick.model.effect_name(e).to_string()),
         );
-        present_fit = Some((pick.model.clone(), pick.fit.clone()));
+        present_fit = (!pick.alone).then(|| (pick.model.clone(), pick.fit.clone()));
         let round = work.round(
             rounds.len(),
             Action::Add,

@@ -181,6 +181,10 @@ pub struct Diagnosis {
     pub refit: Baseline,
     /// Whether that refit is a finding of its own (a wrong magnitude).
     pub refit_finding: RefitFinding,
+    /// A candidate that alone, the rest as given, explains about as much as
+    /// that refit: the cheaper explanation (a sensor offset rather than every
+    /// magnitude bent to mimic it).
+    pub alone: Option<Candidate>,
     /// The refitted parameters of the effects already on.
     pub refit_parameters: Vec<FittedParam>,
     pub ranking: Vec<Candidate>,
@@ -236,8 +240,17 @@ fn summary(
     ranking: &[Candidate],
     pairs: &[PairFinding],
     refit: &RefitFinding,
+    alone: Option<&Candidate>,
     adequacy: &Adequacy,
 ) -> String {
+    if let Some(c) = alone {
+        return format!(
+            "missing: {} (alone, the rest as given, it explains {:.1} % of the residual, about as much as refitting the parameters already in: {:.1} %)",
+            c.effect,
+            100.0 * c.explained_fraction,
+            100.0 * refit.evidence.explained_fraction
+        );
+    }
     let significant: Vec<&Candidate> = ranking.iter().filter(|c| c.significant).collect();
     let mut summary = match significant.first() {
         Some(top) => format!(
@@ -326,26 +339,42 @@ pub(super) fn diagnose_from(
         weights: options.weights(data, model),
         progress,
         at_noise: adequacy.gate(),
+        alone: false,
     };
     let mut ranking = reference.rank(&model.disabled())?;
     reference.given_the_best(&mut ranking)?;
     ranking.sort_by_key(|c| std::cmp::Reverse(c.significant));
     let pairs = reference.pairs(&ranking)?;
+    let given_gate = adequacy::judge(model, data, &base).gate();
     let refit_finding = if refitted_here {
         // A model as given already at the noise needs no refit either.
-        let given_adequacy = adequacy::judge(model, data, &base);
-        score::refit_finding(&refit_outcome, given_adequacy.gate())
+        score::refit_finding(&refit_outcome, given_gate.clone())
     } else {
         RefitFinding::already_fitted()
     };
+    let nothing_else = !ranking.iter().any(|c| c.significant) && pairs.is_empty();
+    let alone = if refit_finding.significant && nothing_else {
+        let given = Reference {
+            given: model,
+            model,
+            outcome: &fit::fit(model, &reference.problem(Vec::new(), 1), progress)?.1,
+            at_noise: given_gate,
+            alone: true,
+            ..reference
+        };
+        given.cheapest(&model.disabled(), refit_finding.evidence.explained_fraction)?
+    } else {
+        None
+    };
     Ok(Diagnosis {
+        summary: summary(&ranking, &pairs, &refit_finding, alone.as_ref(), &adequacy),
+        alone,
         baseline: Baseline {
             mae_force: base.force.mae,
             rmse_force: base.force.rmse,
             cost: refit_outcome.cost_before,
         },
         refit: baseline_of(&refit_outcome.force_residual, refit_outcome.cost_after),
-        summary: summary(&ranking, &pairs, &refit_finding, &adequacy),
         refit_finding,
         refit_parameters: refit_outcome.params.clone(),
         warnings: refit_outcome.warnings.clone(),

@@ -259,6 +259,12 @@ pub trait ModelUnderTest: Send + Sync {
     /// The regimes a breakdown of the error and the diagnosis talk about.
     fn regimes(&self, data: &Measurement) -> Vec<RegimeFamily>;
 
+    /// A column the model reconstructs from its quantum crossings before it
+    /// drives the plant, when the column is quantised (an encoder).
+    fn input_smoothing(&self) -> Option<&'static str> {
+        None
+    }
+
     /// How long a stretch the report's force loops show, s (`None`: the whole record).
     fn report_window(&self) -> Option<f64> {
         None

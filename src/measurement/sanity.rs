@@ -16,17 +16,33 @@ const JITTER: f64 = 0.05;
 /// An interval this many times the median is a gap.
 const GAP: f64 = 3.0;
 
-/// Every warning about the record's columns and time axis.
+/// Every warning about the record's columns and time axis; `smoothing`: the
+/// column the model reconstructs from its quantum crossings when it is quantised.
 pub fn check(
     data: &Measurement,
     columns: &[ColumnDef],
     units: &BTreeMap<String, String>,
+    smoothing: Option<&str>,
 ) -> Vec<Warning> {
     let mut out = Vec::new();
     for def in columns {
         if let Some(y) = data.channel(def.name) {
             out.extend(spread(def, y, units.get(def.name).map(String::as_str)));
         }
+    }
+    if let Some(name) = smoothing
+        && let Some(q) = data.channel(name).and_then(quantum)
+    {
+        let unit = columns
+            .iter()
+            .find(|c| c.name == name)
+            .map(si_unit)
+            .unwrap_or("");
+        let message = format!(
+            "{name} moves in steps of {} (an encoder): the model is driven by the motion through its step crossings; a release shows only half a step after it began",
+            shown(q, unit)
+        );
+        out.push(Warning::new(WarningKind::Quantised, message).column(name).value(q));
     }
     out.extend(sampling(&data.time));
     out
@@ -165,9 +181,10 @@ fn rounding(sorted: &[f64], median: f64) -> String {
 }
 
 /// The step of a quantised column (an encoder): the smallest non-zero change,
-/// when nearly every change is a whole number of it.
+/// when nearly every change is a whole number of it and a typical change is
+/// a few of them (a column printed with few decimals is not an encoder).
 pub fn quantum(y: &[f64]) -> Option<f64> {
-    let steps: Vec<f64> = y
+    let mut steps: Vec<f64> = y
         .windows(2)
         .map(|w| (w[1] - w[0]).abs())
         .filter(|d| *d > 0.0)
@@ -176,6 +193,11 @@ pub fn quantum(y: &[f64]) -> Option<f64> {
         return None;
     }
     let q = steps.iter().copied().fold(f64::INFINITY, f64::min);
+    let mid = steps.len() / 2;
+    let (_, median, _) = steps.select_nth_unstable_by(mid, |a, b| a.total_cmp(b));
+    if *median > 4.0 * q {
+        return None;
+    }
     let whole = steps
         .iter()
         .filter(|d| {

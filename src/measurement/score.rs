@@ -32,6 +32,10 @@ use super::warnings::Warning;
 /// The least share of the residual a change must explain to be worth having.
 pub const MIN_SHARE: f64 = 0.01;
 
+/// A candidate alone wins over refitting everything when it explains at most
+/// this much less of the residual (it moves one or two parameters, not all).
+pub const CHEAPER_BY: f64 = 0.02;
+
 /// Iteration cap of a candidate's joint refit while screening: with the
 /// active-set LM a fit that matters converges in a handful; calibrate polishes
 /// the chosen one with the full cap.
@@ -202,6 +206,9 @@ pub struct Reference<'a> {
     pub progress: Option<&'a (dyn Fn() + Sync)>,
     /// Why no change is worth having, when the reference is already at the noise.
     pub at_noise: Option<String>,
+    /// Fit a candidate's own parameters only (the others as the reference has
+    /// them): the cheapest explanation, against a refit of everything.
+    pub alone: bool,
 }
 
 /// What the one-step screening found for a candidate switched on.
@@ -224,7 +231,7 @@ impl Reference<'_> {
         self.outcome.cost_after
     }
 
-    fn problem(&self, params: Vec<ParamId>, max_iterations: usize) -> Problem<'_> {
+    pub fn problem(&self, params: Vec<ParamId>, max_iterations: usize) -> Problem<'_> {
         Problem {
             data: self.data,
             drive: self.options.drive,
@@ -465,7 +472,11 @@ impl Reference<'_> {
         start: &dyn ModelUnderTest,
         candidate: &[ParamId],
     ) -> Result<(Box<dyn ModelUnderTest>, FitOutcome)> {
-        let mut params = start.fitted_parameters();
+        let mut params = if self.alone {
+            candidate.to_vec()
+        } else {
+            start.fitted_parameters()
+        };
         params.sort_by_key(|p| !candidate.contains(p));
         let iterations = self.options.max_iterations.min(SCREEN_ITERATIONS);
         fit::fit(start, &self.problem(params, iterations), self.progress)
@@ -504,7 +515,12 @@ impl Reference<'_> {
         outcome: FitOutcome,
     ) -> Candidate {
         let q = params.len();
-        let dof = outcome.residual_count as f64 - with.fitted_parameters().len() as f64;
+        let fitted_count = if self.alone {
+            q
+        } else {
+            with.fitted_parameters().len()
+        };
+        let dof = outcome.residual_count as f64 - fitted_count as f64;
         let tau = outcome.correlation_time.max(self.outcome.correlation_time);
         let ev = Evidence::between(
             (self.cost(), self.outcome.cv_cost),
@@ -530,18 +546,33 @@ impl Reference<'_> {
         c.mae_force_after = ErrorStats::of(outcome.force_residual.iter().copied()).mae;
         c.parameters = outcome.params.clone();
         c.warnings = outcome.warnings.clone();
-        let null = |m: &FittedParam| match c.kind {
-            "sensor" => m.start,
+        // "No effect": a sensor reading true (its value while off), a physical magnitude of 0.
+        let null = |m: &FittedParam| match (c.kind, m.param) {
+            ("sensor", Some(id)) => self.model.get(id),
             _ => 0.0,
         };
         // A magnitude indistinguishable from "no effect" is no finding even if the cost moved.
         let magnitude_clear = c.magnitude.as_ref().is_none_or(|m| {
             m.std_error.is_finite() && (m.value - null(m)).abs() > 2.0 * m.std_error
         });
+        // A magnitude outside what such a rig has stands in for something the model lacks.
+        let implausible = c.magnitude.as_ref().and_then(|m| {
+            let info = with.param(m.param?);
+            info.implausible(m.value).then(|| {
+                format!(
+                    "{} is outside the plausible {}..{} {}: it stands in for something else",
+                    m.display(),
+                    fit::significant(info.plausible.0),
+                    fit::significant(info.plausible.1),
+                    info.unit
+                )
+            })
+        });
         let refusal = self
             .at_noise
             .clone()
-            .or_else(|| ev.refusal(magnitude_clear));
+            .or_else(|| ev.refusal(magnitude_clear))
+            .or(implausible);
         c.significant = refusal.is_none();
         c.explanation = self.explain(&c, &ev, refusal);
         c.model = Some(fitted);
@@ -609,6 +640,34 @@ impl Reference<'_> {
                 .then(b.explained_fraction.total_cmp(&a.explained_fraction))
         });
         Ok(ranking)
+    }
+
+    /// The best candidate that, fitted alone on this reference (the model as
+    /// given), is significant and explains within [`CHEAPER_BY`] of what
+    /// refitting every present parameter explains (`refit_share`).
+    pub fn cheapest(&self, candidates: &[EffectId], refit_share: f64) -> Result<Option<Candidate>> {
+        let competes = |share: f64| share >= refit_share - CHEAPER_BY;
+        let results: Vec<Result<Candidate>> = std::thread::scope(|scope| {
+            let handles: Vec<_> = candidates
+                .iter()
+                .map(|e| scope.spawn(move || self.score(std::slice::from_ref(e), None, competes)))
+                .collect();
+            handles
+                .into_iter()
+                .map(|h| h.join().unwrap_or(Err(MeasurementError::Panicked("diagnosing"))))
+                .collect()
+        });
+        let mut best: Option<Candidate> = None;
+        for c in results {
+            let c = c?;
+            if c.significant
+                && competes(c.explained_fraction)
+                && best.as_ref().is_none_or(|b| c.explained_fraction > b.explained_fraction)
+            {
+                best = Some(c);
+            }
+        }
+        Ok(best)
     }
 
     /// Each significant candidate after the first scored again against the

@@ -145,7 +145,7 @@ impl Study {
             let offset = model.effect("sensor.force_offset")?;
             model.set_enabled(offset, true);
         }
-        let warnings = sanity::check(&data, &read.columns, &read.units);
+        let warnings = sanity::check(&data, &read.columns, &read.units, model.input_smoothing());
         let drives = model.drives();
         let drive = if options.open_loop {
             Drive::OpenLoop

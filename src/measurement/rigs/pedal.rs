@@ -14,6 +14,7 @@ use crate::measurement::model::{
     Prediction, Quantity, RegimeFamily,
 };
 use crate::measurement::regimes::{classify, local_line, local_slope};
+use crate::measurement::sanity::quantum;
 use crate::measurement::workflow::ModelOptions;
 use crate::params::registry::{self, Fit, Param};
 use crate::params::{ParameterFile, PlantParams, RigNoise, SystemParams};
@@ -88,6 +89,94 @@ fn fit_specs(effect: Effect) -> impl Iterator<Item = (&'static Param, Fit)> {
 /// Half width of the local line that smooths the measured current in open loop, s
 /// (short against the 20 ms control period, so the steps stay sharp).
 const OPEN_LOOP_SMOOTHING: f64 = 0.003;
+
+
+/// The record's sensor readings as the plant's inputs: the true displacement
+/// (the reading less the encoder's offset, which the controller's encoder
+/// adds back; smoothed if quantised) and, open loop, the imposed current (the
+/// reading less its offset, smoothed so that sensor noise does not stir the
+/// rate-independent hysteresis state at every sample).
+fn drive_inputs(data: &Measurement, drive: Drive, params: &SystemParams) -> Result<(Vec<f64>, Vec<f64>)> {
+    let d0 = params.controller.displacement_offset;
+    let i0 = params.noise.current_offset;
+    let raw = data.require("pedal_displacement")?;
+    let smooth = |y: &[f64], half_width: f64| -> Vec<f64> {
+        local_line(&data.time, y, half_width)
+            .into_iter()
+            .map(|(v, _)| v)
+            .collect()
+    };
+    let s = match quantum(raw) {
+        Some(q) => reconstructed(&data.time, raw, q),
+        None => raw.to_vec(),
+    };
+    let current = data.require("coil_current")?;
+    let current = if drive == Drive::OpenLoop {
+        smooth(current, OPEN_LOOP_SMOOTHING)
+    } else {
+        current.to_vec()
+    };
+    Ok((
+        s.into_iter().map(|s| s - d0).collect(),
+        current.into_iter().map(|i| i - i0).collect(),
+    ))
+}
+
+/// The motion behind a quantised displacement (step `q`): straight lines
+/// through the quantum crossings (a step from n·q to (n+1)·q between two
+/// samples crossed (n+½)·q between them), leaving and reaching a plateau at
+/// the speed of the next and the previous crossing. The steps themselves
+/// would hold a release back until half a step is crossed (the clutch lets go
+/// at once), and their differences read as spikes of velocity and inertia.
+fn reconstructed(time: &[f64], raw: &[f64], q: f64) -> Vec<f64> {
+    // Crossing points: (time, level) midway between the samples that step.
+    let mut crossings: Vec<(f64, f64)> = Vec::new();
+    for k in 1..raw.len() {
+        if ((raw[k] - raw[k - 1]) / q).round() != 0.0 {
+            crossings.push((0.5 * (time[k - 1] + time[k]), 0.5 * (raw[k - 1] + raw[k])));
+        }
+    }
+    if crossings.len() < 2 {
+        return raw.to_vec();
+    }
+    // Knots: each crossing, and between two crossings whose plateau lasts
+    // longer than travelling it at the speeds around it, the plateau's ends.
+    let speed = |a: (f64, f64), b: (f64, f64)| ((b.1 - a.1) / (b.0 - a.0).max(1e-12)).abs().max(1e-12);
+    let mut knots = vec![(time[0], raw[0])];
+    for w in 0..crossings.len() {
+        let here = crossings[w];
+        knots.push(here);
+        let Some(&next) = crossings.get(w + 1) else { break };
+        let level = raw[time.partition_point(|&t| t < 0.5 * (here.0 + next.0)).min(raw.len() - 1)];
+        let arrive = if w > 0 { speed(crossings[w - 1], here) } else { speed(here, next) };
+        let leave = crossings.get(w + 2).map_or(speed(here, next), |&after| speed(next, after));
+        let (reach, depart) = (here.0 + (level - here.1).abs() / arrive, next.0 - (next.1 - level).abs() / leave);
+        if reach < depart {
+            knots.push((reach, level));
+            knots.push((depart, level));
+        }
+    }
+    knots.push((time[time.len() - 1], raw[raw.len() - 1]));
+    interpolate(&knots, time)
+}
+
+/// Piecewise-linear interpolation of `knots` (increasing times) at `time`.
+fn interpolate(knots: &[(f64, f64)], time: &[f64]) -> Vec<f64> {
+    let mut j = 0;
+    time.iter()
+        .map(|&t| {
+            while j + 2 < knots.len() && knots[j + 1].0 < t {
+                j += 1;
+            }
+            let ((t0, y0), (t1, y1)) = (knots[j], knots[j + 1]);
+            if t1 > t0 {
+                y0 + (y1 - y0) * ((t - t0) / (t1 - t0)).clamp(0.0, 1.0)
+            } else {
+                y1
+            }
+        })
+        .collect()
+}
 
 /// Velocity below this counts as holding, m/s.
 const HOLD_VELOCITY: f64 = 2e-3;
@@ -327,36 +416,15 @@ impl ModelUnderTest for PedalModel {
 
     fn simulate(&self, data: &Measurement, drive: Drive) -> Result<Prediction> {
         let params = self.effective();
-        // The record holds what the sensors read: the plant moves by the true
-        // displacement (the controller's encoder adds the offset back) and an
-        // imposed current is the reading less the sensor's offset.
-        let d0 = params.controller.displacement_offset;
-        let i0 = params.noise.current_offset;
-        let s: Vec<f64> = data
-            .require("pedal_displacement")?
-            .iter()
-            .map(|s| s - d0)
-            .collect();
-        let raw_current = data.require("coil_current")?;
-        // Open loop, the measured current drives the plant: sensor noise on it would
-        // otherwise stir the rate-independent hysteresis state at every sample.
-        let smoothed;
-        let measured_current = if drive == Drive::OpenLoop {
-            smoothed = local_line(&data.time, raw_current, OPEN_LOOP_SMOOTHING)
-                .into_iter()
-                .map(|(v, _)| v)
-                .collect::<Vec<f64>>();
-            smoothed.as_slice()
-        } else {
-            raw_current
-        };
+        let (s, measured_current) = drive_inputs(data, drive, &params)?;
         let t = &data.time;
         let mut system = PedalSystem::new(params, t[0])?;
         let n = t.len();
         let mut force = Vec::with_capacity(n);
         let mut current = Vec::with_capacity(n);
+        let i0 = params.noise.current_offset;
         if drive == Drive::OpenLoop {
-            system.set_coil_drive(CoilDrive::Current(measured_current[0] - i0));
+            system.set_coil_drive(CoilDrive::Current(measured_current[0]));
         }
         for k in 0..n {
             system.set_pedal_displacement(s[k]);
@@ -368,7 +436,7 @@ impl ModelUnderTest for PedalModel {
                 if drive == Drive::OpenLoop {
                     // The measured current at the end of the step holds over it:
                     // the plant reaches the sample's current at the sample's time.
-                    system.set_coil_drive(CoilDrive::Current(measured_current[k + 1] - i0));
+                    system.set_coil_drive(CoilDrive::Current(measured_current[k + 1]));
                 }
                 system.do_step(t[k + 1] - t[k]);
             }
@@ -377,6 +445,10 @@ impl ModelUnderTest for PedalModel {
             force,
             current: (drive == Drive::ClosedLoop).then_some(current),
         })
+    }
+
+    fn input_smoothing(&self) -> Option<&'static str> {
+        Some("pedal_displacement")
     }
 
     fn velocity(&self, data: &Measurement) -> Vec<f64> {
