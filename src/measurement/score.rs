@@ -634,9 +634,13 @@ impl Reference<'_> {
                 .collect()
         });
         let mut ranking = results.into_iter().collect::<Result<Vec<_>>>()?;
+        // Ranked by the share explained on held-out blocks: between look-alikes
+        // (a force gain against the pedal's hysteresis) the in-sample share
+        // favours the more flexible one, the held-out share the one that predicts.
         ranking.sort_by(|a, b| {
             b.significant
                 .cmp(&a.significant)
+                .then(b.held_out_fraction.total_cmp(&a.held_out_fraction))
                 .then(b.explained_fraction.total_cmp(&a.explained_fraction))
         });
         Ok(ranking)

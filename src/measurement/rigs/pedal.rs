@@ -17,7 +17,7 @@ use crate::measurement::regimes::{classify, local_line, local_slope};
 use crate::measurement::sanity::quantum;
 use crate::measurement::workflow::ModelOptions;
 use crate::params::registry::{self, Fit, Param};
-use crate::params::{ParameterFile, PlantParams, RigNoise, SystemParams};
+use crate::params::{PlantParams, RigNoise, SystemParams, load_parameter_file, parameter_file_json};
 use crate::system::{CoilDrive, PedalSystem};
 
 /// The pedal in the rig list.
@@ -36,7 +36,7 @@ fn build(options: &ModelOptions, record: Option<&Measurement>) -> Result<Box<dyn
         ));
     }
     let mut params = match &options.params {
-        Some(path) => ParameterFile::load(path)?,
+        Some(path) => load_parameter_file(path)?,
         None => SystemParams::default(),
     };
     // The controller the rig ran: from the options, else from the record's metadata.
@@ -529,7 +529,7 @@ impl ModelUnderTest for PedalModel {
     /// The parameters the model ran with (a sensor fault that is off at its
     /// default), the rig's noise off.
     fn parameter_file(&self, comment: Option<String>) -> Result<String> {
-        Ok(ParameterFile::new(self.effective(), comment).to_json())
+        Ok(parameter_file_json(self.effective(), comment))
     }
 
     fn clone_box(&self) -> Box<dyn ModelUnderTest> {
