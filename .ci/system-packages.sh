@@ -60,6 +60,21 @@ shared_library_present() {
     "$ldconfig" -p 2>/dev/null | awk -v n="$name" '$1 == n { found = 1 } END { exit !found }'
 }
 
+# The headless Chromium that renders the measurement reports in the tests
+# (tests/measurement_report.rs): the path of the first of these commands that
+# runs (`--version`), as the test will run it; nothing when none does.
+chromium_binary() {
+    local name path
+    for name in chromium-headless-shell chromium chromium-browser; do
+        path=$(command -v "$name" 2>/dev/null) || continue
+        if "$path" --version >/dev/null 2>&1; then
+            echo "$path"
+            return 0
+        fi
+    done
+    return 1
+}
+
 # apt-get install as root, or through sudo.
 apt_install() {
     local sudo=""
@@ -79,6 +94,7 @@ ensure_system_packages() {
     libclang_present || missing+=(libclang-dev)
     # ecospy's libecosc.so links against oneTBB's runtime (tests/python/test_masters.py).
     shared_library_present libtbb.so.12 || missing+=(libtbb12)
+    chromium_binary >/dev/null || missing+=(chromium-headless-shell)
     [ ${#missing[@]} -eq 0 ] || apt_install "${missing[@]}"
     local failed=0
     if ! libclang_present; then
@@ -89,6 +105,11 @@ ensure_system_packages() {
     if ! shared_library_present libtbb.so.12; then
         echo "error: libtbb.so.12 (needed by ecospy) still not in the linker cache (ldconfig -p)" \
             "after installing libtbb12" >&2
+        failed=1
+    fi
+    if ! chromium_binary >/dev/null; then
+        echo "error: no headless Chromium (chromium-headless-shell, chromium) runs after installing" \
+            "chromium-headless-shell; tests/measurement_report.rs renders report.html with it" >&2
         failed=1
     fi
     return "$failed"

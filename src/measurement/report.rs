@@ -245,7 +245,9 @@ fn opening(adequacy: &Adequacy, headline: &str, warnings: &[Warning]) -> Part {
         md.push('\n');
     }
     let mut h = html::verdict(adequacy, headline);
-    h.push_str(&html::paragraph(&adequacy.message));
+    if !headline.contains(&adequacy.message) {
+        h.push_str(&html::paragraph(&adequacy.message));
+    }
     h.push_str(&html::warnings(warnings));
     Part::text(md, h)
 }
