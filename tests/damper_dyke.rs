@@ -8,10 +8,12 @@
 
 use std::path::PathBuf;
 
+use mrpedal::measurement::adequacy::Verdict;
 use mrpedal::measurement::calibrate::calibrate;
 use mrpedal::measurement::data::{ReadOptions, read_csv};
 use mrpedal::measurement::diagnose::{Options, Validation};
 use mrpedal::measurement::rigs::damper::{CommandUnit, DamperRigModel};
+use mrpedal::measurement::warnings::WarningKind;
 use mrpedal::measurement::{Drive, ModelUnderTest};
 
 fn data_file() -> Option<PathBuf> {
@@ -112,6 +114,45 @@ fn calibrate_on_dyke_adds_lag_and_hysteresis_and_the_error_falls() {
         last.validation_rmse_force.unwrap()
     );
     assert!(elapsed < 60.0, "calibrate took {elapsed:.1} s");
+
+    // What the model still lacks is far above the record's noise (about 2 N on a
+    // quiet stretch, its README says): unexplained, never "nothing is missing".
+    let a = &calibration.adequacy;
+    eprintln!("{}", a.message);
+    assert_eq!(a.verdict, Verdict::Unexplained, "{}", a.message);
+    assert!(
+        (1.0..4.0).contains(&a.noise_floor_rmse),
+        "{}",
+        a.noise_floor_rmse
+    );
+    assert!(a.ratio > 20.0, "{}", a.ratio);
+    // Every fitted value is physical, and one on a physical bound is warned about.
+    let catalogue = model.parameters();
+    for p in &last.parameters {
+        let info = catalogue.iter().find(|i| i.name == p.name).unwrap();
+        let (lo, hi) = info.physical;
+        assert!(
+            (lo..=hi).contains(&p.value),
+            "{} = {} outside [{lo}, {hi}]",
+            p.name,
+            p.value
+        );
+        if info.at_physical_bound(p.value).is_some() {
+            assert!(
+                calibration
+                    .warnings
+                    .iter()
+                    .any(|w| w.kind == WarningKind::PhysicalBound
+                        && w.parameter.as_deref() == Some(p.name)),
+                "{} = {} on its physical bound without a warning",
+                p.name,
+                p.value
+            );
+        }
+    }
+    for w in &calibration.warnings {
+        eprintln!("warning: {}", w.message);
+    }
 }
 
 const MAPPING: [&str; 14] = [
@@ -167,9 +208,29 @@ fn calibrate_cli_prints_the_rounds_as_json() {
     assert!(v["added"].as_array().unwrap().len() >= 2);
     assert_eq!(v["rig"], "damper");
     assert!(v["parameters"]["command_lag"]["value"].is_f64());
+    assert_eq!(v["adequacy"]["verdict"], "unexplained");
+    assert!(v["adequacy"]["ratio"].as_f64().unwrap() > 20.0);
+    // The record's time column is rounded to 0.1 ms: reported, not silently used.
+    assert!(
+        v["warnings"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .any(|w| w["kind"] == "sampling"),
+        "{}",
+        v["warnings"]
+    );
+    for r in rounds {
+        assert!(
+            ["start", "refit", "add"].contains(&r["action"].as_str().unwrap()),
+            "{r}"
+        );
+    }
     // The same report as the pedal's: rounds, each round's loops, before, after, validation.
     for file in [
         "index.md",
+        "report.html",
+        "after_window1.svg",
         "rounds.svg",
         "round0_loops.svg",
         "after_force.svg",

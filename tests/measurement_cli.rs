@@ -170,6 +170,24 @@ fn workflow_json_shapes_and_no_overwrite_without_force() {
     assert_eq!(v["ranking"][0]["effect"], "friction");
     assert_eq!(v["ranking"][0]["significant"], true);
     assert!(v["ranking"][0]["explained_fraction"].as_f64().unwrap() > 0.5);
+    // The verdict on the residual and the warnings, with the keys issue 10 names.
+    for key in ["noise_floor_rmse", "residual_rmse", "ratio"] {
+        assert!(v["adequacy"][key].is_f64(), "{key}: {}", v["adequacy"]);
+    }
+    assert!(["at-noise", "unexplained"].contains(&v["adequacy"]["verdict"].as_str().unwrap()));
+    assert!(v["warnings"].is_array());
+    assert!(v["refit_existing"]["parameters"].is_object());
+    // Sensor faults are candidates next to the physical effects.
+    let ranked: Vec<&str> = v["ranking"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter_map(|c| c["effect"].as_str())
+        .collect();
+    assert!(
+        ranked.contains(&"sensor.force_offset") && ranked.contains(&"sensor.force_gain"),
+        "{ranked:?}"
+    );
 
     std::fs::write(d.join("p.json"), "keep").unwrap();
     let mut args = vec![
@@ -208,8 +226,20 @@ fn workflow_json_shapes_and_no_overwrite_without_force() {
     assert!(o.status.success(), "{}", stderr(&o));
     let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     assert_eq!(v["added"], serde_json::json!(["friction"]));
+    for r in v["rounds"].as_array().unwrap() {
+        assert!(
+            ["start", "refit", "add"].contains(&r["action"].as_str().unwrap()),
+            "{r}"
+        );
+    }
+    assert_eq!(v["rounds"][1]["action"], "add");
+    // (A noise-free model against the virtual rig's noisy current loop may stay
+    // above twice the floor: docs/model.md §14.)
+    assert!(["at-noise", "unexplained"].contains(&v["adequacy"]["verdict"].as_str().unwrap()));
+    assert!(v["warnings"].is_array());
     assert!(v["after"]["mae_force"].as_f64().unwrap() < v["before"]["mae_force"].as_f64().unwrap());
     assert!(d.join("rep/index.md").exists() && d.join("rep/rounds.svg").exists());
+    assert!(d.join("rep/report.html").exists());
     let o = mrpedal(&args, d);
     assert_clean_error(&o, &["rep", "--force"]);
 }
