@@ -197,7 +197,10 @@ impl Loop<'_> {
                 effects: c.effects.clone(),
                 model: model.clone(),
                 fit: fit.clone(),
-                why: format!("{} (alone, the rest as given: the cheaper explanation than refitting everything)", c.explanation),
+                why: format!(
+                    "{} (alone, the rest as given: the cheaper explanation than refitting everything)",
+                    c.explanation
+                ),
                 alone: true,
             }));
         }
@@ -221,6 +224,32 @@ impl Loop<'_> {
             ),
             alone: false,
         }))
+    }
+
+    /// The diagnosis' refit as round `number`, if it is a finding.
+    fn refit_round(
+        &self,
+        diagnosis: &Diagnosis,
+        number: usize,
+        present: &dyn ModelUnderTest,
+    ) -> Result<Option<Round>> {
+        let (Some(model), Some(fit)) = (&diagnosis.refit_model, &diagnosis.refit_fit) else {
+            return Ok(None);
+        };
+        if !diagnosis.refit_finding.significant {
+            return Ok(None);
+        }
+        let why = diagnosis.refit_finding.explanation.clone();
+        let round = self.round(
+            number,
+            Action::Refit,
+            model.clone(),
+            Vec::new(),
+            why,
+            &fit.params,
+            Some(present),
+        )?;
+        Ok(Some(round))
     }
 
     /// The picked model refitted (full iteration cap) from the start's values,
@@ -277,20 +306,9 @@ pub fn calibrate(
         )?;
         let Some(pick) = work.pick(&diagnosis)? else {
             // Nothing to add: a significant refit is the last round (the ranking was against it).
-            if diagnosis.refit_finding.significant
-                && let (Some(model), Some(fit)) = (&diagnosis.refit_model, &diagnosis.refit_fit)
-                && rounds.len() <= max_rounds
+            if rounds.len() <= max_rounds
+                && let Some(round) = work.refit_round(&diagnosis, rounds.len(), present.as_ref())?
             {
-                let why = diagnosis.refit_finding.explanation.clone();
-                let round = work.round(
-                    rounds.len(),
-                    Action::Refit,
-                    model.clone(),
-                    Vec::new(),
-                    why,
-                    &fit.params,
-                    Some(present.as_ref()),
-                )?;
                 on_round(&round);
                 rounds.push(round);
             }

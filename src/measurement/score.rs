@@ -427,7 +427,15 @@ impl Reference<'_> {
             .iter()
             .flat_map(|&e| with.effect_parameters(e))
             .collect();
-        let on = with.simulate(self.data, self.options.drive)?;
+        // A sensor fault switched on reads true until fitted: the reference's prediction.
+        let reads_true = effects
+            .iter()
+            .all(|&e| with.effect_kind(e) == EffectKind::Sensor && !self.model.is_enabled(e));
+        let on = if reads_true {
+            self.outcome.prediction.clone()
+        } else {
+            with.simulate(self.data, self.options.drive)?
+        };
         let (visible, told) = self.detectable(with.as_ref(), &on, &params)?;
         if !told {
             return Ok(self.cannot_tell(with.as_ref(), effects, &params, visible));
@@ -447,18 +455,6 @@ impl Reference<'_> {
             if o2.cost_after < outcome.cost_after {
                 (fitted, outcome) = (f2, o2);
             }
-        }
-        if std::env::var_os("MRPEDAL_SCORE_TRACE").is_some() {
-            eprintln!(
-                "{}: c0 {:.1}, one-step actual {:.4} predicted {:.4}; fit {:.1} -> {:.1} in {} iterations",
-                names(with.as_ref(), effects),
-                self.cost(),
-                screen.actual,
-                screen.predicted,
-                outcome.cost_before,
-                outcome.cost_after,
-                outcome.iterations
-            );
         }
         let mut c = self.judged(with.as_ref(), effects, &params, fitted, outcome);
         c.columns = Some(screen.columns);
@@ -658,7 +654,10 @@ impl Reference<'_> {
                 .collect();
             handles
                 .into_iter()
-                .map(|h| h.join().unwrap_or(Err(MeasurementError::Panicked("diagnosing"))))
+                .map(|h| {
+                    h.join()
+                        .unwrap_or(Err(MeasurementError::Panicked("diagnosing")))
+                })
                 .collect()
         });
         let mut best: Option<Candidate> = None;
@@ -666,7 +665,9 @@ impl Reference<'_> {
             let c = c?;
             if c.significant
                 && competes(c.explained_fraction)
-                && best.as_ref().is_none_or(|b| c.explained_fraction > b.explained_fraction)
+                && best
+                    .as_ref()
+                    .is_none_or(|b| c.explained_fraction > b.explained_fraction)
             {
                 best = Some(c);
             }
