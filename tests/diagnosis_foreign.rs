@@ -104,14 +104,15 @@ impl Default for Logger {
 /// creeps by 4 % in half a second), which a noise-free model cannot follow;
 /// `a_controller_on_a_noisy_current_sensor_is_not_at_the_noise` keeps that case.
 fn pedal() -> SystemParams {
-    let mut p = SystemParams::default();
-    p.noise = RigNoise {
-        force_noise: 0.0,
-        current_noise: 0.0,
-        ..RigNoise::typical()
-    };
-    p.noise.seed = 3;
-    p
+    SystemParams {
+        noise: RigNoise {
+            force_noise: 0.0,
+            current_noise: 0.0,
+            seed: 3,
+            ..RigNoise::typical()
+        },
+        ..SystemParams::default()
+    }
 }
 
 /// The damper side of a play of total width `play` behind the pedal at `s`.
@@ -136,8 +137,12 @@ fn record(truth: &Truth, logger: &Logger) -> String {
         system.set_pedal_displacement(damper);
         let out = system.outputs();
         if k % per_log == 0 {
-            let (z, w): (f64, f64) = (StandardNormal.sample(&mut rng), StandardNormal.sample(&mut rng));
-            let force = logger.force_gain * out.pedal_force + logger.force_offset + logger.force_noise * z;
+            let (z, w): (f64, f64) = (
+                StandardNormal.sample(&mut rng),
+                StandardNormal.sample(&mut rng),
+            );
+            let force =
+                logger.force_gain * out.pedal_force + logger.force_offset + logger.force_noise * z;
             let current = out.coil_current + logger.current_noise * w;
             let logged = if logger.quantum > 0.0 {
                 (s / logger.quantum).round() * logger.quantum
@@ -238,7 +243,11 @@ fn a_wrong_spring_is_a_refit_round() {
     let tmp = tempfile::tempdir().unwrap();
     let mut p = pedal();
     p.plant.spring.stiffness = 250.0;
-    let data = write(tmp.path(), "spring.csv", &record(&truth(p), &Logger::default()));
+    let data = write(
+        tmp.path(),
+        "spring.csv",
+        &record(&truth(p), &Logger::default()),
+    );
     let v = run("calibrate", &data, &[]);
     say("spring 250 N/m, model 100", "refit to 250 N/m", &v);
     let rounds = v["rounds"].as_array().unwrap();
@@ -263,11 +272,19 @@ fn a_wrong_friction_is_a_refit_round() {
     let tmp = tempfile::tempdir().unwrap();
     let mut p = pedal();
     p.plant.friction.force = 40.0;
-    let data = write(tmp.path(), "friction.csv", &record(&truth(p), &Logger::default()));
+    let data = write(
+        tmp.path(),
+        "friction.csv",
+        &record(&truth(p), &Logger::default()),
+    );
     let v = run("calibrate", &data, &[]);
     say("friction 40 N, model 15", "refit to 40 N", &v);
     assert!(
-        v["rounds"].as_array().unwrap().iter().any(|r| r["action"] == "refit"),
+        v["rounds"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .any(|r| r["action"] == "refit"),
         "{}",
         v["rounds"]
     );
@@ -283,7 +300,11 @@ fn a_warm_coil_is_told_and_fitted() {
     let mut p = pedal();
     p.plant.effects.set(mrpedal::effects::Effect::Thermal, true);
     p.plant.thermal.initial_temperature_rise = 40.0;
-    let data = write(tmp.path(), "warm.csv", &record(&truth(p), &Logger::default()));
+    let data = write(
+        tmp.path(),
+        "warm.csv",
+        &record(&truth(p), &Logger::default()),
+    );
     let d = run("diagnose", &data, &[]);
     let thermal = d["ranking"]
         .as_array()
@@ -292,7 +313,10 @@ fn a_warm_coil_is_told_and_fitted() {
         .find(|c| c["effect"] == "thermal")
         .unwrap();
     assert!(
-        !thermal["explanation"].as_str().unwrap().contains("cannot tell"),
+        !thermal["explanation"]
+            .as_str()
+            .unwrap()
+            .contains("cannot tell"),
         "{}",
         thermal["explanation"]
     );
@@ -312,7 +336,13 @@ fn a_warm_coil_is_told_and_fitted() {
 fn clean_records_with_sensor_offsets_give_no_physical_effect() {
     let tmp = tempfile::tempdir().unwrap();
     let cases = [
-        ("clean, 1 N force offset", Logger { force_offset: 1.0, ..Logger::default() }),
+        (
+            "clean, 1 N force offset",
+            Logger {
+                force_offset: 1.0,
+                ..Logger::default()
+            },
+        ),
         (
             "clean, 2.5 N noise, coarse encoder (0.38 mm), 3 N offset",
             Logger {
@@ -325,7 +355,11 @@ fn clean_records_with_sensor_offsets_give_no_physical_effect() {
         ),
     ];
     for (k, (case, logger)) in cases.into_iter().enumerate() {
-        let data = write(tmp.path(), &format!("clean{k}.csv"), &record(&truth(pedal()), &logger));
+        let data = write(
+            tmp.path(),
+            &format!("clean{k}.csv"),
+            &record(&truth(pedal()), &logger),
+        );
         let v = run("calibrate", &data, &[]);
         say(case, "nothing physical", &v);
         assert!(physical_added(&v).is_empty(), "{case}: {}", v["added"]);
@@ -343,10 +377,17 @@ fn clean_records_with_sensor_offsets_give_no_physical_effect() {
 #[test]
 fn a_force_offset_is_found_and_fitted() {
     let tmp = tempfile::tempdir().unwrap();
-    let logger = Logger { force_offset: 10.0, ..Logger::default() };
+    let logger = Logger {
+        force_offset: 10.0,
+        ..Logger::default()
+    };
     let data = write(tmp.path(), "offset.csv", &record(&truth(pedal()), &logger));
     let d = run("diagnose", &data, &[]);
-    assert_eq!(d["ranking"][0]["effect"], "sensor.force_offset", "{}", d["summary"]);
+    assert_eq!(
+        d["ranking"][0]["effect"], "sensor.force_offset",
+        "{}",
+        d["summary"]
+    );
     assert_eq!(d["ranking"][0]["significant"], true);
     let v = run("calibrate", &data, &[]);
     say("force offset 10 N", "sensor.force_offset 10 N", &v);
@@ -364,7 +405,10 @@ fn a_force_offset_is_found_and_fitted() {
 #[test]
 fn a_force_gain_is_a_sensor_fault() {
     let tmp = tempfile::tempdir().unwrap();
-    let logger = Logger { force_gain: 1.08, ..Logger::default() };
+    let logger = Logger {
+        force_gain: 1.08,
+        ..Logger::default()
+    };
     let data = write(tmp.path(), "gain.csv", &record(&truth(pedal()), &logger));
     let v = run("calibrate", &data, &[]);
     say("force gain × 1.08", "sensor.force_gain 1.08", &v);
@@ -378,7 +422,10 @@ fn a_force_gain_is_a_sensor_fault() {
 #[test]
 fn play_outside_the_catalogue_is_unexplained() {
     let tmp = tempfile::tempdir().unwrap();
-    let t = Truth { params: pedal(), play: 2e-3 };
+    let t = Truth {
+        params: pedal(),
+        play: 2e-3,
+    };
     let data = write(tmp.path(), "play.csv", &record(&t, &Logger::default()));
     let v = run("calibrate", &data, &[]);
     say("2 mm play pedal-damper", "unexplained", &v);
@@ -387,14 +434,21 @@ fn play_outside_the_catalogue_is_unexplained() {
     assert!(ratio > 5.0, "{ratio}");
     let summary = v["summary"].as_str().unwrap();
     assert!(!summary.contains("nothing"), "{summary}");
-    assert!(summary.contains("no effect of the catalogue explains it"), "{summary}");
+    assert!(
+        summary.contains("no effect of the catalogue explains it"),
+        "{summary}"
+    );
     assert!(!v["adequacy"]["lives_in"].as_array().unwrap().is_empty());
 }
 
 #[test]
 fn a_stroke_in_metres_read_as_millimetres_is_named() {
     let tmp = tempfile::tempdir().unwrap();
-    let data = write(tmp.path(), "m.csv", &record(&truth(pedal()), &Logger::default()));
+    let data = write(
+        tmp.path(),
+        "m.csv",
+        &record(&truth(pedal()), &Logger::default()),
+    );
     let v = run("compare", &data, &["--unit", "pedal_displacement=mm"]);
     let warnings = v["warnings"].as_array().unwrap();
     let unit = warnings
@@ -403,7 +457,10 @@ fn a_stroke_in_metres_read_as_millimetres_is_named() {
         .unwrap_or_else(|| panic!("{}", v["warnings"]));
     assert_eq!(unit["column"], "pedal_displacement");
     assert!(
-        unit["message"].as_str().unwrap().contains("--unit pedal_displacement=m "),
+        unit["message"]
+            .as_str()
+            .unwrap()
+            .contains("--unit pedal_displacement=m "),
         "{}",
         unit["message"]
     );
@@ -447,11 +504,20 @@ fn write_the_records() {
     let plain = Logger::default();
     write(&dir, "spring250.csv", &record(&truth(spring), &plain));
     write(&dir, "clean.csv", &record(&truth(pedal()), &plain));
-    let offset = Logger { force_offset: 10.0, ..Logger::default() };
+    let offset = Logger {
+        force_offset: 10.0,
+        ..Logger::default()
+    };
     write(&dir, "offset10.csv", &record(&truth(pedal()), &offset));
-    let offset1 = Logger { force_offset: 1.0, ..Logger::default() };
+    let offset1 = Logger {
+        force_offset: 1.0,
+        ..Logger::default()
+    };
     write(&dir, "offset1.csv", &record(&truth(pedal()), &offset1));
-    let gain = Logger { force_gain: 1.08, ..Logger::default() };
+    let gain = Logger {
+        force_gain: 1.08,
+        ..Logger::default()
+    };
     write(&dir, "gain108.csv", &record(&truth(pedal()), &gain));
     let coarse = Logger {
         force_offset: 3.0,
@@ -461,11 +527,17 @@ fn write_the_records() {
         ..Logger::default()
     };
     write(&dir, "coarse.csv", &record(&truth(pedal()), &coarse));
-    let play = Truth { params: pedal(), play: 2e-3 };
+    let play = Truth {
+        params: pedal(),
+        play: 2e-3,
+    };
     write(&dir, "play.csv", &record(&play, &plain));
     let mut looped = pedal();
     looped.noise.current_noise = 0.003;
-    let quiet = Logger { current_noise: 0.0, ..Logger::default() };
+    let quiet = Logger {
+        current_noise: 0.0,
+        ..Logger::default()
+    };
     write(&dir, "noisy_loop.csv", &record(&truth(looped), &quiet));
 }
 
@@ -474,10 +546,17 @@ fn a_controller_on_a_noisy_current_sensor_is_not_at_the_noise() {
     let tmp = tempfile::tempdir().unwrap();
     let mut p = pedal();
     p.noise.current_noise = 0.003;
-    let logger = Logger { current_noise: 0.0, ..Logger::default() };
+    let logger = Logger {
+        current_noise: 0.0,
+        ..Logger::default()
+    };
     let data = write(tmp.path(), "loop.csv", &record(&truth(p), &logger));
     let v = run("calibrate", &data, &[]);
-    say("controller on a 3 mA-noisy current sensor", "hysteresis stirred in holds", &v);
+    say(
+        "controller on a 3 mA-noisy current sensor",
+        "hysteresis stirred in holds",
+        &v,
+    );
     assert!(physical_added(&v).is_empty(), "{}", v["added"]);
 }
 
@@ -488,15 +567,30 @@ fn scratch_truth_mismatch() {
     use mrpedal::measurement::rigs::pedal::{PEDAL_COLUMNS, PedalModel};
     use mrpedal::measurement::{Drive, diagnose};
     let model = PedalModel::new(SystemParams::default());
-    for (label, current_noise, friction) in [("rig noise", 0.003, 0.05), ("no current noise in the loop", 0.0, 0.05), ("no friction fluct", 0.003, 0.0), ("none", 0.0, 0.0)] {
+    for (label, current_noise, friction) in [
+        ("rig noise", 0.003, 0.05),
+        ("no current noise in the loop", 0.0, 0.05),
+        ("no friction fluct", 0.003, 0.0),
+        ("none", 0.0, 0.0),
+    ] {
         let mut p = pedal();
         p.noise.current_noise = current_noise;
         p.noise.friction_fluctuation = friction;
         let text = record(&truth(p), &Logger::default());
-        let m = read_csv_bytes(text.as_bytes(), "x", &ReadOptions::new(PEDAL_COLUMNS.to_vec())).unwrap();
+        let m = read_csv_bytes(
+            text.as_bytes(),
+            "x",
+            &ReadOptions::new(PEDAL_COLUMNS.to_vec()),
+        )
+        .unwrap();
         let c = diagnose::compare(&model, &m, Drive::ClosedLoop, 0.0).unwrap();
         let a = mrpedal::measurement::adequacy::judge(&model, &m, &c);
-        eprintln!("{label}: truth RMSE {:.3} floor {:.3} ratio {:.2}", c.force.rmse, a.noise_floor_rmse, a.ratio);
-        for r in c.regimes.iter().take(3) { eprintln!("   {}={} {:.3}", r.family, r.regime, r.force.rmse); }
+        eprintln!(
+            "{label}: truth RMSE {:.3} floor {:.3} ratio {:.2}",
+            c.force.rmse, a.noise_floor_rmse, a.ratio
+        );
+        for r in c.regimes.iter().take(3) {
+            eprintln!("   {}={} {:.3}", r.family, r.regime, r.force.rmse);
+        }
     }
 }

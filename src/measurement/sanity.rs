@@ -42,7 +42,11 @@ pub fn check(
             "{name} moves in steps of {} (an encoder): the model is driven by the motion through its step crossings; a release shows only half a step after it began",
             shown(q, unit)
         );
-        out.push(Warning::new(WarningKind::Quantised, message).column(name).value(q));
+        out.push(
+            Warning::new(WarningKind::Quantised, message)
+                .column(name)
+                .value(q),
+        );
     }
     out.extend(sampling(&data.time));
     out
