@@ -95,6 +95,8 @@ struct Pick {
     model: Box<dyn ModelUnderTest>,
     fit: FitOutcome,
     why: String,
+    /// Only the effect's own parameters were fitted: the next diagnosis refits the rest.
+    alone: bool,
 }
 
 /// What every round of one calibration shares.
@@ -174,7 +176,8 @@ impl Loop<'_> {
         })
     }
 
-    /// The top significant effect, else a non-additive pair fitted together, else nothing.
+    /// The top significant effect, else a non-additive pair fitted together,
+    /// else one that alone explains as much as a refit, else nothing.
     fn pick(&self, diagnosis: &Diagnosis) -> Result<Option<Pick>> {
         if let Some(top) = diagnosis.ranking.iter().find(|c| c.significant)
             && let (Some(model), Some(fit)) = (&top.model, &top.fit)
@@ -184,6 +187,21 @@ impl Loop<'_> {
                 model: model.clone(),
                 fit: fit.clone(),
                 why: top.explanation.clone(),
+                alone: false,
+            }));
+        }
+        if let Some(c) = &diagnosis.alone
+            && let (Some(model), Some(fit)) = (&c.model, &c.fit)
+        {
+            return Ok(Some(Pick {
+                effects: c.effects.clone(),
+                model: model.clone(),
+                fit: fit.clone(),
+                why: format!(
+                    "{} (alone, the rest as given: the cheaper explanation than refitting everything)",
+                    c.explanation
+                ),
+                alone: true,
             }));
         }
         let (Some(pair), Some(refit_model)) = (diagnosis.pairs.first(), &diagnosis.refit_model)
@@ -204,7 +222,34 @@ impl Loop<'_> {
                 pair.effects.join(" and "),
                 100.0 * pair.explained_fraction
             ),
+            alone: false,
         }))
+    }
+
+    /// The diagnosis' refit as round `number`, if it is a finding.
+    fn refit_round(
+        &self,
+        diagnosis: &Diagnosis,
+        number: usize,
+        present: &dyn ModelUnderTest,
+    ) -> Result<Option<Round>> {
+        let (Some(model), Some(fit)) = (&diagnosis.refit_model, &diagnosis.refit_fit) else {
+            return Ok(None);
+        };
+        if !diagnosis.refit_finding.significant {
+            return Ok(None);
+        }
+        let why = diagnosis.refit_finding.explanation.clone();
+        let round = self.round(
+            number,
+            Action::Refit,
+            model.clone(),
+            Vec::new(),
+            why,
+            &fit.params,
+            Some(present),
+        )?;
+        Ok(Some(round))
     }
 
     /// The picked model refitted (full iteration cap) from the start's values,
@@ -261,32 +306,25 @@ pub fn calibrate(
         )?;
         let Some(pick) = work.pick(&diagnosis)? else {
             // Nothing to add: a significant refit is the last round (the ranking was against it).
-            if diagnosis.refit_finding.significant
-                && let (Some(model), Some(fit)) = (&diagnosis.refit_model, &diagnosis.refit_fit)
-                && rounds.len() <= max_rounds
+            if rounds.len() <= max_rounds
+                && let Some(round) = work.refit_round(&diagnosis, rounds.len(), present.as_ref())?
             {
-                let why = diagnosis.refit_finding.explanation.clone();
-                let round = work.round(
-                    rounds.len(),
-                    Action::Refit,
-                    model.clone(),
-                    Vec::new(),
-                    why,
-                    &fit.params,
-                    Some(present.as_ref()),
-                )?;
                 on_round(&round);
                 rounds.push(round);
             }
             return finish(rounds, added, diagnosis, &work);
         };
-        let pick = work.polish(pick, start.as_ref())?;
+        let pick = if pick.alone {
+            pick
+        } else {
+            work.polish(pick, start.as_ref())?
+        };
         added.extend(
             pick.effects
                 .iter()
                 .map(|&e| pick.model.effect_name(e).to_string()),
         );
-        present_fit = Some((pick.model.clone(), pick.fit.clone()));
+        present_fit = (!pick.alone).then(|| (pick.model.clone(), pick.fit.clone()));
         let round = work.round(
             rounds.len(),
             Action::Add,

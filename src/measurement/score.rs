@@ -32,6 +32,10 @@ use super::warnings::Warning;
 /// The least share of the residual a change must explain to be worth having.
 pub const MIN_SHARE: f64 = 0.01;
 
+/// A candidate alone wins over refitting everything when it explains at most
+/// this much less of the residual (it moves one or two parameters, not all).
+pub const CHEAPER_BY: f64 = 0.02;
+
 /// Iteration cap of a candidate's joint refit while screening: with the
 /// active-set LM a fit that matters converges in a handful; calibrate polishes
 /// the chosen one with the full cap.
@@ -123,6 +127,9 @@ pub struct Candidate {
     pub screened: bool,
     /// The effect's main parameter: fitted value ± standard error.
     pub magnitude: Option<FittedParam>,
+    /// Whether that magnitude stands out of "no effect" (false: the effect
+    /// explains through its other parameters, a spring through its preload).
+    pub magnitude_told: bool,
     /// All parameters of the joint refit.
     pub parameters: Vec<FittedParam>,
     pub mae_force_after: f64,
@@ -137,6 +144,17 @@ pub struct Candidate {
     /// The one-step linearisation: the candidate's Jacobian columns (pairs reuse them).
     #[serde(skip)]
     columns: Option<Columns>,
+}
+
+/// What a fitted effect's main magnitude says.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Magnitude {
+    /// More than two standard errors from "no effect".
+    Clear,
+    /// Not told, but the effect explains without it (a spring's preload).
+    Untold,
+    /// Not told, and without it the effect is nothing.
+    Nothing,
 }
 
 /// A candidate's parameters and their Jacobian columns (Debug shows the shape only).
@@ -202,6 +220,9 @@ pub struct Reference<'a> {
     pub progress: Option<&'a (dyn Fn() + Sync)>,
     /// Why no change is worth having, when the reference is already at the noise.
     pub at_noise: Option<String>,
+    /// Fit a candidate's own parameters only (the others as the reference has
+    /// them): the cheapest explanation, against a refit of everything.
+    pub alone: bool,
 }
 
 /// What the one-step screening found for a candidate switched on.
@@ -224,7 +245,7 @@ impl Reference<'_> {
         self.outcome.cost_after
     }
 
-    fn problem(&self, params: Vec<ParamId>, max_iterations: usize) -> Problem<'_> {
+    pub fn problem(&self, params: Vec<ParamId>, max_iterations: usize) -> Problem<'_> {
         Problem {
             data: self.data,
             drive: self.options.drive,
@@ -336,6 +357,7 @@ impl Reference<'_> {
             identifiable: true,
             screened: false,
             magnitude: None,
+            magnitude_told: false,
             parameters: Vec::new(),
             mae_force_after: self.mae(),
             evidence: Vec::new(),
@@ -420,7 +442,15 @@ impl Reference<'_> {
             .iter()
             .flat_map(|&e| with.effect_parameters(e))
             .collect();
-        let on = with.simulate(self.data, self.options.drive)?;
+        // A sensor fault switched on reads true until fitted: the reference's prediction.
+        let reads_true = effects
+            .iter()
+            .all(|&e| with.effect_kind(e) == EffectKind::Sensor && !self.model.is_enabled(e));
+        let on = if reads_true {
+            self.outcome.prediction.clone()
+        } else {
+            with.simulate(self.data, self.options.drive)?
+        };
         let (visible, told) = self.detectable(with.as_ref(), &on, &params)?;
         if !told {
             return Ok(self.cannot_tell(with.as_ref(), effects, &params, visible));
@@ -429,31 +459,22 @@ impl Reference<'_> {
         if !full(screen.predicted.max(screen.actual)) {
             return Ok(self.screened_out(with.as_ref(), effects, &params, screen));
         }
-        let (mut fitted, mut outcome) = self.joint_fit(screen.start.as_ref(), &params)?;
+        // From the model as given: the refit without the effect may have bent the
+        // existing parameters to mimic it (a missing spring's preload read as
+        // friction and viscosity); the screening's start is the fallback.
+        let mut given_with = self.given.clone_box();
+        for &e in effects {
+            given_with.set_enabled(e, true);
+        }
+        let (mut fitted, mut outcome) = self.joint_fit(given_with.as_ref(), &params)?;
         if outcome.cost_after > 0.999 * self.cost() {
-            // The refit values may have been bent to mimic the effect: try from the model as given.
-            let mut given_with = self.given.clone_box();
-            for &e in effects {
-                given_with.set_enabled(e, true);
-            }
-            let (f2, o2) = self.joint_fit(given_with.as_ref(), &params)?;
+            let (f2, o2) = self.joint_fit(screen.start.as_ref(), &params)?;
             if o2.cost_after < outcome.cost_after {
                 (fitted, outcome) = (f2, o2);
             }
         }
-        if std::env::var_os("MRPEDAL_SCORE_TRACE").is_some() {
-            eprintln!(
-                "{}: c0 {:.1}, one-step actual {:.4} predicted {:.4}; fit {:.1} -> {:.1} in {} iterations",
-                names(with.as_ref(), effects),
-                self.cost(),
-                screen.actual,
-                screen.predicted,
-                outcome.cost_before,
-                outcome.cost_after,
-                outcome.iterations
-            );
-        }
-        let mut c = self.judged(with.as_ref(), effects, &params, fitted, outcome);
+        let content = self.magnitude_clear(fitted.as_ref(), &outcome, &params)?;
+        let mut c = self.judged(with.as_ref(), effects, &params, fitted, outcome, content);
         c.columns = Some(screen.columns);
         Ok(c)
     }
@@ -465,7 +486,11 @@ impl Reference<'_> {
         start: &dyn ModelUnderTest,
         candidate: &[ParamId],
     ) -> Result<(Box<dyn ModelUnderTest>, FitOutcome)> {
-        let mut params = start.fitted_parameters();
+        let mut params = if self.alone {
+            candidate.to_vec()
+        } else {
+            start.fitted_parameters()
+        };
         params.sort_by_key(|p| !candidate.contains(p));
         let iterations = self.options.max_iterations.min(SCREEN_ITERATIONS);
         fit::fit(start, &self.problem(params, iterations), self.progress)
@@ -494,6 +519,52 @@ impl Reference<'_> {
         c
     }
 
+    /// Whether the fitted effect is more than nothing: its main magnitude
+    /// stands out of its standard error from "no effect" (0, or a sensor
+    /// reading true), or, set there, the effect still explains significantly
+    /// (it has more than that magnitude: a spring's preload when its stiffness
+    /// is not told).
+    fn magnitude_clear(
+        &self,
+        fitted: &dyn ModelUnderTest,
+        outcome: &FitOutcome,
+        params: &[ParamId],
+    ) -> Result<Magnitude> {
+        let Some(&main) = params.first() else {
+            return Ok(Magnitude::Clear);
+        };
+        let Some(m) = outcome.params.iter().find(|p| p.param == Some(main)) else {
+            return Ok(Magnitude::Clear);
+        };
+        let info = fitted.param(main);
+        let null = match fitted.effect_kind(info.effect.unwrap_or(EffectId(usize::MAX))) {
+            EffectKind::Sensor => self.model.get(main),
+            EffectKind::Physical => 0.0,
+        };
+        if m.std_error.is_finite() && (m.value - null).abs() > 2.0 * m.std_error {
+            return Ok(Magnitude::Clear);
+        }
+        let mut without = fitted.clone_box();
+        without.set(main, null.clamp(info.lower, info.upper));
+        let p = without.simulate(self.data, self.options.drive)?;
+        let r = fit::weighted_residual(self.data, &p, 0.0, &self.weights, &fitted.channels());
+        let c_null = fit::weighted_cost(&r);
+        let dof = (outcome.residual_count as f64 - outcome.params.len() as f64).max(1.0);
+        let s2 = (2.0 * outcome.cost_after / dof).max(1e-300);
+        let tau = outcome
+            .correlation_time
+            .max(self.outcome.correlation_time)
+            .max(1.0);
+        let chi2 = 2.0 * (self.cost() - c_null) / (s2 * tau);
+        Ok(
+            if chi2 > chi2_threshold(params.len()) && c_null < (1.0 - MIN_SHARE) * self.cost() {
+                Magnitude::Untold
+            } else {
+                Magnitude::Nothing
+            },
+        )
+    }
+
     /// The full refit's statistics and the one line that says why.
     fn judged(
         &self,
@@ -502,9 +573,15 @@ impl Reference<'_> {
         params: &[ParamId],
         fitted: Box<dyn ModelUnderTest>,
         outcome: FitOutcome,
+        magnitude: Magnitude,
     ) -> Candidate {
         let q = params.len();
-        let dof = outcome.residual_count as f64 - with.fitted_parameters().len() as f64;
+        let fitted_count = if self.alone {
+            q
+        } else {
+            with.fitted_parameters().len()
+        };
+        let dof = outcome.residual_count as f64 - fitted_count as f64;
         let tau = outcome.correlation_time.max(self.outcome.correlation_time);
         let ev = Evidence::between(
             (self.cost(), self.outcome.cv_cost),
@@ -530,18 +607,28 @@ impl Reference<'_> {
         c.mae_force_after = ErrorStats::of(outcome.force_residual.iter().copied()).mae;
         c.parameters = outcome.params.clone();
         c.warnings = outcome.warnings.clone();
-        let null = |m: &FittedParam| match c.kind {
-            "sensor" => m.start,
-            _ => 0.0,
-        };
-        // A magnitude indistinguishable from "no effect" is no finding even if the cost moved.
-        let magnitude_clear = c.magnitude.as_ref().is_none_or(|m| {
-            m.std_error.is_finite() && (m.value - null(m)).abs() > 2.0 * m.std_error
+        let magnitude_clear = magnitude != Magnitude::Nothing;
+        // A magnitude outside what such a rig has stands in for something the
+        // model lacks (not one the record does not tell).
+        let told = magnitude == Magnitude::Clear;
+        c.magnitude_told = told;
+        let implausible = c.magnitude.as_ref().filter(|_| told).and_then(|m| {
+            let info = with.param(m.param?);
+            info.implausible(m.value).then(|| {
+                format!(
+                    "{} is outside the plausible {}..{} {}: it stands in for something else",
+                    m.display(),
+                    fit::significant(info.plausible.0),
+                    fit::significant(info.plausible.1),
+                    info.unit
+                )
+            })
         });
         let refusal = self
             .at_noise
             .clone()
-            .or_else(|| ev.refusal(magnitude_clear));
+            .or_else(|| ev.refusal(magnitude_clear))
+            .or(implausible);
         c.significant = refusal.is_none();
         c.explanation = self.explain(&c, &ev, refusal);
         c.model = Some(fitted);
@@ -606,13 +693,52 @@ impl Reference<'_> {
         // Ranked by the share explained on held-out blocks: between look-alikes
         // (a force gain against the pedal's hysteresis) the in-sample share
         // favours the more flexible one, the held-out share the one that predicts.
+        // A candidate whose main magnitude is not told explains through its
+        // other parameters only (an accumulator of stiffness 0 ± 2 N/m is a
+        // constant force, as a load cell's offset is): it must beat a told one
+        // by CHEAPER_BY to rank above it.
+        let claim =
+            |c: &Candidate| c.held_out_fraction - if c.magnitude_told { 0.0 } else { CHEAPER_BY };
         ranking.sort_by(|a, b| {
             b.significant
                 .cmp(&a.significant)
-                .then(b.held_out_fraction.total_cmp(&a.held_out_fraction))
+                .then(claim(b).total_cmp(&claim(a)))
                 .then(b.explained_fraction.total_cmp(&a.explained_fraction))
         });
         Ok(ranking)
+    }
+
+    /// The best candidate that, fitted alone on this reference (the model as
+    /// given), is significant and explains within [`CHEAPER_BY`] of what
+    /// refitting every present parameter explains (`refit_share`).
+    pub fn cheapest(&self, candidates: &[EffectId], refit_share: f64) -> Result<Option<Candidate>> {
+        let competes = |share: f64| share >= refit_share - CHEAPER_BY;
+        let results: Vec<Result<Candidate>> = std::thread::scope(|scope| {
+            let handles: Vec<_> = candidates
+                .iter()
+                .map(|e| scope.spawn(move || self.score(std::slice::from_ref(e), None, competes)))
+                .collect();
+            handles
+                .into_iter()
+                .map(|h| {
+                    h.join()
+                        .unwrap_or(Err(MeasurementError::Panicked("diagnosing")))
+                })
+                .collect()
+        });
+        let mut best: Option<Candidate> = None;
+        for c in results {
+            let c = c?;
+            if c.significant
+                && competes(c.explained_fraction)
+                && best
+                    .as_ref()
+                    .is_none_or(|b| c.explained_fraction > b.explained_fraction)
+            {
+                best = Some(c);
+            }
+        }
+        Ok(best)
     }
 
     /// Each significant candidate after the first scored again against the
