@@ -542,7 +542,7 @@ fn write_the_records() {
 }
 
 #[test]
-fn a_controller_on_a_noisy_current_sensor_is_not_at_the_noise() {
+fn a_controller_on_a_noisy_current_sensor_adds_no_physical_effect() {
     let tmp = tempfile::tempdir().unwrap();
     let mut p = pedal();
     p.noise.current_noise = 0.003;
