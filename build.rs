@@ -1,18 +1,22 @@
-//! Packs the FMI 2.0 Co-Simulation FMU `target/fmu/MRBrakePedal.fmu`.
+//! Packs the FMI 2.0 Co-Simulation FMUs `target/fmu/MRBrakePedal.fmu`,
+//! `MRBrakeBench.fmu` and `MRBrakeDriver.fmu`, and the SSP 1.0 archive
+//! `target/fmu/PedalOnBench.ssp` that couples them.
 //!
 //! On every build of the package (`cargo build`, `cargo test`, ...) this
 //! script runs a nested `cargo build --lib --release --no-default-features`
 //! of the same package into `target/fmu-build`, loads the cdylib it built and
-//! asks it for its model description and documentation page (exported
-//! functions `mrpedal_fmu_*`, as cargo-fmi extracts metadata from the built
-//! library), then zips the three. The XML therefore comes from the very
-//! binary it is packed with. The nested build is marked with
+//! asks it for each model's identifier, model description and documentation
+//! page and for the SSP's system structure (the exported function
+//! `mrpedal_fmu_text`, as cargo-fmi extracts metadata from the built
+//! library), then zips them. The XML therefore comes from the very binary it
+//! is packed with; the same binary serves all three FMUs under their own
+//! names, and picks the model by the GUID the master passes. The nested build is marked with
 //! `MRPEDAL_FMU_NESTED` so it does not recurse, runs without the outer
 //! build's `CARGO_*` variables except the job server's, and cargo decides
 //! itself what to rebuild: `rerun-if-changed` covers every input, so the FMU
 //! cannot be stale.
 
-use std::ffi::{CStr, c_char};
+use std::ffi::{CStr, c_char, c_int};
 use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -27,20 +31,46 @@ fn main() {
     let manifest_dir = PathBuf::from(std::env::var("CARGO_MANIFEST_DIR").expect("cargo sets it"));
     let target_dir = target_dir(&manifest_dir);
     let fmu_dir = target_dir.join("fmu");
-    let fmu = fmu_dir.join("MRBrakePedal.fmu");
-    // Tests find the archive through this.
-    println!("cargo:rustc-env=MRPEDAL_FMU={}", fmu.display());
+    // Tests find the archives through these.
+    println!(
+        "cargo:rustc-env=MRPEDAL_FMU={}",
+        fmu_dir.join("MRBrakePedal.fmu").display()
+    );
+    println!("cargo:rustc-env=MRPEDAL_FMU_DIR={}", fmu_dir.display());
     if std::env::var_os(NESTED).is_some() {
         return;
     }
 
     let library = nested_build(&manifest_dir, &target_dir.join("fmu-build"));
-    let (xml, html) = texts_from(&library);
+    let (models, ssd) = texts_from(&library);
     let binary = std::fs::read(&library).expect("the nested build's cdylib");
     std::fs::create_dir_all(&fmu_dir).expect("target/fmu");
-    let partial = fmu_dir.join(format!("MRBrakePedal.fmu.{}.part", std::process::id()));
-    pack(&partial, &xml, &binary, &html);
-    std::fs::rename(&partial, &fmu).expect("move the archive into place");
+    let mut fmus = Vec::new();
+    for model in &models {
+        let archive = fmu_archive(model, &binary);
+        write_into_place(&fmu_dir, &format!("{}.fmu", model.identifier), &archive);
+        fmus.push((format!("resources/{}.fmu", model.identifier), archive));
+    }
+    let mut entries: Vec<(&str, &[u8], u32)> = vec![("SystemStructure.ssd", ssd.as_bytes(), 0o644)];
+    entries.extend(
+        fmus.iter()
+            .map(|(name, bytes)| (name.as_str(), bytes.as_slice(), 0o644)),
+    );
+    write_into_place(&fmu_dir, "PedalOnBench.ssp", &zip_of(&entries));
+}
+
+/// One model's texts, as the library reports them.
+struct ModelTexts {
+    identifier: String,
+    xml: String,
+    html: String,
+}
+
+/// Writes `bytes` as `dir/name` through a temporary file, so a reader never sees half an archive.
+fn write_into_place(dir: &Path, name: &str, bytes: &[u8]) {
+    let partial = dir.join(format!("{name}.{}.part", std::process::id()));
+    std::fs::write(&partial, bytes).expect("write the archive");
+    std::fs::rename(&partial, dir.join(name)).expect("move the archive into place");
 }
 
 /// The target directory of the outer build: `OUT_DIR` is `<target>/<profile>/build/<pkg>/out`.
@@ -104,14 +134,8 @@ fn nested_build(manifest_dir: &Path, target: &Path) -> PathBuf {
     library
 }
 
-fn pack(path: &Path, xml: &str, binary: &[u8], html: &str) {
-    use zip::write::SimpleFileOptions;
-    let file = std::fs::File::create(path).expect("create the archive");
-    let mut zip = zip::ZipWriter::new(file);
-    let options = SimpleFileOptions::default()
-        .compression_method(zip::CompressionMethod::Deflated)
-        .last_modified_time(zip::DateTime::default())
-        .unix_permissions(0o644);
+/// The FMU of one model: its XML, the shared binary under its identifier, its documentation.
+fn fmu_archive(model: &ModelTexts, binary: &[u8]) -> Vec<u8> {
     let platform = match (std::env::consts::OS, std::env::consts::ARCH) {
         ("linux", "x86") => "linux32",
         ("windows", "x86_64") => "win64",
@@ -119,37 +143,54 @@ fn pack(path: &Path, xml: &str, binary: &[u8], html: &str) {
         _ => "linux64",
     };
     let library = format!(
-        "binaries/{platform}/MRBrakePedal{}",
+        "binaries/{platform}/{}{}",
+        model.identifier,
         std::env::consts::DLL_SUFFIX
     );
-    let entries: [(&str, &[u8], u32); 3] = [
-        ("modelDescription.xml", xml.as_bytes(), 0o644),
+    zip_of(&[
+        ("modelDescription.xml", model.xml.as_bytes(), 0o644),
         (&library, binary, 0o755),
-        ("documentation/index.html", html.as_bytes(), 0o644),
-    ];
-    for (name, bytes, mode) in entries {
+        ("documentation/index.html", model.html.as_bytes(), 0o644),
+    ])
+}
+
+/// A deflated zip archive of `(name, bytes, mode)` entries, with fixed times (reproducible).
+fn zip_of(entries: &[(&str, &[u8], u32)]) -> Vec<u8> {
+    use zip::write::SimpleFileOptions;
+    let mut zip = zip::ZipWriter::new(std::io::Cursor::new(Vec::new()));
+    let options = SimpleFileOptions::default()
+        .compression_method(zip::CompressionMethod::Deflated)
+        .last_modified_time(zip::DateTime::default());
+    for &(name, bytes, mode) in entries {
         zip.start_file(name, options.unix_permissions(mode))
             .expect("zip entry");
         zip.write_all(bytes).expect("zip write");
     }
-    zip.finish().expect("finish the archive");
+    zip.finish().expect("finish the archive").into_inner()
 }
 
-/// The model description and the documentation page the library reports.
-fn texts_from(library: &Path) -> (String, String) {
-    type Text = unsafe extern "C" fn() -> *const c_char;
+/// Every model's texts and the SSP's system structure, as the library reports them.
+fn texts_from(library: &Path) -> (Vec<ModelTexts>, String) {
+    type Text = unsafe extern "C" fn(c_int, c_int) -> *const c_char;
     // SAFETY: the library this package just built; its initialisers are
-    // Rust statics, and the two functions return NUL-terminated strings
-    // owned by the library, copied before it is unloaded.
+    // Rust statics, and the function returns NUL-terminated strings owned by
+    // the library (or NULL past the last model), copied before it is unloaded.
     unsafe {
         let lib = libloading::Library::new(library).expect("load the nested build's cdylib");
-        let text = |symbol: &[u8]| -> String {
-            let f: libloading::Symbol<Text> = lib.get(symbol).expect("an mrpedal_fmu_* export");
-            CStr::from_ptr(f()).to_str().expect("UTF-8").to_owned()
+        let f: libloading::Symbol<Text> = lib.get(b"mrpedal_fmu_text").expect("mrpedal_fmu_text");
+        let text = |k: c_int, what: c_int| -> Option<String> {
+            let p = f(k, what);
+            (!p.is_null()).then(|| CStr::from_ptr(p).to_str().expect("UTF-8").to_owned())
         };
-        (
-            text(b"mrpedal_fmu_model_description"),
-            text(b"mrpedal_fmu_documentation"),
-        )
+        let mut models = Vec::new();
+        while let Some(identifier) = text(models.len() as c_int, 0) {
+            let k = models.len() as c_int;
+            models.push(ModelTexts {
+                identifier,
+                xml: text(k, 1).expect("a model description"),
+                html: text(k, 2).expect("a documentation page"),
+            });
+        }
+        (models, text(-1, 0).expect("the system structure"))
     }
 }

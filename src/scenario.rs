@@ -8,7 +8,7 @@
 use rand_chacha::ChaCha8Rng;
 use rand_chacha::rand_core::SeedableRng;
 use rand_distr::{Distribution, StandardNormal};
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 /// Time over which a move reaches its plateau velocity, s.
 pub const RAMP_TIME: f64 = 0.040;
@@ -22,7 +22,7 @@ pub enum Phase {
     Releasing,
 }
 
-#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 struct Segment {
     start_time: f64,
     duration: f64,
@@ -74,7 +74,7 @@ impl Segment {
     }
 }
 
-#[derive(Clone, Debug, PartialEq, Serialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Scenario {
     pub name: String,
     pub description: String,
@@ -286,6 +286,13 @@ pub fn by_name(name: &str, seed: u64) -> Option<Scenario> {
             .build(),
         _ => return None,
     })
+}
+
+/// The scenario numbered `code` (1 = the first of [`CATALOGUE`], ...), for
+/// callers that pass only integers (FMI masters); `seed` as in [`by_name`].
+pub fn by_code(code: i32, seed: u64) -> Option<Scenario> {
+    let index = usize::try_from(code).ok()?.checked_sub(1)?;
+    by_name(CATALOGUE.get(index)?.0, seed)
 }
 
 /// All scenario names, for error messages.

@@ -111,6 +111,31 @@ pub enum VehicleKind {
     QuarterCar(QuarterCar),
 }
 
+impl VehicleKind {
+    /// The vehicles by number with their defaults, for callers that pass
+    /// only integers (FMI masters): `(code, name, description)`.
+    pub const CODES: [(i32, &'static str, &'static str); 2] = [
+        (
+            1,
+            "bench",
+            "flywheel test bench of Table 1 (12.77 kg m2 on a 0.24 m rolling radius)",
+        ),
+        (
+            2,
+            "quarter-car",
+            "quarter-car: one front wheel of the 1150 kg car with load transfer and a Burckhardt tire",
+        ),
+    ];
+
+    pub fn from_code(code: i32) -> Option<Self> {
+        match code {
+            1 => Some(VehicleKind::Bench(FlywheelBench::default())),
+            2 => Some(VehicleKind::QuarterCar(QuarterCar::default())),
+            _ => None,
+        }
+    }
+}
+
 /// The braking side in motion.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Vehicle {
@@ -122,6 +147,8 @@ pub struct Vehicle {
     pub speed: f64,
     /// Wheel angular speed, rad/s.
     pub wheel_speed: f64,
+    /// Distance travelled since the start, m.
+    pub distance: f64,
     deceleration: f64,
 }
 
@@ -143,12 +170,14 @@ impl Vehicle {
             brake_torque: 0.0,
             speed: initial_speed,
             wheel_speed: initial_speed / radius,
+            distance: 0.0,
             deceleration: 0.0,
         }
     }
 
     /// Advances by `dt` with the brake demand held at `demand` (0–1).
     pub fn advance(&mut self, demand: f64, dt: f64) {
+        let speed_before = self.speed;
         let command = self.brake.max_torque * demand.clamp(0.0, 1.0);
         self.brake_torque = command + (self.brake_torque - command) * (-dt / self.brake.lag).exp();
         match self.kind {
@@ -162,13 +191,16 @@ impl Vehicle {
                 self.speed = self.wheel_speed * bench.rolling_radius;
             }
             VehicleKind::QuarterCar(car) => {
-                let n = (dt / WHEEL_SUBSTEP).ceil().max(1.0);
+                // A step a master rounded (libcosim's integer nanoseconds) keeps its substep count.
+                let n = (dt / WHEEL_SUBSTEP - 1e-9).ceil().max(1.0);
                 let h = dt / n;
                 for _ in 0..n as usize {
                     self.quarter_car_substep(&car, h);
                 }
             }
         }
+        // Trapezoidal: the speed falls nearly linearly within a step.
+        self.distance += 0.5 * (speed_before + self.speed) * dt;
     }
 
     fn quarter_car_substep(&mut self, car: &QuarterCar, h: f64) {

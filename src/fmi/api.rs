@@ -22,12 +22,13 @@ use std::panic::{AssertUnwindSafe, catch_unwind};
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::{Once, RwLock};
 
-use super::instance::{self, Answer, Category, Instance, Logger, Refusal, Snapshot};
+use super::component::Component;
+use super::host::{Answer, Category, Host, Logger, Machine, Refusal};
 use super::states::Function;
 use super::types::*;
 
 /// An instance owned by the registry (created by `Box::into_raw`).
-struct Owned(*mut Instance);
+struct Owned(*mut dyn Component);
 // SAFETY: FMI forbids using one instance from two threads at once; the
 // registry only hands the pointer to the thread that calls with its handle.
 unsafe impl Send for Owned {}
@@ -41,7 +42,7 @@ pub(crate) fn new_handle() -> usize {
     NEXT.fetch_add(1, Ordering::Relaxed) << 4
 }
 
-fn live(c: fmi2Component) -> Option<*mut Instance> {
+fn live(c: fmi2Component) -> Option<*mut dyn Component> {
     LIVE.read()
         .unwrap_or_else(|e| e.into_inner())
         .get(&(c as usize))
@@ -86,7 +87,7 @@ fn panic_text(payload: &(dyn std::any::Any + Send)) -> String {
 fn with_instance(
     c: fmi2Component,
     function: Function,
-    f: impl FnOnce(&mut Instance) -> Answer,
+    f: impl FnOnce(&mut dyn Component) -> Answer,
 ) -> fmi2Status {
     let Some(p) = live(c) else {
         return fmi2Error;
@@ -96,10 +97,11 @@ fn with_instance(
         // SAFETY: `c` is a live instance created by fmi2Instantiate; FMI
         // forbids using one instance from two threads at once.
         let inst = unsafe { &mut *p };
-        if inst.logs_calls() {
-            inst.log(fmi2OK, Category::Calls, function.name());
+        let host = inst.host();
+        if host.logs_calls() {
+            host.log(fmi2OK, Category::Calls, function.name());
         }
-        match function.refusal(inst.machine) {
+        match function.refusal(host.machine) {
             Some(message) => Err(Refusal(message)),
             None => f(inst),
         }
@@ -117,8 +119,9 @@ fn with_instance(
         ),
     };
     let _ = catch_unwind(AssertUnwindSafe(|| {
-        inst.machine = instance::Machine::Error;
-        inst.log(fmi2Error, Category::Error, &outcome);
+        let host = inst.host();
+        host.machine = Machine::Error;
+        host.log(fmi2Error, Category::Error, &outcome);
     }));
     fmi2Error
 }
@@ -161,23 +164,39 @@ unsafe fn c_str<'a>(p: *const c_char) -> Option<&'a CStr> {
 
 // ---------------------------------------------------------------- packaging
 
-/// `modelDescription.xml` of this binary, for `build.rs`, which packs the
-/// FMU from the freshly built library so the archive cannot disagree with it.
+/// What `build.rs` packs, asked of the freshly built library so the
+/// archives cannot disagree with it: for model `k` (0, 1, ... until NULL)
+/// `what` = 0 its modelIdentifier, 1 its `modelDescription.xml`, 2 its
+/// `documentation/index.html`; `k` = -1 with `what` = 0 the SSP's
+/// `SystemStructure.ssd`. Strings owned by the library.
 #[unsafe(no_mangle)]
-pub extern "C" fn mrpedal_fmu_model_description() -> *const c_char {
-    static XML: std::sync::LazyLock<std::ffi::CString> = std::sync::LazyLock::new(|| {
-        std::ffi::CString::new(super::model_description_xml()).unwrap_or_default()
+pub extern "C" fn mrpedal_fmu_text(
+    k: std::os::raw::c_int,
+    what: std::os::raw::c_int,
+) -> *const c_char {
+    static TEXTS: std::sync::LazyLock<Vec<[std::ffi::CString; 3]>> =
+        std::sync::LazyLock::new(|| {
+            let text = |s: String| std::ffi::CString::new(s).unwrap_or_default();
+            super::MODELS
+                .iter()
+                .map(|m| {
+                    [
+                        text(m.identifier.into()),
+                        text((m.model_description)().into()),
+                        text((m.documentation)()),
+                    ]
+                })
+                .collect()
+        });
+    static SSD: std::sync::LazyLock<std::ffi::CString> = std::sync::LazyLock::new(|| {
+        std::ffi::CString::new(super::ssp::system_structure()).unwrap_or_default()
     });
-    XML.as_ptr()
-}
-
-/// `documentation/index.html` of this binary, for `build.rs`.
-#[unsafe(no_mangle)]
-pub extern "C" fn mrpedal_fmu_documentation() -> *const c_char {
-    static HTML: std::sync::LazyLock<std::ffi::CString> = std::sync::LazyLock::new(|| {
-        std::ffi::CString::new(super::documentation_html()).unwrap_or_default()
-    });
-    HTML.as_ptr()
+    let found = match (usize::try_from(k), usize::try_from(what)) {
+        (Ok(k), Ok(what)) => TEXTS.get(k).and_then(|texts| texts.get(what)),
+        _ if k == -1 && what == 0 => Some(&*SSD),
+        _ => None,
+    };
+    found.map_or(std::ptr::null(), |text| text.as_ptr())
 }
 
 // ---------------------------------------------------------------- common
@@ -200,6 +219,7 @@ pub unsafe extern "C" fn fmi2SetDebugLogging(
     categories: *const fmi2String,
 ) -> fmi2Status {
     with_instance(c, Function::fmi2SetDebugLogging, |inst| {
+        let inst = inst.host();
         let list = unsafe { slice(categories, nCategories) }
             .ok_or_else(|| null("fmi2SetDebugLogging", "categories"))?;
         let mut names = Vec::with_capacity(list.len());
@@ -235,37 +255,40 @@ pub unsafe extern "C" fn fmi2Instantiate(
             environment: callbacks.componentEnvironment,
         };
         let resources = unsafe { c_str(fmuResourceLocation) }.and_then(|s| s.to_str().ok());
-        let mut inst = Instance::new(
-            name.unwrap_or(c""),
-            logger,
-            loggingOn != fmi2False,
-            resources,
-        );
+        let mut host = Host::new(name.unwrap_or(c""), logger, loggingOn != fmi2False);
+        let guid = unsafe { c_str(fmuGUID) };
+        let model = guid.and_then(|g| super::model_by_guid(g.to_bytes()));
         let refusal = if name.is_none() {
             Some("fmi2Instantiate: instanceName is NULL".to_string())
         } else if fmuType != fmi2CoSimulation {
             Some(format!(
-                "fmi2Instantiate: fmuType = {fmuType}: MRBrakePedal is a Co-Simulation FMU only (fmi2CoSimulation = 1)"
+                "fmi2Instantiate: fmuType = {fmuType}: {} is a Co-Simulation FMU only (fmi2CoSimulation = 1)",
+                model.map_or("this FMU", |m| m.identifier)
             ))
         } else {
-            match unsafe { c_str(fmuGUID) } {
-                None => Some("fmi2Instantiate: fmuGUID is NULL".to_string()),
-                Some(g) if g.to_bytes() != super::guid().as_bytes() => Some(format!(
+            match (guid, model) {
+                (None, _) => Some("fmi2Instantiate: fmuGUID is NULL".to_string()),
+                (Some(g), None) => Some(format!(
                     "fmi2Instantiate: wrong GUID {:?}; this binary is {}",
                     g.to_string_lossy(),
-                    super::guid()
+                    super::MODELS
+                        .iter()
+                        .map(|m| format!("{} {}", m.identifier, (m.guid)()))
+                        .collect::<Vec<_>>()
+                        .join(", ")
                 )),
-                Some(_) => None,
+                (Some(_), Some(_)) => None,
             }
         };
-        if let Some(message) = refusal {
-            inst.log(fmi2Error, Category::Error, &message);
+        let Some(model) = model.filter(|_| refusal.is_none()) else {
+            host.log(fmi2Error, Category::Error, refusal.as_deref().unwrap_or(""));
             return std::ptr::null_mut();
-        }
+        };
+        let inst = (model.instantiate)(host, resources);
         let handle = new_handle();
         LIVE.write()
             .unwrap_or_else(|e| e.into_inner())
-            .insert(handle, Owned(Box::into_raw(Box::new(inst))));
+            .insert(handle, Owned(Box::into_raw(inst)));
         handle as fmi2Component
     }));
     result.unwrap_or(std::ptr::null_mut())
@@ -465,42 +488,28 @@ pub unsafe extern "C" fn fmi2SetString(
 
 // ---------------------------------------------------------------- FMU state
 
-/// The snapshot behind an FMU state handle of this instance.
-fn owned_state<'a>(
-    inst: &'a mut Instance,
-    function: &str,
-    state: fmi2FMUstate,
-) -> Result<&'a mut Snapshot, Refusal> {
+/// The handle of an FMU state the master passes (NULL refused).
+fn handle_of(function: &str, state: fmi2FMUstate) -> Result<usize, Refusal> {
     if state.is_null() {
         return Err(null(function, "FMUstate"));
     }
-    inst.states.get_mut(&(state as usize)).ok_or_else(|| {
-        Refusal(format!(
-            "{function}: FMUstate {state:p} was not created by this instance (or was freed)"
-        ))
-    })
+    Ok(state as usize)
 }
 
-/// Stores `snapshot` under the master's `*state`: a new handle if it is NULL,
-/// else the existing state of this instance is overwritten.
+/// Stores the state `save` makes under the master's `*state`: a new handle
+/// if it is NULL, else over the existing state of this instance.
 fn store_state(
-    inst: &mut Instance,
     function: &str,
     state: *mut fmi2FMUstate,
-    snapshot: Snapshot,
+    save: impl FnOnce(Option<usize>) -> Result<usize, Refusal>,
 ) -> Answer {
     if state.is_null() || !state.is_aligned() {
         return Err(null(function, "FMUstate"));
     }
     // SAFETY: checked non-null and aligned: the master's fmi2FMUstate variable.
     let existing = unsafe { *state };
-    if existing.is_null() {
-        let handle = new_handle();
-        inst.states.insert(handle, snapshot);
-        unsafe { *state = handle as fmi2FMUstate };
-    } else {
-        *owned_state(inst, function, existing)? = snapshot;
-    }
+    let handle = save((!existing.is_null()).then_some(existing as usize))?;
+    unsafe { *state = handle as fmi2FMUstate };
     Ok(fmi2OK)
 }
 
@@ -510,17 +519,16 @@ pub unsafe extern "C" fn fmi2GetFMUstate(
     FMUstate: *mut fmi2FMUstate,
 ) -> fmi2Status {
     with_instance(c, Function::fmi2GetFMUstate, |inst| {
-        let snapshot = inst.snapshot();
-        store_state(inst, "fmi2GetFMUstate", FMUstate, snapshot)
+        store_state("fmi2GetFMUstate", FMUstate, |into| {
+            inst.save_state("fmi2GetFMUstate", into)
+        })
     })
 }
 
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2SetFMUstate(c: fmi2Component, FMUstate: fmi2FMUstate) -> fmi2Status {
     with_instance(c, Function::fmi2SetFMUstate, |inst| {
-        let snapshot = owned_state(inst, "fmi2SetFMUstate", FMUstate)?.clone();
-        inst.restore(&snapshot);
-        Ok(fmi2OK)
+        inst.restore_state("fmi2SetFMUstate", handle_of("fmi2SetFMUstate", FMUstate)?)
     })
 }
 
@@ -541,8 +549,7 @@ pub unsafe extern "C" fn fmi2FreeFMUstate(
         if state.is_null() {
             return Ok(fmi2OK);
         }
-        owned_state(inst, "fmi2FreeFMUstate", state)?;
-        inst.states.remove(&(state as usize));
+        inst.free_state("fmi2FreeFMUstate", state as usize)?;
         unsafe { *FMUstate = std::ptr::null_mut() };
         Ok(fmi2OK)
     })
@@ -555,9 +562,10 @@ pub unsafe extern "C" fn fmi2SerializedFMUstateSize(
     size: *mut usize,
 ) -> fmi2Status {
     with_instance(c, Function::fmi2SerializedFMUstateSize, |inst| {
-        let bytes = instance::serialize(owned_state(inst, "fmi2SerializedFMUstateSize", FMUstate)?);
+        let function = "fmi2SerializedFMUstateSize";
+        let bytes = inst.serialized_state(function, handle_of(function, FMUstate)?)?;
         if size.is_null() || !size.is_aligned() {
-            return Err(null("fmi2SerializedFMUstateSize", "size"));
+            return Err(null(function, "size"));
         }
         // SAFETY: `size` checked non-null and aligned.
         unsafe { *size = bytes.len() };
@@ -573,7 +581,8 @@ pub unsafe extern "C" fn fmi2SerializeFMUstate(
     size: usize,
 ) -> fmi2Status {
     with_instance(c, Function::fmi2SerializeFMUstate, |inst| {
-        let bytes = instance::serialize(owned_state(inst, "fmi2SerializeFMUstate", FMUstate)?);
+        let function = "fmi2SerializeFMUstate";
+        let bytes = inst.serialized_state(function, handle_of(function, FMUstate)?)?;
         if size < bytes.len() {
             return Err(Refusal(format!(
                 "fmi2SerializeFMUstate: buffer of {size} bytes, the state needs {} (see fmi2SerializedFMUstateSize)",
@@ -581,7 +590,7 @@ pub unsafe extern "C" fn fmi2SerializeFMUstate(
             )));
         }
         let out = unsafe { slice_mut(serializedState as *mut u8, bytes.len()) }
-            .ok_or_else(|| null("fmi2SerializeFMUstate", "serializedState"))?;
+            .ok_or_else(|| null(function, "serializedState"))?;
         out.copy_from_slice(&bytes);
         Ok(fmi2OK)
     })
@@ -595,11 +604,12 @@ pub unsafe extern "C" fn fmi2DeSerializeFMUstate(
     FMUstate: *mut fmi2FMUstate,
 ) -> fmi2Status {
     with_instance(c, Function::fmi2DeSerializeFMUstate, |inst| {
+        let function = "fmi2DeSerializeFMUstate";
         let bytes = unsafe { slice(serializedState as *const u8, size) }
-            .ok_or_else(|| null("fmi2DeSerializeFMUstate", "serializedState"))?;
-        let snapshot = instance::deserialize(bytes)
-            .map_err(|e| Refusal(format!("fmi2DeSerializeFMUstate: {e}")))?;
-        store_state(inst, "fmi2DeSerializeFMUstate", FMUstate, snapshot)
+            .ok_or_else(|| null(function, "serializedState"))?;
+        store_state(function, FMUstate, |into| {
+            inst.deserialize_state(function, bytes, into)
+        })
     })
 }
 
@@ -672,7 +682,7 @@ pub unsafe extern "C" fn fmi2CancelStep(c: fmi2Component) -> fmi2Status {
 }
 
 fn status_query<T>(
-    inst: &mut Instance,
+    inst: &mut dyn Component,
     function: &str,
     value: *mut T,
     kind: fmi2StatusKind,
@@ -688,7 +698,7 @@ fn status_query<T>(
             Ok(fmi2OK)
         }
         None => {
-            inst.log(
+            inst.host().log(
                 fmi2Discard,
                 Category::Discard,
                 &format!("{function}: status kind {kind} is not available from this FMU"),

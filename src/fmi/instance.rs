@@ -1,42 +1,22 @@
-//! One FMU instance: the argument checks around one [`PedalSystem`] and the
-//! FMI semantics of each call (which variables may be set when, what a
-//! state holds). Which call is allowed in which state is `states.rs`'s
-//! table, checked before a call gets here. Safe Rust; the C boundary is
-//! `api.rs`.
+//! The pedal's model behind `MRBrakePedal`: the argument checks around one
+//! [`PedalSystem`] and the FMI semantics of each call (which variables may
+//! be set when, what a state holds), as an [`FmuModel`]. Which call is
+//! allowed in which state is `states.rs`'s table, checked before a call gets
+//! here; the instance around the model is `component.rs`'s. Safe Rust; the C
+//! boundary is `api.rs`.
 
-use std::collections::BTreeMap;
 use std::ffi::{CStr, CString};
 use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 
-use super::guid;
-pub use super::states::Machine;
+use super::component::{self, FmuModel};
+use super::host::refuse;
+pub use super::host::{Answer, Category, Host, Logger, Machine, Refusal};
 use super::types::*;
 use super::variables::{Causality, Var, Variability, output_out_of_range, table};
-use super::xml::{LOG_CATEGORIES, fnv1a64};
 use crate::params::{SystemParams, load_parameter_file, shown};
 use crate::system::{MAX_TIME, Outputs, PedalSystem};
-
-/// Log category indices (positions in `LOG_CATEGORIES`).
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Category {
-    Warning = 0,
-    Discard = 1,
-    Error = 2,
-    Fatal = 3,
-    Calls = 4,
-}
-
-/// A refused call: fmi2Error with this message.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Refusal(pub String);
-
-pub type Answer = Result<fmi2Status, Refusal>;
-
-fn refuse<T>(message: impl Into<String>) -> Result<T, Refusal> {
-    Err(Refusal(message.into()))
-}
 
 /// Everything an FMU state holds: the whole instance but its logger and name.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -51,18 +31,9 @@ pub struct Snapshot {
     pub parameter_file: String,
 }
 
-pub struct Logger {
-    pub callback: fmi2CallbackLogger,
-    pub environment: fmi2ComponentEnvironment,
-}
-
-pub struct Instance {
-    pub name: CString,
-    logger: Logger,
-    logging_on: bool,
-    categories: [bool; LOG_CATEGORIES.len()],
+/// The pedal's side of an instance: parameters, input and the system.
+pub struct Pedal {
     resource_dir: Option<PathBuf>,
-    pub(crate) machine: Machine,
     params: SystemParams,
     input: f64,
     /// The last input was outside the stroke (its warning is logged).
@@ -74,10 +45,6 @@ pub struct Instance {
     dirty: bool,
     parameter_file: CString,
     outputs: Option<Outputs>,
-    /// The FMU states this instance handed out and has not freed, by handle.
-    pub(crate) states: BTreeMap<usize, Snapshot>,
-    /// Messages logged so far (counted for the tests of "every refusal is logged").
-    pub logged: u64,
 }
 
 /// `file:` URI of the resources folder to a path.
@@ -103,22 +70,11 @@ pub fn resource_path(uri: &str) -> Option<PathBuf> {
     Some(PathBuf::from(String::from_utf8(out).ok()?))
 }
 
-impl Instance {
-    pub fn new(
-        name: &CStr,
-        logger: Logger,
-        logging_on: bool,
-        resource_location: Option<&str>,
-    ) -> Self {
+impl Pedal {
+    pub fn new(resource_location: Option<&str>) -> Self {
         let params = SystemParams::default();
         Self {
-            name: name.to_owned(),
-            logger,
-            logging_on,
-            // Logging on at instantiation: every category but the call trace.
-            categories: std::array::from_fn(|k| k != Category::Calls as usize),
             resource_dir: resource_location.and_then(resource_path),
-            machine: Machine::Instantiated,
             params,
             input: 0.0,
             input_clamped: false,
@@ -128,97 +84,7 @@ impl Instance {
             dirty: false,
             parameter_file: CString::default(),
             outputs: None,
-            states: BTreeMap::new(),
-            logged: 0,
         }
-    }
-
-    /// Sends a message to the master's logger. Errors and fatal errors always
-    /// go out (fmi2Error means "look at the log"); warnings, discards and the
-    /// call trace only while logging is on and their category is enabled.
-    pub fn log(&mut self, status: fmi2Status, category: Category, message: &str) {
-        let always = matches!(category, Category::Error | Category::Fatal);
-        if !(always || self.logging_on && self.categories[category as usize]) {
-            return;
-        }
-        self.logged += 1;
-        let Some(callback) = self.logger.callback else {
-            return;
-        };
-        let text = CString::new(message.replace('\0', " ")).unwrap_or_default();
-        let category = CString::new(LOG_CATEGORIES[category as usize].0).unwrap_or_default();
-        // SAFETY: the master's logger, called as the standard says, with a
-        // fixed "%s" format so the text is never interpreted.
-        unsafe {
-            callback(
-                self.logger.environment,
-                self.name.as_ptr(),
-                status,
-                category.as_ptr(),
-                c"%s".as_ptr(),
-                text.as_ptr(),
-            );
-        }
-    }
-
-    pub fn logs_calls(&self) -> bool {
-        self.logging_on && self.categories[Category::Calls as usize]
-    }
-
-    pub fn set_debug_logging(&mut self, on: bool, categories: &[&str]) -> Answer {
-        let mut enabled = [categories.is_empty(); LOG_CATEGORIES.len()];
-        for name in categories {
-            match LOG_CATEGORIES.iter().position(|(c, _)| c == name) {
-                Some(k) => enabled[k] = true,
-                None => {
-                    return refuse(format!(
-                        "fmi2SetDebugLogging: unknown log category `{name}`; the categories are {}",
-                        LOG_CATEGORIES.map(|(c, _)| c).join(", ")
-                    ));
-                }
-            }
-        }
-        self.logging_on = on;
-        self.categories = enabled;
-        Ok(fmi2OK)
-    }
-
-    pub fn setup_experiment(
-        &mut self,
-        tolerance: Option<f64>,
-        start_time: f64,
-        stop_time: Option<f64>,
-    ) -> Answer {
-        let representable = |t: f64| t.is_finite() && t.abs() <= MAX_TIME;
-        if !representable(start_time) {
-            return refuse(format!(
-                "fmi2SetupExperiment: startTime = {} s is outside the ±{} s the model represents",
-                shown(start_time),
-                shown(MAX_TIME)
-            ));
-        }
-        if let Some(tol) = tolerance
-            && !(tol.is_finite() && tol > 0.0)
-        {
-            return refuse(format!(
-                "fmi2SetupExperiment: tolerance = {} must be finite and > 0",
-                shown(tol)
-            ));
-        }
-        if let Some(stop) = stop_time
-            && !(representable(stop) && stop >= start_time)
-        {
-            return refuse(format!(
-                "fmi2SetupExperiment: stopTime = {} s must be >= startTime = {} s and within ±{} s",
-                shown(stop),
-                shown(start_time),
-                shown(MAX_TIME)
-            ));
-        }
-        self.start_time = start_time;
-        self.stop_time = stop_time;
-        self.dirty = true;
-        Ok(fmi2OK)
     }
 
     /// Rebuilds the system from the parameters before the run if they changed.
@@ -235,39 +101,6 @@ impl Instance {
         self.outputs = None;
         self.dirty = false;
         Ok(())
-    }
-
-    pub fn enter_initialization_mode(&mut self) -> Answer {
-        self.dirty = true;
-        self.machine = Machine::InitializationMode;
-        Ok(fmi2OK)
-    }
-
-    pub fn exit_initialization_mode(&mut self) -> Answer {
-        self.build()
-            .map_err(|Refusal(m)| Refusal(format!("fmi2ExitInitializationMode: {m}")))?;
-        self.machine = Machine::StepComplete;
-        Ok(fmi2OK)
-    }
-
-    pub fn terminate(&mut self) -> Answer {
-        self.machine = Machine::Terminated;
-        Ok(fmi2OK)
-    }
-
-    /// Back to the state after instantiation: default parameters, time 0.
-    pub fn reset(&mut self) -> Answer {
-        let params = SystemParams::default();
-        self.params = params;
-        self.input = 0.0;
-        self.start_time = 0.0;
-        self.stop_time = None;
-        self.system = PedalSystem::new(params, 0.0).expect("default parameters are valid");
-        self.dirty = false;
-        self.parameter_file = CString::default();
-        self.outputs = None;
-        self.machine = Machine::Instantiated;
-        Ok(fmi2OK)
     }
 
     fn info(function: &str, vr: fmi2ValueReference) -> Result<&'static Var, Refusal> {
@@ -288,14 +121,14 @@ impl Instance {
     }
 
     /// The outputs at the present instant (settled, cached until the next change).
-    fn current_outputs(&mut self) -> Result<Outputs, Refusal> {
+    fn current_outputs(&mut self, machine: Machine) -> Result<Outputs, Refusal> {
         if let Some(o) = self.outputs {
             return Ok(o);
         }
-        if self.machine == Machine::InitializationMode {
+        if machine == Machine::InitializationMode {
             self.build()?;
         }
-        let o = if self.machine == Machine::Error {
+        let o = if machine == Machine::Error {
             self.system.peek_outputs()
         } else {
             self.system.outputs()
@@ -316,66 +149,26 @@ impl Instance {
     }
 
     /// The outputs if any of `vrs` is an output (computed once per call).
-    fn outputs_for(&mut self, vrs: &[fmi2ValueReference]) -> Result<Outputs, Refusal> {
+    fn outputs_for(
+        &mut self,
+        machine: Machine,
+        vrs: &[fmi2ValueReference],
+    ) -> Result<Outputs, Refusal> {
         let any_output = vrs.iter().any(|&vr| {
             table()
                 .get(vr as usize)
                 .is_some_and(|v| v.causality() == Causality::Output)
         });
         if any_output {
-            self.current_outputs()
+            self.current_outputs(machine)
         } else {
             Ok(Outputs::default())
         }
     }
 
-    pub fn get_real(&mut self, vrs: &[fmi2ValueReference], values: &mut [f64]) -> Answer {
-        let o = self.outputs_for(vrs)?;
-        for (&vr, value) in vrs.iter().zip(values.iter_mut()) {
-            let var = Self::info("fmi2GetReal", vr)?;
-            *value = var
-                .get_real(&self.params, &o, self.input)
-                .ok_or_else(|| Self::wrong_type("fmi2GetReal", vr, var))?;
-        }
-        Ok(fmi2OK)
-    }
-
-    pub fn get_integer(&mut self, vrs: &[fmi2ValueReference], values: &mut [i32]) -> Answer {
-        for (&vr, value) in vrs.iter().zip(values.iter_mut()) {
-            let var = Self::info("fmi2GetInteger", vr)?;
-            *value = var
-                .get_integer(&self.params)
-                .ok_or_else(|| Self::wrong_type("fmi2GetInteger", vr, var))?;
-        }
-        Ok(fmi2OK)
-    }
-
-    pub fn get_boolean(&mut self, vrs: &[fmi2ValueReference], values: &mut [bool]) -> Answer {
-        let o = self.outputs_for(vrs)?;
-        for (&vr, value) in vrs.iter().zip(values.iter_mut()) {
-            let var = Self::info("fmi2GetBoolean", vr)?;
-            *value = var
-                .get_boolean(&self.params, &o)
-                .ok_or_else(|| Self::wrong_type("fmi2GetBoolean", vr, var))?;
-        }
-        Ok(fmi2OK)
-    }
-
-    /// The string values (pointers stay valid until the next call that changes them).
-    pub fn get_string(&mut self, vrs: &[fmi2ValueReference], values: &mut [fmi2String]) -> Answer {
-        for (&vr, value) in vrs.iter().zip(values.iter_mut()) {
-            let var = Self::info("fmi2GetString", vr)?;
-            match var {
-                Var::ParameterFile => *value = self.parameter_file.as_ptr(),
-                _ => return Err(Self::wrong_type("fmi2GetString", vr, var)),
-            }
-        }
-        Ok(fmi2OK)
-    }
-
     /// May `var` be set now? The input always (before terminate); fixed
     /// parameters before the end of initialization; tunable ones also between steps.
-    fn check_settable(&self, function: &str, var: &Var) -> Result<(), Refusal> {
+    fn check_settable(machine: Machine, function: &str, var: &Var) -> Result<(), Refusal> {
         let ok = match (var.causality(), var.variability()) {
             (Causality::Input, _) => true,
             (Causality::Output, _) => {
@@ -385,7 +178,7 @@ impl Instance {
                 ));
             }
             (Causality::Parameter, Variability::Tunable) => true,
-            (Causality::Parameter, _) => self.machine != Machine::StepComplete,
+            (Causality::Parameter, _) => machine != Machine::StepComplete,
         };
         if ok {
             Ok(())
@@ -399,8 +192,13 @@ impl Instance {
 
     /// Applies a change of parameters: before the run it is kept for the
     /// build; during the run it goes to the system at once (all or nothing).
-    fn apply_params(&mut self, function: &str, params: SystemParams) -> Result<(), Refusal> {
-        if self.machine == Machine::StepComplete {
+    fn apply_params(
+        &mut self,
+        machine: Machine,
+        function: &str,
+        params: SystemParams,
+    ) -> Result<(), Refusal> {
+        if machine == Machine::StepComplete {
             self.system
                 .set_params(params)
                 .map_err(|e| Refusal(format!("{function}: {e}")))?;
@@ -415,12 +213,160 @@ impl Instance {
         Ok(())
     }
 
-    pub fn set_real(&mut self, vrs: &[fmi2ValueReference], values: &[f64]) -> Answer {
+    /// The pedal displacement from now on, clamped to the stroke.
+    ///
+    /// A driver model that overshoots the stroke a little is no error: the
+    /// call answers fmi2OK (OMSimulator aborts on an fmi2Warning from
+    /// fmi2SetReal), and one warning is logged per excursion, not per step.
+    fn set_input(&mut self, host: &mut Host, s: f64) -> fmi2Status {
+        let max = self.params.plant.kinematics.max_displacement;
+        let clamped = s.clamp(0.0, max);
+        let outside = clamped != s;
+        if outside && !self.input_clamped {
+            host.log(
+                fmi2Warning,
+                Category::Warning,
+                &format!(
+                    "fmi2SetReal: pedal_displacement = {} m is outside [0, {}] m, clamped to {}; \
+                     further values are clamped without a message until the input is back on the stroke",
+                    shown(s),
+                    shown(max),
+                    shown(clamped)
+                ),
+            );
+        }
+        self.input_clamped = outside;
+        self.input = clamped;
+        if matches!(
+            host.machine,
+            Machine::Instantiated | Machine::InitializationMode
+        ) {
+            self.dirty = true;
+        } else {
+            self.system.set_pedal_displacement(clamped);
+        }
+        self.outputs = None;
+        fmi2OK
+    }
+
+    fn load_parameter_file(&mut self, machine: Machine, value: &CStr) -> Result<(), Refusal> {
+        let text = value
+            .to_str()
+            .map_err(|_| Refusal("fmi2SetString: parameter_file is not UTF-8".into()))?;
+        if !text.is_empty() {
+            let path = Path::new(text);
+            let candidates: Vec<PathBuf> = if path.is_absolute() {
+                vec![path.to_path_buf()]
+            } else {
+                self.resource_dir
+                    .iter()
+                    .map(|d| d.join(path))
+                    .chain(std::iter::once(path.to_path_buf()))
+                    .collect()
+            };
+            let found = candidates.iter().find(|p| p.is_file()).ok_or_else(|| {
+                Refusal(format!(
+                    "fmi2SetString: parameter_file `{text}` not found (looked at {candidates:?})"
+                ))
+            })?;
+            let params = load_parameter_file(found)
+                .map_err(|e| Refusal(format!("fmi2SetString: parameter_file: {e}")))?;
+            self.apply_params(machine, "fmi2SetString", params)?;
+        }
+        self.parameter_file = value.to_owned();
+        Ok(())
+    }
+}
+
+impl FmuModel for Pedal {
+    type Snapshot = Snapshot;
+
+    fn guid() -> &'static str {
+        super::guid()
+    }
+
+    fn setup_experiment(&mut self, start_time: f64, stop_time: Option<f64>) {
+        self.start_time = start_time;
+        self.stop_time = stop_time;
+        self.dirty = true;
+    }
+
+    fn enter_initialization_mode(&mut self) {
+        self.dirty = true;
+    }
+
+    fn exit_initialization_mode(&mut self) -> Result<(), Refusal> {
+        self.build()
+    }
+
+    /// Back to the state after instantiation: default parameters, time 0.
+    fn reset(&mut self) {
+        *self = Self {
+            resource_dir: self.resource_dir.take(),
+            ..Self::new(None)
+        };
+    }
+
+    fn get_real(
+        &mut self,
+        host: &mut Host,
+        vrs: &[fmi2ValueReference],
+        values: &mut [f64],
+    ) -> Answer {
+        let o = self.outputs_for(host.machine, vrs)?;
+        for (&vr, value) in vrs.iter().zip(values.iter_mut()) {
+            let var = Self::info("fmi2GetReal", vr)?;
+            *value = var
+                .get_real(&self.params, &o, self.input)
+                .ok_or_else(|| Self::wrong_type("fmi2GetReal", vr, var))?;
+        }
+        Ok(fmi2OK)
+    }
+
+    fn get_integer(&mut self, _: &mut Host, vrs: &[u32], values: &mut [i32]) -> Answer {
+        for (&vr, value) in vrs.iter().zip(values.iter_mut()) {
+            let var = Self::info("fmi2GetInteger", vr)?;
+            *value = var
+                .get_integer(&self.params)
+                .ok_or_else(|| Self::wrong_type("fmi2GetInteger", vr, var))?;
+        }
+        Ok(fmi2OK)
+    }
+
+    fn get_boolean(
+        &mut self,
+        host: &mut Host,
+        vrs: &[fmi2ValueReference],
+        values: &mut [bool],
+    ) -> Answer {
+        let o = self.outputs_for(host.machine, vrs)?;
+        for (&vr, value) in vrs.iter().zip(values.iter_mut()) {
+            let var = Self::info("fmi2GetBoolean", vr)?;
+            *value = var
+                .get_boolean(&self.params, &o)
+                .ok_or_else(|| Self::wrong_type("fmi2GetBoolean", vr, var))?;
+        }
+        Ok(fmi2OK)
+    }
+
+    /// The string values (pointers stay valid until the next call that changes them).
+    fn get_string(&mut self, _: &mut Host, vrs: &[u32], values: &mut [fmi2String]) -> Answer {
+        for (&vr, value) in vrs.iter().zip(values.iter_mut()) {
+            let var = Self::info("fmi2GetString", vr)?;
+            match var {
+                Var::ParameterFile => *value = self.parameter_file.as_ptr(),
+                _ => return Err(Self::wrong_type("fmi2GetString", vr, var)),
+            }
+        }
+        Ok(fmi2OK)
+    }
+
+    fn set_real(&mut self, host: &mut Host, vrs: &[u32], values: &[f64]) -> Answer {
         let mut params = self.params;
         let mut input = None;
         for (&vr, &value) in vrs.iter().zip(values) {
             let var = Self::info("fmi2SetReal", vr)?;
-            self.check_settable("fmi2SetReal", var)?;
+            Self::check_settable(host.machine, "fmi2SetReal", var)?;
             let Some((min, max)) = var.real_range() else {
                 return Err(Self::wrong_type("fmi2SetReal", vr, var));
             };
@@ -448,55 +394,19 @@ impl Instance {
             }
         }
         if params != self.params {
-            self.apply_params("fmi2SetReal", params)?;
+            self.apply_params(host.machine, "fmi2SetReal", params)?;
         }
         Ok(match input {
-            Some(s) => self.set_input(s),
+            Some(s) => self.set_input(host, s),
             None => fmi2OK,
         })
     }
 
-    /// The pedal displacement from now on, clamped to the stroke.
-    ///
-    /// A driver model that overshoots the stroke a little is no error: the
-    /// call answers fmi2OK (OMSimulator aborts on an fmi2Warning from
-    /// fmi2SetReal), and one warning is logged per excursion, not per step.
-    fn set_input(&mut self, s: f64) -> fmi2Status {
-        let max = self.params.plant.kinematics.max_displacement;
-        let clamped = s.clamp(0.0, max);
-        let outside = clamped != s;
-        if outside && !self.input_clamped {
-            self.log(
-                fmi2Warning,
-                Category::Warning,
-                &format!(
-                    "fmi2SetReal: pedal_displacement = {} m is outside [0, {}] m, clamped to {}; \
-                     further values are clamped without a message until the input is back on the stroke",
-                    shown(s),
-                    shown(max),
-                    shown(clamped)
-                ),
-            );
-        }
-        self.input_clamped = outside;
-        self.input = clamped;
-        if matches!(
-            self.machine,
-            Machine::Instantiated | Machine::InitializationMode
-        ) {
-            self.dirty = true;
-        } else {
-            self.system.set_pedal_displacement(clamped);
-        }
-        self.outputs = None;
-        fmi2OK
-    }
-
-    pub fn set_integer(&mut self, vrs: &[fmi2ValueReference], values: &[i32]) -> Answer {
+    fn set_integer(&mut self, host: &mut Host, vrs: &[u32], values: &[i32]) -> Answer {
         let mut params = self.params;
         for (&vr, &value) in vrs.iter().zip(values) {
             let var = Self::info("fmi2SetInteger", vr)?;
-            self.check_settable("fmi2SetInteger", var)?;
+            Self::check_settable(host.machine, "fmi2SetInteger", var)?;
             match var.set_integer(&mut params, value) {
                 Some(true) => {}
                 Some(false) => {
@@ -509,69 +419,41 @@ impl Instance {
             }
         }
         if params != self.params {
-            self.apply_params("fmi2SetInteger", params)?;
+            self.apply_params(host.machine, "fmi2SetInteger", params)?;
         }
         Ok(fmi2OK)
     }
 
-    pub fn set_boolean(&mut self, vrs: &[fmi2ValueReference], values: &[bool]) -> Answer {
+    fn set_boolean(&mut self, host: &mut Host, vrs: &[u32], values: &[bool]) -> Answer {
         let mut params = self.params;
         for (&vr, &value) in vrs.iter().zip(values) {
             let var = Self::info("fmi2SetBoolean", vr)?;
-            self.check_settable("fmi2SetBoolean", var)?;
+            Self::check_settable(host.machine, "fmi2SetBoolean", var)?;
             var.set_boolean(&mut params, value)
                 .ok_or_else(|| Self::wrong_type("fmi2SetBoolean", vr, var))?;
         }
         if params != self.params {
-            self.apply_params("fmi2SetBoolean", params)?;
+            self.apply_params(host.machine, "fmi2SetBoolean", params)?;
         }
         Ok(fmi2OK)
     }
 
-    pub fn set_string(&mut self, vrs: &[fmi2ValueReference], values: &[Option<&CStr>]) -> Answer {
+    fn set_string(&mut self, host: &mut Host, vrs: &[u32], values: &[Option<&CStr>]) -> Answer {
         for (&vr, value) in vrs.iter().zip(values) {
             let var = Self::info("fmi2SetString", vr)?;
-            self.check_settable("fmi2SetString", var)?;
+            Self::check_settable(host.machine, "fmi2SetString", var)?;
             let Some(value) = value else {
                 return refuse(format!("fmi2SetString: value for `{}` is NULL", var.name()));
             };
             match var {
-                Var::ParameterFile => self.load_parameter_file(value)?,
+                Var::ParameterFile => self.load_parameter_file(host.machine, value)?,
                 _ => return Err(Self::wrong_type("fmi2SetString", vr, var)),
             }
         }
         Ok(fmi2OK)
     }
 
-    fn load_parameter_file(&mut self, value: &CStr) -> Result<(), Refusal> {
-        let text = value
-            .to_str()
-            .map_err(|_| Refusal("fmi2SetString: parameter_file is not UTF-8".into()))?;
-        if !text.is_empty() {
-            let path = Path::new(text);
-            let candidates: Vec<PathBuf> = if path.is_absolute() {
-                vec![path.to_path_buf()]
-            } else {
-                self.resource_dir
-                    .iter()
-                    .map(|d| d.join(path))
-                    .chain(std::iter::once(path.to_path_buf()))
-                    .collect()
-            };
-            let found = candidates.iter().find(|p| p.is_file()).ok_or_else(|| {
-                Refusal(format!(
-                    "fmi2SetString: parameter_file `{text}` not found (looked at {candidates:?})"
-                ))
-            })?;
-            let params = load_parameter_file(found)
-                .map_err(|e| Refusal(format!("fmi2SetString: parameter_file: {e}")))?;
-            self.apply_params("fmi2SetString", params)?;
-        }
-        self.parameter_file = value.to_owned();
-        Ok(())
-    }
-
-    pub fn do_step(&mut self, t: f64, h: f64) -> Answer {
+    fn do_step(&mut self, t: f64, h: f64) -> Answer {
         self.system
             .check_step(h)
             .map_err(|e| Refusal(format!("fmi2DoStep: communicationStepSize: {e}")))?;
@@ -593,19 +475,19 @@ impl Instance {
             ));
         }
         // What the master could read now must be true before time moves on.
-        self.current_outputs()?;
+        self.current_outputs(Machine::StepComplete)?;
         self.system.do_step(h);
         self.outputs = None;
         Ok(fmi2OK)
     }
 
-    pub fn time(&self) -> f64 {
+    fn time(&self) -> f64 {
         self.system.time()
     }
 
-    pub fn snapshot(&self) -> Snapshot {
+    fn snapshot(&self, machine: Machine) -> Snapshot {
         Snapshot {
-            machine: self.machine,
+            machine,
             params: self.params,
             input: self.input,
             start_time: self.start_time,
@@ -616,8 +498,7 @@ impl Instance {
         }
     }
 
-    pub fn restore(&mut self, s: &Snapshot) {
-        self.machine = s.machine;
+    fn restore(&mut self, s: &Snapshot) -> Machine {
         self.params = s.params;
         self.input = s.input;
         self.start_time = s.start_time;
@@ -626,71 +507,21 @@ impl Instance {
         self.dirty = s.dirty;
         self.parameter_file = CString::new(s.parameter_file.replace('\0', "")).unwrap_or_default();
         self.outputs = None;
+        s.machine
+    }
+
+    fn check(snapshot: &Snapshot) -> Result<(), String> {
+        snapshot.check()
     }
 }
 
-/// Serialized FMU state: magic, format version, GUID hash, payload length,
-/// payload checksum, payload (bincode of [`Snapshot`]; floats bit-exact).
-pub const STATE_MAGIC: &[u8; 8] = b"MRPEDAL\x01";
-pub const STATE_FORMAT_VERSION: u32 = 1;
-const HEADER: usize = 8 + 4 + 8 + 8 + 8;
-
-fn guid_hash() -> u64 {
-    fnv1a64(0xcbf2_9ce4_8422_2325, guid().as_bytes())
-}
-
+/// A pedal state as `fmi2SerializeFMUstate` writes it (`component.rs`'s framing).
 pub fn serialize(s: &Snapshot) -> Vec<u8> {
-    let payload = bincode::serde::encode_to_vec(s, bincode::config::standard())
-        .expect("a snapshot always serializes");
-    let mut out = Vec::with_capacity(HEADER + payload.len());
-    out.extend_from_slice(STATE_MAGIC);
-    out.extend_from_slice(&STATE_FORMAT_VERSION.to_le_bytes());
-    out.extend_from_slice(&guid_hash().to_le_bytes());
-    out.extend_from_slice(&(payload.len() as u64).to_le_bytes());
-    out.extend_from_slice(&fnv1a64(1, &payload).to_le_bytes());
-    out.extend_from_slice(&payload);
-    out
+    component::serialize::<Pedal>(s)
 }
 
 pub fn deserialize(bytes: &[u8]) -> Result<Snapshot, String> {
-    if bytes.len() < HEADER || &bytes[..8] != STATE_MAGIC {
-        return Err(format!(
-            "not a serialized state of this FMU ({} bytes, no MRPEDAL header)",
-            bytes.len()
-        ));
-    }
-    let word = |at: usize| u64::from_le_bytes(bytes[at..at + 8].try_into().expect("8 bytes"));
-    let version = u32::from_le_bytes(bytes[8..12].try_into().expect("4 bytes"));
-    if version != STATE_FORMAT_VERSION {
-        return Err(format!(
-            "serialized state format version {version}, this FMU reads {STATE_FORMAT_VERSION}"
-        ));
-    }
-    if word(12) != guid_hash() {
-        return Err("serialized state comes from an FMU with another GUID".into());
-    }
-    let len = word(20);
-    if len != (bytes.len() - HEADER) as u64 {
-        return Err(format!(
-            "serialized state size mismatch: header says {len} payload bytes, got {}",
-            bytes.len() - HEADER
-        ));
-    }
-    let payload = &bytes[HEADER..];
-    if word(28) != fnv1a64(1, payload) {
-        return Err("serialized state checksum mismatch (corrupted bytes)".into());
-    }
-    let (snapshot, used): (Snapshot, usize) =
-        bincode::serde::decode_from_slice(payload, bincode::config::standard())
-            .map_err(|e| format!("serialized state does not decode: {e}"))?;
-    if used != payload.len() {
-        return Err("serialized state has trailing bytes".into());
-    }
-    // A checksum only catches accidents: the content is input like any other.
-    snapshot
-        .check()
-        .map_err(|e| format!("serialized state is not one this FMU can be in: {e}"))?;
-    Ok(snapshot)
+    component::deserialize::<Pedal>(bytes)
 }
 
 impl Snapshot {

@@ -1,20 +1,36 @@
-//! The FMI 2.0 Co-Simulation FMU `MRBrakePedal` around [`crate::system::PedalSystem`].
+//! The library's FMI 2.0 Co-Simulation FMUs, one binary for all three:
+//! `MRBrakePedal` around [`crate::system::PedalSystem`], `MRBrakeBench`
+//! around [`crate::vehicle::Vehicle`] and `MRBrakeDriver` around
+//! [`crate::scenario`]; `fmi2Instantiate` picks the model by the GUID the
+//! master passes, so the same shared library serves under each FMU's
+//! `modelIdentifier`. `PedalOnBench.ssp` couples them.
 //!
-//! - `variables.rs`: the variables, derived from the parameter registry and
-//!   the system's outputs, with their getters and setters;
-//! - `xml.rs`: `modelDescription.xml` and the documentation page from them;
+//! - `component.rs`: what a model provides ([`component::FmuModel`]) and the
+//!   instance around any model (state machine, FMU states, serialization);
+//! - `host.rs`: the master's side of an instance (name, logger, state);
+//! - `instance.rs`: the pedal's model; `variables.rs` its variables, derived
+//!   from the parameter registry and the system's outputs;
+//! - `table_model.rs`: models whose variables are a short table (the bench,
+//!   `bench.rs`, and the driver, `driver.rs`);
+//! - `xml.rs`: `modelDescription.xml` and the documentation pages;
+//!   `ssp.rs`: the SSP's `SystemStructure.ssd`;
 //! - `states.rs`: which FMI function is allowed in which state, as one table;
-//! - `instance.rs`: the argument checks of one instance;
 //! - `api.rs`: the exported `fmi2*` C functions (registry of live instances,
-//!   null checks, `catch_unwind`) and the packaging hooks `build.rs` calls.
+//!   null checks, `catch_unwind`) and the packaging hook `build.rs` calls.
 //!
 //! Refused calls answer `fmi2Error`, log the reason through the master's
 //! logger and put the instance into the error state, from which
 //! `fmi2Reset`, `fmi2SetFMUstate` or `fmi2DeSerializeFMUstate` recover.
 
 pub mod api;
+pub mod bench;
+pub mod component;
+pub mod driver;
+pub mod host;
 pub mod instance;
+pub mod ssp;
 pub mod states;
+pub mod table_model;
 pub mod types;
 pub mod variables;
 pub mod xml;
@@ -23,20 +39,70 @@ use std::sync::LazyLock;
 
 pub use variables::{Var, table, value_reference};
 
+use component::{Component, Instance};
+use host::Host;
+use table_model::Tabled;
+
 static GENERATED: LazyLock<(String, String)> =
     LazyLock::new(|| xml::model_description(env!("CARGO_PKG_VERSION")));
 
-/// `modelDescription.xml` as this build generates it.
+/// `modelDescription.xml` of the pedal as this build generates it.
 pub fn model_description_xml() -> &'static str {
     &GENERATED.0
 }
 
-/// The GUID of this build's model description.
+/// The GUID of this build's pedal model description.
 pub fn guid() -> &'static str {
     &GENERATED.1
 }
 
-/// `documentation/index.html` as this build generates it.
+/// The pedal's `documentation/index.html` as this build generates it.
 pub fn documentation_html() -> String {
     xml::documentation(env!("CARGO_PKG_VERSION"), guid())
+}
+
+/// One FMU this binary serves.
+pub struct Model {
+    pub identifier: &'static str,
+    pub model_description: fn() -> &'static str,
+    pub guid: fn() -> &'static str,
+    pub documentation: fn() -> String,
+    /// A new instance; the resources location is a `file:` URI.
+    pub instantiate: fn(Host, Option<&str>) -> Box<dyn Component>,
+}
+
+pub static MODELS: [Model; 3] = [
+    Model {
+        identifier: xml::MODEL_NAME,
+        model_description: model_description_xml,
+        guid,
+        documentation: documentation_html,
+        instantiate: |host, resources| {
+            Box::new(Instance::new(host, instance::Pedal::new(resources)))
+        },
+    },
+    Model {
+        identifier: bench::HEADER.name,
+        model_description: bench::model_description_xml,
+        guid: bench::guid,
+        documentation: bench::documentation_html,
+        instantiate: |host, _| Box::new(Instance::new(host, Tabled::<bench::Bench>::default())),
+    },
+    Model {
+        identifier: driver::HEADER.name,
+        model_description: driver::model_description_xml,
+        guid: driver::guid,
+        documentation: driver::documentation_html,
+        instantiate: |host, _| Box::new(Instance::new(host, Tabled::<driver::Driver>::default())),
+    },
+];
+
+/// The model whose model description has this GUID.
+pub fn model_by_guid(guid: &[u8]) -> Option<&'static Model> {
+    MODELS.iter().find(|m| (m.guid)().as_bytes() == guid)
+}
+
+/// The model with this `modelIdentifier`.
+pub fn model_named(identifier: &str) -> Option<&'static Model> {
+    MODELS.iter().find(|m| m.identifier == identifier)
 }

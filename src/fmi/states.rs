@@ -130,7 +130,7 @@ impl Function {
             "fmi2CancelStep: no step in progress (fmi2DoStep never returns fmi2Pending)".into()
         } else if allowed.is_empty() {
             format!(
-                "{}: a Model Exchange function; MRBrakePedal is a Co-Simulation FMU only",
+                "{}: a Model Exchange function; the FMUs of this library are Co-Simulation only",
                 self.name()
             )
         } else {

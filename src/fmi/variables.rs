@@ -406,6 +406,17 @@ pub struct UnitDef {
     pub display: &'static [(&'static str, f64)],
 }
 
+impl UnitDef {
+    /// The SI exponents as XML attributes, e.g. ` kg="1" m="1" s="-2"` (FMI and SSP alike).
+    pub fn base_unit_attributes(&self) -> String {
+        self.exponents
+            .iter()
+            .filter(|(_, e)| *e != 0)
+            .map(|(name, e)| format!(" {name}=\"{e}\""))
+            .collect()
+    }
+}
+
 const fn unit(
     name: &'static str,
     [kg, m, s, a, k]: [i32; 5],
@@ -442,6 +453,22 @@ pub const UNITS: [UnitDef; 21] = [
     unit("J/K", [1, 2, -2, 0, -1], &[]),
     unit("1/s", [0, 0, -1, 0, 0], &[]),
 ];
+
+/// Units only the bench's variables have (kept out of [`UNITS`], whose list
+/// is part of the pedal's committed model description).
+pub const MORE_UNITS: [UnitDef; 2] = [
+    unit("N.m", [1, 2, -2, 0, 0], &[]),
+    unit("rad/s", [0, 0, -1, 0, 0], &[("rpm", 9.549296585513721)]),
+];
+
+/// The definitions of the units `names`, in the order of [`UNITS`] then [`MORE_UNITS`].
+pub fn units_named(names: &[&str]) -> Vec<&'static UnitDef> {
+    UNITS
+        .iter()
+        .chain(MORE_UNITS.iter())
+        .filter(|u| names.contains(&u.name))
+        .collect()
+}
 
 #[cfg(test)]
 mod tests {

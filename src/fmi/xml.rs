@@ -1,17 +1,26 @@
-//! `modelDescription.xml` and the FMU's `documentation/index.html`, written
-//! from the variable table. The GUID is a hash of the rest of the document,
-//! so any change to the variables changes it, and the library knows the GUID
-//! of the XML it was built with. `build.rs` packs exactly these texts, read
-//! from the freshly built library.
+//! `modelDescription.xml` and `documentation/index.html` of every FMU of
+//! this library, written from a model's variables as [`Declared`] rows (the
+//! pedal's from its variable table, the bench's and the driver's from
+//! theirs). The GUID is a hash of the rest of the document, so any change to
+//! the variables changes it, and the library knows the GUID of the XML it
+//! was built with. `build.rs` packs exactly these texts, read from the
+//! freshly built library.
 
 use std::fmt::Write;
 
-use super::variables::{Causality, OutputValue, Type, UNITS, Var, Variability, table};
+use super::variables::{Causality, OutputValue, Type, UNITS, UnitDef, Var, Variability, table};
 use crate::controller::ControllerMode;
 use crate::params::SystemParams;
 use crate::params::registry::{self, Kind};
 
 pub const MODEL_NAME: &str = "MRBrakePedal";
+pub const PEDAL_HEADER: Header = Header {
+    name: MODEL_NAME,
+    title: "MR-damper brake pedal simulator",
+    description: MODEL_DESCRIPTION,
+    source: "src/fmi/variables.rs",
+    default_experiment: DEFAULT_EXPERIMENT,
+};
 const MODEL_DESCRIPTION: &str = "Magnetorheological-damper brake pedal simulator for brake-by-wire cars (Wang et al.): pedal, gears, overrunning clutch, disk MR damper, PWM-driven coil, sensors and the RTZRC controller with its comparison modes";
 const DEFAULT_EXPERIMENT: (f64, f64, f64) = (0.0, 10.0, 0.001);
 
@@ -43,7 +52,7 @@ pub fn fnv1a64(seed: u64, bytes: &[u8]) -> u64 {
     h
 }
 
-fn escape(text: &str) -> String {
+pub fn escape(text: &str) -> String {
     text.replace('&', "&amp;")
         .replace('<', "&lt;")
         .replace('>', "&gt;")
@@ -66,7 +75,7 @@ fn guid_of(document: &str) -> String {
     )
 }
 
-fn causality_name(c: Causality) -> &'static str {
+pub fn causality_name(c: Causality) -> &'static str {
     match c {
         Causality::Input => "input",
         Causality::Output => "output",
@@ -74,7 +83,7 @@ fn causality_name(c: Causality) -> &'static str {
     }
 }
 
-fn variability_name(v: Variability) -> &'static str {
+pub fn variability_name(v: Variability) -> &'static str {
     match v {
         Variability::Fixed => "fixed",
         Variability::Tunable => "tunable",
@@ -134,49 +143,136 @@ fn type_element(v: &Var) -> String {
     }
 }
 
-/// The complete `modelDescription.xml` and its GUID; `version` is the crate version.
+/// What the model description says of a model besides its variables.
+pub struct Header {
+    pub name: &'static str,
+    /// A few words for the documentation page's title.
+    pub title: &'static str,
+    pub description: &'static str,
+    /// Where the variables are declared (for `generationTool`).
+    pub source: &'static str,
+    /// `(startTime, stopTime, stepSize)`.
+    pub default_experiment: (f64, f64, f64),
+}
+
+/// One variable as the model description and the documentation page show it.
+pub struct Declared {
+    pub name: String,
+    pub description: String,
+    pub causality: Causality,
+    pub variability: Variability,
+    pub fmi_type: Type,
+    /// The type element, e.g. `<Real unit="m" .../>`.
+    pub type_element: String,
+    /// Depends on the inputs at the same instant (outputs only).
+    pub feedthrough: bool,
+    /// For the documentation page: unit, start and range as shown.
+    pub unit: String,
+    pub shown_start: String,
+    pub shown_range: String,
+}
+
+/// The pedal's variables as declared rows.
+pub fn pedal_declared() -> Vec<Declared> {
+    let defaults = SystemParams::default();
+    table()
+        .iter()
+        .map(|v| {
+            let shown_start = match v {
+                Var::Output(_) => "(calculated)".to_string(),
+                Var::Param(p) if matches!(p.kind, Kind::Mode { .. }) => {
+                    let mode = defaults.controller.mode;
+                    format!("{} ({})", mode.code(), mode.name())
+                }
+                Var::ParameterFile => "\"\"".into(),
+                _ => start(v).unwrap_or_default(),
+            };
+            let shown_range = match v.fmi_type() {
+                Type::Real => v
+                    .real_range()
+                    .map(|(lo, hi)| format!("{lo} … {hi}"))
+                    .unwrap_or_default(),
+                Type::Integer => v
+                    .integer_range()
+                    .map(|(lo, hi)| format!("{lo} … {hi}"))
+                    .unwrap_or_default(),
+                Type::Boolean | Type::String => String::new(),
+            };
+            let unit = match v {
+                Var::Param(p) => p.unit(),
+                Var::Output(o) => match o.value {
+                    OutputValue::Real { unit, .. } => unit,
+                    OutputValue::Boolean(_) => "",
+                },
+                Var::Input => "m",
+                Var::ParameterFile => "",
+            };
+            Declared {
+                name: v.name().to_string(),
+                description: v.description().to_string(),
+                causality: v.causality(),
+                variability: v.variability(),
+                fmi_type: v.fmi_type(),
+                type_element: type_element(v),
+                feedthrough: v.feedthrough(),
+                unit: unit.to_string(),
+                shown_start,
+                shown_range,
+            }
+        })
+        .collect()
+}
+
+/// The pedal's complete `modelDescription.xml` and its GUID; `version` is the crate version.
 pub fn model_description(version: &str) -> (String, String) {
+    let units: Vec<&UnitDef> = UNITS.iter().collect();
+    write_model_description(&PEDAL_HEADER, version, &units, &pedal_declared())
+}
+
+/// A complete `modelDescription.xml` and its GUID.
+pub fn write_model_description(
+    h: &Header,
+    version: &str,
+    units: &[&UnitDef],
+    vars: &[Declared],
+) -> (String, String) {
     let mut x = String::new();
-    header(&mut x, version);
+    header(&mut x, h, version, units);
     x.push_str("  <ModelVariables>\n");
-    for (k, v) in table().iter().enumerate() {
+    for (k, v) in vars.iter().enumerate() {
         let _ = write!(
             x,
             "    <!-- index {} -->\n    <ScalarVariable\n      name=\"{}\"\n      valueReference=\"{k}\"\n      description=\"{}\"\n      causality=\"{}\"\n      variability=\"{}\">\n      {}\n    </ScalarVariable>\n",
             k + 1,
-            escape(v.name()),
-            escape(v.description()),
-            causality_name(v.causality()),
-            variability_name(v.variability()),
-            type_element(v)
+            escape(&v.name),
+            escape(&v.description),
+            causality_name(v.causality),
+            variability_name(v.variability),
+            v.type_element
         );
     }
     x.push_str("  </ModelVariables>\n");
-    model_structure(&mut x);
+    model_structure(&mut x, vars);
     x.push_str("</fmiModelDescription>\n");
     let guid = guid_of(&x);
     (x.replacen(GUID_PLACEHOLDER, &guid, 1), guid)
 }
 
 /// Everything before `ModelVariables`: attributes, capabilities, units, types, log categories.
-fn header(x: &mut String, version: &str) {
+fn header(x: &mut String, h: &Header, version: &str, units: &[&UnitDef]) {
+    let (name, source) = (h.name, h.source);
     let _ = write!(
         x,
-        "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<fmiModelDescription\n  fmiVersion=\"2.0\"\n  modelName=\"{MODEL_NAME}\"\n  guid=\"{GUID_PLACEHOLDER}\"\n  description=\"{}\"\n  author=\"mrpedal developers\"\n  version=\"{version}\"\n  license=\"MIT\"\n  generationTool=\"mrpedal {version} (build.rs from src/fmi/variables.rs)\"\n  variableNamingConvention=\"flat\"\n  numberOfEventIndicators=\"0\">\n",
-        escape(MODEL_DESCRIPTION)
+        "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<fmiModelDescription\n  fmiVersion=\"2.0\"\n  modelName=\"{name}\"\n  guid=\"{GUID_PLACEHOLDER}\"\n  description=\"{}\"\n  author=\"mrpedal developers\"\n  version=\"{version}\"\n  license=\"MIT\"\n  generationTool=\"mrpedal {version} (build.rs from {source})\"\n  variableNamingConvention=\"flat\"\n  numberOfEventIndicators=\"0\">\n",
+        escape(h.description)
     );
     let _ = write!(
         x,
-        "  <CoSimulation\n    modelIdentifier=\"{MODEL_NAME}\"\n    needsExecutionTool=\"false\"\n    canHandleVariableCommunicationStepSize=\"true\"\n    canInterpolateInputs=\"false\"\n    maxOutputDerivativeOrder=\"0\"\n    canRunAsynchronuously=\"false\"\n    canBeInstantiatedOnlyOncePerProcess=\"false\"\n    canNotUseMemoryManagementFunctions=\"true\"\n    canGetAndSetFMUstate=\"true\"\n    canSerializeFMUstate=\"true\"\n    providesDirectionalDerivative=\"false\"/>\n"
+        "  <CoSimulation\n    modelIdentifier=\"{name}\"\n    needsExecutionTool=\"false\"\n    canHandleVariableCommunicationStepSize=\"true\"\n    canInterpolateInputs=\"false\"\n    maxOutputDerivativeOrder=\"0\"\n    canRunAsynchronuously=\"false\"\n    canBeInstantiatedOnlyOncePerProcess=\"false\"\n    canNotUseMemoryManagementFunctions=\"true\"\n    canGetAndSetFMUstate=\"true\"\n    canSerializeFMUstate=\"true\"\n    providesDirectionalDerivative=\"false\"/>\n"
     );
     x.push_str("  <UnitDefinitions>\n");
-    for u in UNITS.iter() {
-        let base: String = u
-            .exponents
-            .iter()
-            .filter(|(_, e)| *e != 0)
-            .map(|(name, e)| format!(" {name}=\"{e}\""))
-            .collect();
+    for u in units {
+        let base = u.base_unit_attributes();
         let _ = write!(
             x,
             "    <Unit name=\"{}\">\n      <BaseUnit{base}/>\n",
@@ -199,7 +295,7 @@ fn header(x: &mut String, version: &str) {
             escape(description)
         );
     }
-    let (start, stop, step) = DEFAULT_EXPERIMENT;
+    let (start, stop, step) = h.default_experiment;
     let _ = writeln!(
         x,
         "  </LogCategories>\n  <DefaultExperiment startTime=\"{start}\" stopTime=\"{stop}\" stepSize=\"{step}\"/>"
@@ -207,9 +303,8 @@ fn header(x: &mut String, version: &str) {
 }
 
 /// `ModelStructure`: 1-based indices into `ModelVariables`.
-fn model_structure(x: &mut String) {
-    let vars = table();
-    let indices = |keep: &dyn Fn(&Var) -> bool| -> Vec<usize> {
+fn model_structure(x: &mut String, vars: &[Declared]) {
+    let indices = |keep: &dyn Fn(&Declared) -> bool| -> Vec<usize> {
         (0..vars.len())
             .filter(|&k| keep(&vars[k]))
             .map(|k| k + 1)
@@ -222,12 +317,12 @@ fn model_structure(x: &mut String) {
             .collect::<Vec<_>>()
             .join(" ")
     };
-    let inputs = indices(&|v| v.causality() == Causality::Input);
-    let knowns = indices(&|v| v.causality() != Causality::Output);
-    let outputs = indices(&|v| v.causality() == Causality::Output);
+    let inputs = indices(&|v| v.causality == Causality::Input);
+    let knowns = indices(&|v| v.causality != Causality::Output);
+    let outputs = indices(&|v| v.causality == Causality::Output);
     x.push_str("  <ModelStructure>\n    <Outputs>\n");
     for &k in &outputs {
-        if vars[k - 1].feedthrough() {
+        if vars[k - 1].feedthrough && !inputs.is_empty() {
             let kinds = vec!["dependent"; inputs.len()].join(" ");
             let _ = writeln!(
                 x,
@@ -240,11 +335,11 @@ fn model_structure(x: &mut String) {
     }
     x.push_str("    </Outputs>\n    <InitialUnknowns>\n");
     for &k in &outputs {
-        let feedthrough = vars[k - 1].feedthrough();
+        let feedthrough = vars[k - 1].feedthrough;
         let deps: Vec<usize> = knowns
             .iter()
             .copied()
-            .filter(|&i| feedthrough || vars[i - 1].causality() != Causality::Input)
+            .filter(|&i| feedthrough || vars[i - 1].causality != Causality::Input)
             .collect();
         let _ = writeln!(
             x,
@@ -272,50 +367,24 @@ pub fn documentation(version: &str, guid: &str) -> String {
         .replace("@VERSION@", version)
         .replace("@GUID@", guid)
         .replace("@MODES@", &modes)
-        .replace("@VARIABLES@", &variable_rows())
+        .replace("@VARIABLES@", &variable_rows(&pedal_declared()))
 }
 
-fn variable_rows() -> String {
-    let defaults = SystemParams::default();
+/// The rows of a documentation page's variable table.
+pub fn variable_rows(vars: &[Declared]) -> String {
     let mut rows = String::new();
-    for (vr, v) in table().iter().enumerate() {
-        let start = match v {
-            Var::Output(_) => "(calculated)".to_string(),
-            Var::Param(p) if matches!(p.kind, Kind::Mode { .. }) => {
-                let mode = defaults.controller.mode;
-                format!("{} ({})", mode.code(), mode.name())
-            }
-            Var::ParameterFile => "\"\"".into(),
-            _ => start(v).unwrap_or_default(),
-        };
-        let range = match v.fmi_type() {
-            Type::Real => v
-                .real_range()
-                .map(|(lo, hi)| format!("{lo} … {hi}"))
-                .unwrap_or_default(),
-            Type::Integer => v
-                .integer_range()
-                .map(|(lo, hi)| format!("{lo} … {hi}"))
-                .unwrap_or_default(),
-            Type::Boolean | Type::String => String::new(),
-        };
-        let unit = match v {
-            Var::Param(p) => p.unit(),
-            Var::Output(o) => match o.value {
-                OutputValue::Real { unit, .. } => unit,
-                OutputValue::Boolean(_) => "",
-            },
-            Var::Input => "m",
-            Var::ParameterFile => "",
-        };
+    for (vr, v) in vars.iter().enumerate() {
         let _ = writeln!(
             rows,
-            "<tr><td>{vr}</td><td><code>{}</code></td><td>{}</td><td>{}</td><td>{:?}</td><td>{unit}</td><td>{start}</td><td>{range}</td><td>{}</td></tr>",
-            v.name(),
-            causality_name(v.causality()),
-            variability_name(v.variability()),
-            v.fmi_type(),
-            escape(v.description())
+            "<tr><td>{vr}</td><td><code>{}</code></td><td>{}</td><td>{}</td><td>{:?}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>",
+            v.name,
+            causality_name(v.causality),
+            variability_name(v.variability),
+            v.fmi_type,
+            v.unit,
+            v.shown_start,
+            v.shown_range,
+            escape(&v.description)
         );
     }
     rows

@@ -1,0 +1,261 @@
+//! `MRBrakeBench`: the braking side of brake-by-wire as an FMU, the MR
+//! brake on the flywheel bench of Table 1 or on the quarter-car
+//! (`crate::vehicle`, which knows nothing of FMI), driven by the pedal's
+//! brake demand. Here only its variables and how they map onto
+//! [`Vehicle`].
+
+use serde::{Deserialize, Serialize};
+
+use super::table_model::{Kind, Scalar, TableModel, TableVar, documentation, texts_of};
+use super::variables::{Causality, Variability};
+use super::xml::Header;
+use crate::scenario::BRAKING_INITIAL_SPEED;
+use crate::system::MAX_TIME;
+use crate::vehicle::{MrBrake, Vehicle, VehicleKind};
+
+pub const HEADER: Header = Header {
+    name: "MRBrakeBench",
+    title: "MR brake on the flywheel bench or a quarter-car",
+    description: "Braking side of brake-by-wire (Wang et al.): MR brake (240.3 N m, 50 ms coil lag) on the flywheel test bench of Table 1 or on a quarter-car with load transfer, driven by the pedal simulator's brake demand",
+    source: "src/fmi/bench.rs",
+    default_experiment: (0.0, 8.0, 0.001),
+};
+
+/// Work per step is bounded: the quarter-car substeps at 50 µs, so 50 s is 10^6 substeps.
+const MAX_STEP: f64 = 50.0;
+const MAX_SPEED: f64 = 100.0;
+
+macro_rules! real {
+    ($name:literal, $causality:ident, $variability:ident, $unit:literal, $min:expr, $max:expr, $start:expr, $description:literal) => {
+        TableVar {
+            name: $name,
+            description: $description,
+            causality: Causality::$causality,
+            variability: Variability::$variability,
+            kind: Kind::Real {
+                unit: $unit,
+                display_unit: None,
+                min: $min,
+                max: $max,
+                start: $start,
+            },
+        }
+    };
+}
+pub(crate) use real;
+
+/// The variables in value-reference order.
+pub static VARIABLES: [TableVar; 8] = [
+    real!(
+        "brake_demand",
+        Input,
+        Continuous,
+        "1",
+        0.0,
+        1.0,
+        0.0,
+        "brake-by-wire demand from 0 to 1 (the pedal's brake_demand); the MR brake's torque command is demand x 240.3 N m, held from the time it is set, which the brake's coil follows with a 50 ms first-order lag"
+    ),
+    real!(
+        "vehicle_speed",
+        Output,
+        Continuous,
+        "m/s",
+        0.0,
+        MAX_SPEED,
+        0.0,
+        "vehicle speed: flywheel speed x rolling radius on the bench, the car's speed on the quarter-car"
+    ),
+    real!(
+        "brake_torque",
+        Output,
+        Continuous,
+        "N.m",
+        0.0,
+        1.0e4,
+        0.0,
+        "MR brake torque on the flywheel or wheel"
+    ),
+    real!(
+        "wheel_speed",
+        Output,
+        Continuous,
+        "rad/s",
+        0.0,
+        1.0e4,
+        0.0,
+        "angular speed of the flywheel set (bench) or of the braked wheel (quarter-car)"
+    ),
+    real!(
+        "distance",
+        Output,
+        Continuous,
+        "m",
+        0.0,
+        1.0e12,
+        0.0,
+        "distance travelled since the start (trapezoidal in each step)"
+    ),
+    TableVar {
+        name: "stopped",
+        description: "true once the vehicle speed is 0 (the quarter-car counts as stopped below 0.05 m/s)",
+        causality: Causality::Output,
+        variability: Variability::Discrete,
+        kind: Kind::Boolean { start: false },
+    },
+    TableVar {
+        name: "vehicle",
+        description: "which vehicle the brake acts on: 1 = flywheel test bench of Table 1 (12.77 kg m2, 0.24 m rolling radius, 0.5 N m bearing drag), 2 = quarter-car (one front wheel of the 1150 kg car, load transfer, Burckhardt tire on dry asphalt); an Integer, since libcosim and Ecos skip Enumerations",
+        causality: Causality::Parameter,
+        variability: Variability::Fixed,
+        kind: Kind::Integer {
+            min: 1,
+            max: 2,
+            start: 1,
+        },
+    },
+    real!(
+        "initial_speed",
+        Parameter,
+        Fixed,
+        "m/s",
+        0.0,
+        MAX_SPEED,
+        BRAKING_INITIAL_SPEED,
+        "vehicle speed at the start (24 m/s = 86 km/h: the paper's braking experiments)"
+    ),
+];
+
+const VR_DEMAND: usize = 0;
+const VR_VEHICLE: usize = 6;
+const VR_INITIAL_SPEED: usize = 7;
+
+texts_of!(HEADER, VARIABLES);
+
+pub fn documentation_html() -> String {
+    let vehicles: String = VehicleKind::CODES
+        .iter()
+        .map(|(code, name, description)| {
+            format!("<tr><td>{code}</td><td>{name}</td><td>{description}</td></tr>\n")
+        })
+        .collect();
+    let about = format!(
+        "<h2>How it steps</h2>\n<p>Each step advances <code>crate::vehicle::Vehicle</code> by h with the \
+         demand held, exactly as the native <code>mrpedal paper</code> run does after each pedal sample. \
+         The outputs depend on the state only, not on the demand at the same instant (no direct \
+         feedthrough). Steps up to {MAX_STEP} s.</p>\n<h2>Vehicles (<code>vehicle</code>)</h2>\n<table>\n\
+         <tr><th>value</th><th>name</th><th>what</th></tr>\n{vehicles}</table>\n"
+    );
+    documentation(&HEADER, &VARIABLES, guid(), &about)
+}
+
+/// The bench's state: its parameters, the demand and the vehicle in motion.
+#[derive(Clone, Serialize, Deserialize)]
+pub struct Bench {
+    demand: f64,
+    vehicle_code: i32,
+    initial_speed: f64,
+    time: f64,
+    vehicle: Vehicle,
+}
+
+impl Default for Bench {
+    fn default() -> Self {
+        let mut bench = Self {
+            demand: 0.0,
+            vehicle_code: 1,
+            initial_speed: BRAKING_INITIAL_SPEED,
+            time: 0.0,
+            vehicle: Vehicle::new(
+                VehicleKind::from_code(1).expect("code 1"),
+                MrBrake::default(),
+                0.0,
+            ),
+        };
+        bench.rebuild();
+        bench
+    }
+}
+
+impl Bench {
+    fn kind(&self) -> Option<VehicleKind> {
+        VehicleKind::from_code(self.vehicle_code)
+    }
+
+    /// The vehicle at rest state for the present parameters (they are fixed: before the run only).
+    fn rebuild(&mut self) {
+        let kind = self.kind().expect("vehicle code checked against its range");
+        self.vehicle = Vehicle::new(kind, MrBrake::default(), self.initial_speed);
+    }
+}
+
+impl TableModel for Bench {
+    const VARIABLES: &'static [TableVar] = &VARIABLES;
+
+    fn guid() -> &'static str {
+        guid()
+    }
+
+    fn read(&self, vr: usize) -> Scalar {
+        let v = &self.vehicle;
+        match vr {
+            VR_DEMAND => Scalar::Real(self.demand),
+            1 => Scalar::Real(v.speed),
+            2 => Scalar::Real(v.brake_torque),
+            3 => Scalar::Real(v.wheel_speed),
+            4 => Scalar::Real(v.distance),
+            5 => Scalar::Boolean(v.speed <= 0.0),
+            VR_VEHICLE => Scalar::Integer(self.vehicle_code),
+            _ => Scalar::Real(self.initial_speed),
+        }
+    }
+
+    fn write(&mut self, vr: usize, value: Scalar) {
+        match (vr, value) {
+            (VR_DEMAND, Scalar::Real(x)) => self.demand = x,
+            (VR_VEHICLE, Scalar::Integer(code)) => {
+                self.vehicle_code = code;
+                self.rebuild();
+            }
+            (VR_INITIAL_SPEED, Scalar::Real(x)) => {
+                self.initial_speed = x;
+                self.rebuild();
+            }
+            _ => unreachable!("the table checks causality and type"),
+        }
+    }
+
+    fn time(&self) -> f64 {
+        self.time
+    }
+
+    fn set_time(&mut self, t: f64) {
+        self.time = t;
+    }
+
+    fn max_step(&self) -> f64 {
+        MAX_STEP
+    }
+
+    fn step(&mut self, h: f64) {
+        self.vehicle.advance(self.demand, h);
+        self.time += h;
+    }
+
+    fn check(&self) -> Result<(), String> {
+        let v = &self.vehicle;
+        let kind_ok = self.kind() == Some(v.kind) && v.brake == MrBrake::default();
+        let finite = [v.speed, v.wheel_speed, v.brake_torque, v.distance]
+            .iter()
+            .all(|x| x.is_finite() && *x >= 0.0);
+        let in_range = v.speed <= self.initial_speed.max(MAX_SPEED)
+            && v.brake_torque <= v.brake.max_torque
+            && self.time.is_finite()
+            && self.time.abs() <= MAX_TIME;
+        if kind_ok && finite && in_range {
+            Ok(())
+        } else {
+            Err("the vehicle's state is not a physical one for its parameters".into())
+        }
+    }
+}

@@ -1,0 +1,365 @@
+//! The generic FMI layer: what a model of this library provides
+//! ([`FmuModel`]: its variables' getters and setters, its step, its state),
+//! the instance around any model ([`Instance`]: state machine, experiment
+//! times, FMU state handles and their serialization), and the object-safe
+//! [`Component`] that `api.rs` dispatches to, whichever model the GUID
+//! passed to `fmi2Instantiate` chose.
+
+use std::collections::BTreeMap;
+use std::ffi::CStr;
+
+use serde::Serialize;
+use serde::de::DeserializeOwned;
+
+use super::host::{Answer, Host, Machine, Refusal, refuse};
+use super::types::*;
+use super::xml::fnv1a64;
+use crate::params::shown;
+use crate::system::MAX_TIME;
+
+/// One model behind an FMU: the variables' values and the physics' step.
+/// Calls reach it only in the states `states.rs` allows; the host tells
+/// which state the instance is in and takes the log messages.
+pub trait FmuModel: 'static {
+    /// Everything an FMU state holds, the instance's state machine included.
+    type Snapshot: Clone + Serialize + DeserializeOwned;
+
+    /// The GUID of this model's description (serialized states carry its hash).
+    fn guid() -> &'static str;
+    /// `startTime` and `stopTime` of `fmi2SetupExperiment`, already checked to be representable.
+    fn setup_experiment(&mut self, start_time: f64, stop_time: Option<f64>);
+    fn enter_initialization_mode(&mut self) {}
+    /// The parameters set so far take effect.
+    fn exit_initialization_mode(&mut self) -> Result<(), Refusal>;
+    /// Back to the state after instantiation.
+    fn reset(&mut self);
+    fn get_real(&mut self, host: &mut Host, vrs: &[fmi2ValueReference], out: &mut [f64]) -> Answer;
+    fn get_integer(&mut self, host: &mut Host, vrs: &[u32], out: &mut [i32]) -> Answer;
+    fn get_boolean(&mut self, host: &mut Host, vrs: &[u32], out: &mut [bool]) -> Answer;
+    fn get_string(&mut self, host: &mut Host, vrs: &[u32], out: &mut [fmi2String]) -> Answer;
+    fn set_real(&mut self, host: &mut Host, vrs: &[u32], values: &[f64]) -> Answer;
+    fn set_integer(&mut self, host: &mut Host, vrs: &[u32], values: &[i32]) -> Answer;
+    fn set_boolean(&mut self, host: &mut Host, vrs: &[u32], values: &[bool]) -> Answer;
+    fn set_string(&mut self, host: &mut Host, vrs: &[u32], values: &[Option<&CStr>]) -> Answer;
+    /// One communication step from `t` (the master's `currentCommunicationPoint`).
+    fn do_step(&mut self, t: f64, h: f64) -> Answer;
+    fn time(&self) -> f64;
+    fn snapshot(&self, machine: Machine) -> Self::Snapshot;
+    /// Restores a snapshot and says which state the instance is in then.
+    fn restore(&mut self, snapshot: &Self::Snapshot) -> Machine;
+    /// A decoded snapshot is input like any other: the checks every other way in makes.
+    fn check(snapshot: &Self::Snapshot) -> Result<(), String>;
+}
+
+/// One FMU instance of model `M`.
+pub struct Instance<M: FmuModel> {
+    pub host: Host,
+    pub model: M,
+    /// The FMU states this instance handed out and has not freed, by handle.
+    states: BTreeMap<usize, M::Snapshot>,
+}
+
+impl<M: FmuModel> Instance<M> {
+    pub fn new(host: Host, model: M) -> Self {
+        Self {
+            host,
+            model,
+            states: BTreeMap::new(),
+        }
+    }
+
+    fn owned(&mut self, function: &str, handle: usize) -> Result<&mut M::Snapshot, Refusal> {
+        self.states.get_mut(&handle).ok_or_else(|| {
+            Refusal(format!(
+                "{function}: FMUstate {handle:#x} was not created by this instance (or was freed)"
+            ))
+        })
+    }
+
+    /// Stores `snapshot` under a new handle, or over the existing state `into` of this instance.
+    fn store(
+        &mut self,
+        function: &str,
+        into: Option<usize>,
+        snapshot: M::Snapshot,
+    ) -> Result<usize, Refusal> {
+        match into {
+            None => {
+                let handle = super::api::new_handle();
+                self.states.insert(handle, snapshot);
+                Ok(handle)
+            }
+            Some(handle) => {
+                *self.owned(function, handle)? = snapshot;
+                Ok(handle)
+            }
+        }
+    }
+}
+
+/// Checks shared by every model's `fmi2DoStep`: the step is positive, the
+/// master's time is the model's, and the step ends before `stopTime`.
+pub fn check_step_times(now: f64, t: f64, h: f64, stop: Option<f64>) -> Result<(), Refusal> {
+    if !(h.is_finite() && h > 0.0) {
+        return refuse(format!(
+            "fmi2DoStep: communicationStepSize = {} s must be finite and > 0",
+            shown(h)
+        ));
+    }
+    if now + h > MAX_TIME || now + h == now {
+        return refuse(format!(
+            "fmi2DoStep: a step of {} s from {} s is beyond what the model's clock represents",
+            shown(h),
+            shown(now)
+        ));
+    }
+    if !(t.is_finite() && (t - now).abs() <= 1e-9 * now.abs().max(1.0)) {
+        return refuse(format!(
+            "fmi2DoStep: currentCommunicationPoint = {} does not match the FMU's time {}",
+            shown(t),
+            shown(now)
+        ));
+    }
+    if let Some(stop) = stop
+        && now + h > stop + 1e-9 * stop.abs().max(1.0)
+    {
+        return refuse(format!(
+            "fmi2DoStep: the step would end at {} s, past the stopTime {} s of fmi2SetupExperiment",
+            shown(now + h),
+            shown(stop)
+        ));
+    }
+    Ok(())
+}
+
+/// What `api.rs` calls on an instance, whatever its model.
+pub trait Component {
+    fn host(&mut self) -> &mut Host;
+    fn setup_experiment(&mut self, tolerance: Option<f64>, start: f64, stop: Option<f64>)
+    -> Answer;
+    fn enter_initialization_mode(&mut self) -> Answer;
+    fn exit_initialization_mode(&mut self) -> Answer;
+    fn terminate(&mut self) -> Answer;
+    fn reset(&mut self) -> Answer;
+    fn get_real(&mut self, vrs: &[u32], out: &mut [f64]) -> Answer;
+    fn get_integer(&mut self, vrs: &[u32], out: &mut [i32]) -> Answer;
+    fn get_boolean(&mut self, vrs: &[u32], out: &mut [bool]) -> Answer;
+    fn get_string(&mut self, vrs: &[u32], out: &mut [fmi2String]) -> Answer;
+    fn set_real(&mut self, vrs: &[u32], values: &[f64]) -> Answer;
+    fn set_integer(&mut self, vrs: &[u32], values: &[i32]) -> Answer;
+    fn set_boolean(&mut self, vrs: &[u32], values: &[bool]) -> Answer;
+    fn set_string(&mut self, vrs: &[u32], values: &[Option<&CStr>]) -> Answer;
+    fn do_step(&mut self, t: f64, h: f64) -> Answer;
+    fn time(&self) -> f64;
+    /// `fmi2GetFMUstate`: the present state under a new handle (`into` = None) or over `into`.
+    fn save_state(&mut self, function: &str, into: Option<usize>) -> Result<usize, Refusal>;
+    fn restore_state(&mut self, function: &str, handle: usize) -> Answer;
+    fn free_state(&mut self, function: &str, handle: usize) -> Answer;
+    fn serialized_state(&mut self, function: &str, handle: usize) -> Result<Vec<u8>, Refusal>;
+    fn deserialize_state(
+        &mut self,
+        function: &str,
+        bytes: &[u8],
+        into: Option<usize>,
+    ) -> Result<usize, Refusal>;
+}
+
+impl<M: FmuModel> Component for Instance<M> {
+    fn host(&mut self) -> &mut Host {
+        &mut self.host
+    }
+
+    fn setup_experiment(
+        &mut self,
+        tolerance: Option<f64>,
+        start: f64,
+        stop: Option<f64>,
+    ) -> Answer {
+        check_experiment(tolerance, start, stop)?;
+        self.model.setup_experiment(start, stop);
+        Ok(fmi2OK)
+    }
+
+    fn enter_initialization_mode(&mut self) -> Answer {
+        self.model.enter_initialization_mode();
+        self.host.machine = Machine::InitializationMode;
+        Ok(fmi2OK)
+    }
+
+    fn exit_initialization_mode(&mut self) -> Answer {
+        self.model
+            .exit_initialization_mode()
+            .map_err(|Refusal(m)| Refusal(format!("fmi2ExitInitializationMode: {m}")))?;
+        self.host.machine = Machine::StepComplete;
+        Ok(fmi2OK)
+    }
+
+    fn terminate(&mut self) -> Answer {
+        self.host.machine = Machine::Terminated;
+        Ok(fmi2OK)
+    }
+
+    fn reset(&mut self) -> Answer {
+        self.model.reset();
+        self.host.machine = Machine::Instantiated;
+        Ok(fmi2OK)
+    }
+
+    fn get_real(&mut self, vrs: &[u32], out: &mut [f64]) -> Answer {
+        self.model.get_real(&mut self.host, vrs, out)
+    }
+    fn get_integer(&mut self, vrs: &[u32], out: &mut [i32]) -> Answer {
+        self.model.get_integer(&mut self.host, vrs, out)
+    }
+    fn get_boolean(&mut self, vrs: &[u32], out: &mut [bool]) -> Answer {
+        self.model.get_boolean(&mut self.host, vrs, out)
+    }
+    fn get_string(&mut self, vrs: &[u32], out: &mut [fmi2String]) -> Answer {
+        self.model.get_string(&mut self.host, vrs, out)
+    }
+    fn set_real(&mut self, vrs: &[u32], values: &[f64]) -> Answer {
+        self.model.set_real(&mut self.host, vrs, values)
+    }
+    fn set_integer(&mut self, vrs: &[u32], values: &[i32]) -> Answer {
+        self.model.set_integer(&mut self.host, vrs, values)
+    }
+    fn set_boolean(&mut self, vrs: &[u32], values: &[bool]) -> Answer {
+        self.model.set_boolean(&mut self.host, vrs, values)
+    }
+    fn set_string(&mut self, vrs: &[u32], values: &[Option<&CStr>]) -> Answer {
+        self.model.set_string(&mut self.host, vrs, values)
+    }
+
+    fn do_step(&mut self, t: f64, h: f64) -> Answer {
+        self.model.do_step(t, h)
+    }
+
+    fn time(&self) -> f64 {
+        self.model.time()
+    }
+
+    fn save_state(&mut self, function: &str, into: Option<usize>) -> Result<usize, Refusal> {
+        let snapshot = self.model.snapshot(self.host.machine);
+        self.store(function, into, snapshot)
+    }
+
+    fn restore_state(&mut self, function: &str, handle: usize) -> Answer {
+        let snapshot = self.owned(function, handle)?.clone();
+        self.host.machine = self.model.restore(&snapshot);
+        Ok(fmi2OK)
+    }
+
+    fn free_state(&mut self, function: &str, handle: usize) -> Answer {
+        self.owned(function, handle)?;
+        self.states.remove(&handle);
+        Ok(fmi2OK)
+    }
+
+    fn serialized_state(&mut self, function: &str, handle: usize) -> Result<Vec<u8>, Refusal> {
+        Ok(serialize::<M>(self.owned(function, handle)?))
+    }
+
+    fn deserialize_state(
+        &mut self,
+        function: &str,
+        bytes: &[u8],
+        into: Option<usize>,
+    ) -> Result<usize, Refusal> {
+        let snapshot = deserialize::<M>(bytes).map_err(|e| Refusal(format!("{function}: {e}")))?;
+        self.store(function, into, snapshot)
+    }
+}
+
+/// The arguments of `fmi2SetupExperiment`, the same for every model.
+fn check_experiment(tolerance: Option<f64>, start: f64, stop: Option<f64>) -> Result<(), Refusal> {
+    let representable = |t: f64| t.is_finite() && t.abs() <= MAX_TIME;
+    if !representable(start) {
+        return refuse(format!(
+            "fmi2SetupExperiment: startTime = {} s is outside the ±{} s the model represents",
+            shown(start),
+            shown(MAX_TIME)
+        ));
+    }
+    if let Some(tol) = tolerance
+        && !(tol.is_finite() && tol > 0.0)
+    {
+        return refuse(format!(
+            "fmi2SetupExperiment: tolerance = {} must be finite and > 0",
+            shown(tol)
+        ));
+    }
+    if let Some(stop) = stop
+        && !(representable(stop) && stop >= start)
+    {
+        return refuse(format!(
+            "fmi2SetupExperiment: stopTime = {} s must be >= startTime = {} s and within ±{} s",
+            shown(stop),
+            shown(start),
+            shown(MAX_TIME)
+        ));
+    }
+    Ok(())
+}
+
+/// Serialized FMU state: magic, format version, GUID hash, payload length,
+/// payload checksum, payload (bincode of the model's snapshot; floats bit-exact).
+pub const STATE_MAGIC: &[u8; 8] = b"MRPEDAL\x01";
+pub const STATE_FORMAT_VERSION: u32 = 1;
+const HEADER: usize = 8 + 4 + 8 + 8 + 8;
+
+fn guid_hash<M: FmuModel>() -> u64 {
+    fnv1a64(0xcbf2_9ce4_8422_2325, M::guid().as_bytes())
+}
+
+pub fn serialize<M: FmuModel>(s: &M::Snapshot) -> Vec<u8> {
+    let payload = bincode::serde::encode_to_vec(s, bincode::config::standard())
+        .expect("a snapshot always serializes");
+    let mut out = Vec::with_capacity(HEADER + payload.len());
+    out.extend_from_slice(STATE_MAGIC);
+    out.extend_from_slice(&STATE_FORMAT_VERSION.to_le_bytes());
+    out.extend_from_slice(&guid_hash::<M>().to_le_bytes());
+    out.extend_from_slice(&(payload.len() as u64).to_le_bytes());
+    out.extend_from_slice(&fnv1a64(1, &payload).to_le_bytes());
+    out.extend_from_slice(&payload);
+    out
+}
+
+pub fn deserialize<M: FmuModel>(bytes: &[u8]) -> Result<M::Snapshot, String> {
+    if bytes.len() < HEADER || &bytes[..8] != STATE_MAGIC {
+        return Err(format!(
+            "not a serialized state of this FMU ({} bytes, no MRPEDAL header)",
+            bytes.len()
+        ));
+    }
+    let word = |at: usize| u64::from_le_bytes(bytes[at..at + 8].try_into().expect("8 bytes"));
+    let version = u32::from_le_bytes(bytes[8..12].try_into().expect("4 bytes"));
+    if version != STATE_FORMAT_VERSION {
+        return Err(format!(
+            "serialized state format version {version}, this FMU reads {STATE_FORMAT_VERSION}"
+        ));
+    }
+    if word(12) != guid_hash::<M>() {
+        return Err("serialized state comes from an FMU with another GUID".into());
+    }
+    let len = word(20);
+    if len != (bytes.len() - HEADER) as u64 {
+        return Err(format!(
+            "serialized state size mismatch: header says {len} payload bytes, got {}",
+            bytes.len() - HEADER
+        ));
+    }
+    let payload = &bytes[HEADER..];
+    if word(28) != fnv1a64(1, payload) {
+        return Err("serialized state checksum mismatch (corrupted bytes)".into());
+    }
+    let (snapshot, used): (M::Snapshot, usize) =
+        bincode::serde::decode_from_slice(payload, bincode::config::standard())
+            .map_err(|e| format!("serialized state does not decode: {e}"))?;
+    if used != payload.len() {
+        return Err("serialized state has trailing bytes".into());
+    }
+    // A checksum only catches accidents: the content is input like any other.
+    M::check(&snapshot)
+        .map_err(|e| format!("serialized state is not one this FMU can be in: {e}"))?;
+    Ok(snapshot)
+}

@@ -1,0 +1,181 @@
+//! `MRBrakeDriver`: the named driver inputs of `crate::scenario` (which
+//! knows nothing of FMI) as an FMU with the pedal displacement as output,
+//! the scenario chosen by number. Here only its variables.
+
+use serde::{Deserialize, Serialize};
+
+use super::bench::real;
+use super::table_model::{Kind, Scalar, TableModel, TableVar, documentation, texts_of};
+use super::variables::{Causality, Variability};
+use super::xml::Header;
+use crate::scenario::{self, CATALOGUE, Scenario};
+use crate::system::MAX_TIME;
+
+pub const HEADER: Header = Header {
+    name: "MRBrakeDriver",
+    title: "the driver's foot: named pedal displacement scenarios",
+    description: "Driver of the MR-damper brake pedal simulator (Wang et al.): the named scenarios of the paper's Figs. 12-17 as pedal displacement against time",
+    source: "src/fmi/driver.rs",
+    default_experiment: (0.0, 8.0, 0.001),
+};
+
+/// The code of the emergency braking scenario (paper Figs. 15-16), the default.
+pub const EMERGENCY: i32 = 5;
+/// The code of the normal braking scenario.
+pub const NORMAL: i32 = 6;
+
+/// The variables in value-reference order.
+pub static VARIABLES: [TableVar; 3] = [
+    real!(
+        "pedal_displacement",
+        Output,
+        Continuous,
+        "m",
+        0.0,
+        0.120,
+        0.0,
+        "pedal displacement at the force point that the scenario imposes at the present time (its clock is the simulation time; after its end it holds the last value)"
+    ),
+    TableVar {
+        name: "scenario",
+        description: "which scenario: 1 = ramp-low, 2 = ramp-medium, 3 = ramp-high (Fig. 12: press to 120 mm at 30, 50, 80 mm/s, hold, release), 4 = intermittent (Fig. 14), 5 = emergency (press to full stroke at 300 mm/s, hold; Figs. 15-16), 6 = normal (press to 104 mm at 100 mm/s, hold), 7 = stepped (Fig. 17), 8 = static (slow press for bench tests); an Integer, since libcosim and Ecos skip Enumerations",
+        causality: Causality::Parameter,
+        variability: Variability::Fixed,
+        kind: Kind::Integer {
+            min: 1,
+            max: CATALOGUE.len() as i32,
+            start: EMERGENCY,
+        },
+    },
+    TableVar {
+        name: "seed",
+        description: "varies the driver's press speed (and the normal scenario's depth) by a few percent, as two runs by a person differ; 0 = the nominal driver. The paper's emergency runs I and II are seeds 1 and 2, normal run III seed 1",
+        causality: Causality::Parameter,
+        variability: Variability::Fixed,
+        kind: Kind::Integer {
+            min: 0,
+            max: i32::MAX,
+            start: 0,
+        },
+    },
+];
+
+const VR_SCENARIO: usize = 1;
+const VR_SEED: usize = 2;
+
+texts_of!(HEADER, VARIABLES);
+
+pub fn documentation_html() -> String {
+    let rows: String = CATALOGUE
+        .iter()
+        .enumerate()
+        .map(|(k, (name, description))| {
+            format!(
+                "<tr><td>{}</td><td>{name}</td><td>{description}</td></tr>\n",
+                k + 1
+            )
+        })
+        .collect();
+    let about = format!(
+        "<h2>How it steps</h2>\n<p>After each step the output is the scenario's displacement at the \
+         FMU's time, exactly the function the native <code>mrpedal simulate</code> run samples. It has \
+         no inputs. Moves have a trapezoidal velocity profile with 40 ms ramps.</p>\n\
+         <h2>Scenarios (<code>scenario</code>)</h2>\n<table>\n\
+         <tr><th>value</th><th>name</th><th>what</th></tr>\n{rows}</table>\n"
+    );
+    documentation(&HEADER, &VARIABLES, guid(), &about)
+}
+
+/// The driver's state: which scenario, and the time on its clock.
+#[derive(Clone, Serialize, Deserialize)]
+pub struct Driver {
+    code: i32,
+    seed: i32,
+    time: f64,
+    scenario: Scenario,
+}
+
+fn scenario_of(code: i32, seed: i32) -> Option<Scenario> {
+    scenario::by_code(code, u64::try_from(seed).ok()?)
+}
+
+impl Default for Driver {
+    fn default() -> Self {
+        Self {
+            code: EMERGENCY,
+            seed: 0,
+            time: 0.0,
+            scenario: scenario_of(EMERGENCY, 0).expect("a named scenario"),
+        }
+    }
+}
+
+impl TableModel for Driver {
+    const VARIABLES: &'static [TableVar] = &VARIABLES;
+
+    fn guid() -> &'static str {
+        guid()
+    }
+
+    fn read(&self, vr: usize) -> Scalar {
+        match vr {
+            VR_SCENARIO => Scalar::Integer(self.code),
+            VR_SEED => Scalar::Integer(self.seed),
+            _ => Scalar::Real(self.scenario.displacement(self.time)),
+        }
+    }
+
+    fn write(&mut self, vr: usize, value: Scalar) {
+        match (vr, value) {
+            (VR_SCENARIO, Scalar::Integer(code)) => self.code = code,
+            (VR_SEED, Scalar::Integer(seed)) => self.seed = seed,
+            _ => unreachable!("the table checks causality and type"),
+        }
+        self.scenario =
+            scenario_of(self.code, self.seed).expect("codes checked against their range");
+    }
+
+    fn time(&self) -> f64 {
+        self.time
+    }
+
+    fn set_time(&mut self, t: f64) {
+        self.time = t;
+    }
+
+    fn max_step(&self) -> f64 {
+        MAX_TIME
+    }
+
+    fn step(&mut self, h: f64) {
+        self.time += h;
+    }
+
+    fn check(&self) -> Result<(), String> {
+        if scenario_of(self.code, self.seed).as_ref() != Some(&self.scenario) {
+            return Err("the scenario is not the one its code and seed name".into());
+        }
+        if !(self.time.is_finite() && self.time.abs() <= MAX_TIME) {
+            return Err("time is not representable".into());
+        }
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_scenario_codes_in_the_description_are_the_catalogue_s() {
+        let description = VARIABLES[VR_SCENARIO].description;
+        for (k, (name, _)) in CATALOGUE.iter().enumerate() {
+            assert!(
+                description.contains(&format!("{} = {name}", k + 1)),
+                "{name}"
+            );
+        }
+        assert_eq!(CATALOGUE[EMERGENCY as usize - 1].0, "emergency");
+        assert_eq!(CATALOGUE[NORMAL as usize - 1].0, "normal");
+    }
+}

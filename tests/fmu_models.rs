@@ -1,0 +1,368 @@
+//! The bench (`MRBrakeBench`) and the driver (`MRBrakeDriver`) through the
+//! exported C functions, against the plain Rust modules they wrap, and the
+//! GUID dispatch that lets one binary serve three FMUs.
+
+mod common;
+
+use std::ffi::CString;
+
+use common::{Log, callbacks};
+use mrpedal::fmi::api::*;
+use mrpedal::fmi::types::*;
+use mrpedal::fmi::{MODELS, bench, driver, model_named};
+use mrpedal::scenario;
+use mrpedal::vehicle::{MrBrake, Vehicle, VehicleKind};
+
+/// One instance of a model of this library, by its modelIdentifier.
+struct Model {
+    c: fmi2Component,
+    log: Box<Log>,
+    names: Vec<&'static str>,
+    time: f64,
+}
+
+impl Model {
+    fn new(identifier: &str) -> Self {
+        let model = model_named(identifier).expect("a model of this library");
+        let log = Box::<Log>::default();
+        let cb = callbacks(&log);
+        let guid = CString::new((model.guid)()).unwrap();
+        let c = unsafe {
+            fmi2Instantiate(
+                c"m".as_ptr(),
+                fmi2CoSimulation,
+                guid.as_ptr(),
+                std::ptr::null(),
+                &cb,
+                fmi2False,
+                fmi2True,
+            )
+        };
+        assert!(!c.is_null(), "{identifier}: {}", log.last());
+        let names = match identifier {
+            "MRBrakeBench" => bench::VARIABLES.iter().map(|v| v.name).collect(),
+            _ => driver::VARIABLES.iter().map(|v| v.name).collect(),
+        };
+        unsafe {
+            assert_eq!(
+                fmi2SetupExperiment(c, fmi2False, 0.0, 0.0, fmi2False, 0.0),
+                fmi2OK
+            );
+            assert_eq!(fmi2EnterInitializationMode(c), fmi2OK);
+        }
+        Self {
+            c,
+            log,
+            names,
+            time: 0.0,
+        }
+    }
+
+    fn vr(&self, name: &str) -> u32 {
+        self.names
+            .iter()
+            .position(|n| *n == name)
+            .unwrap_or_else(|| panic!("{name}")) as u32
+    }
+
+    fn set_integer(&mut self, name: &str, value: i32) -> i32 {
+        unsafe { fmi2SetInteger(self.c, &self.vr(name), 1, &value) }
+    }
+
+    fn set_real(&mut self, name: &str, value: f64) -> i32 {
+        unsafe { fmi2SetReal(self.c, &self.vr(name), 1, &value) }
+    }
+
+    fn real(&mut self, name: &str) -> f64 {
+        let mut v = f64::NAN;
+        assert_eq!(
+            unsafe { fmi2GetReal(self.c, &self.vr(name), 1, &mut v) },
+            fmi2OK,
+            "{}",
+            self.log.last()
+        );
+        v
+    }
+
+    fn ready(self) -> Self {
+        assert_eq!(
+            unsafe { fmi2ExitInitializationMode(self.c) },
+            fmi2OK,
+            "{}",
+            self.log.last()
+        );
+        self
+    }
+
+    fn step(&mut self, h: f64) -> i32 {
+        let status = unsafe { fmi2DoStep(self.c, self.time, h, fmi2True) };
+        if status == fmi2OK {
+            self.time += h;
+        }
+        status
+    }
+}
+
+impl Drop for Model {
+    fn drop(&mut self) {
+        unsafe { fmi2FreeInstance(self.c) };
+    }
+}
+
+fn demand(k: usize) -> f64 {
+    (k as f64 * 0.001 / 0.4).min(1.0)
+}
+
+#[test]
+fn the_bench_decelerates_as_the_vehicle_does_natively() {
+    for (code, kind) in [
+        (1, VehicleKind::from_code(1)),
+        (2, VehicleKind::from_code(2)),
+    ] {
+        let mut fmu = Model::new("MRBrakeBench");
+        assert_eq!(fmu.set_integer("vehicle", code), fmi2OK);
+        assert_eq!(fmu.set_real("initial_speed", 20.0), fmi2OK);
+        let mut fmu = fmu.ready();
+        let mut native = Vehicle::new(kind.unwrap(), MrBrake::default(), 20.0);
+        for k in 0..3000 {
+            assert_eq!(fmu.set_real("brake_demand", demand(k)), fmi2OK);
+            assert_eq!(fmu.step(0.001), fmi2OK);
+            native.advance(demand(k), 0.001);
+            for (name, value) in [
+                ("vehicle_speed", native.speed),
+                ("brake_torque", native.brake_torque),
+                ("wheel_speed", native.wheel_speed),
+                ("distance", native.distance),
+            ] {
+                assert_eq!(
+                    fmu.real(name).to_bits(),
+                    value.to_bits(),
+                    "vehicle {code}, {name} at step {k}"
+                );
+            }
+        }
+        // Independent of both: the bench's deceleration at full torque (Table 1).
+        if code == 1 {
+            let v0 = fmu.real("vehicle_speed");
+            for _ in 0..1000 {
+                fmu.step(0.001);
+            }
+            let rate = v0 - fmu.real("vehicle_speed");
+            assert!((rate - (240.3 + 0.5) / 12.77 * 0.24).abs() < 1e-3, "{rate}");
+        }
+    }
+}
+
+#[test]
+fn the_driver_outputs_the_scenario_function_at_every_sample() {
+    for (code, seed) in [(driver::EMERGENCY, 1), (driver::NORMAL, 0), (4, 3)] {
+        let sc = scenario::by_code(code, seed as u64).unwrap();
+        let mut fmu = Model::new("MRBrakeDriver");
+        assert_eq!(fmu.set_integer("scenario", code), fmi2OK);
+        assert_eq!(fmu.set_integer("seed", seed), fmi2OK);
+        let mut fmu = fmu.ready();
+        assert_eq!(fmu.real("pedal_displacement"), sc.displacement(0.0));
+        let mut t = 0.0;
+        let mut peak: f64 = 0.0;
+        for k in 0..3000 {
+            let h = if k % 7 == 0 { 0.0037 } else { 0.001 };
+            assert_eq!(fmu.step(h), fmi2OK);
+            t += h;
+            let s = fmu.real("pedal_displacement");
+            assert_eq!(
+                s.to_bits(),
+                sc.displacement(t).to_bits(),
+                "scenario {code} at {t}"
+            );
+            peak = peak.max(s);
+        }
+        assert!(peak > 0.05, "scenario {code} never pressed");
+    }
+}
+
+#[test]
+fn an_unknown_guid_gets_a_null_instance_and_a_message() {
+    let log = Box::<Log>::default();
+    let cb = callbacks(&log);
+    let c = unsafe {
+        fmi2Instantiate(
+            c"x".as_ptr(),
+            fmi2CoSimulation,
+            c"{not-a-guid}".as_ptr(),
+            std::ptr::null(),
+            &cb,
+            fmi2False,
+            fmi2False,
+        )
+    };
+    assert!(c.is_null());
+    let message = log.last();
+    assert!(message.contains("wrong GUID"), "{message}");
+    for model in &MODELS {
+        assert!(
+            message.contains((model.guid)()),
+            "{message} lacks {}",
+            model.identifier
+        );
+    }
+    // Each model's GUID is its own.
+    let guids: std::collections::BTreeSet<&str> = MODELS.iter().map(|m| (m.guid)()).collect();
+    assert_eq!(guids.len(), MODELS.len());
+}
+
+#[test]
+fn bad_inputs_are_refused_with_a_message() {
+    let mut fmu = Model::new("MRBrakeBench");
+    assert_eq!(fmu.set_integer("vehicle", 3), fmi2Error);
+    assert!(
+        fmu.log.last().contains("outside its range"),
+        "{}",
+        fmu.log.last()
+    );
+    unsafe { assert_eq!(fmi2Reset(fmu.c), fmi2OK) };
+    let mut fmu2 = Model::new("MRBrakeBench").ready();
+    assert_eq!(fmu2.set_real("brake_demand", f64::NAN), fmi2Error);
+    assert!(
+        fmu2.log.last().contains("not a finite number"),
+        "{}",
+        fmu2.log.last()
+    );
+    let mut fmu3 = Model::new("MRBrakeBench").ready();
+    assert_eq!(fmu3.step(-0.001), fmi2Error);
+    assert!(
+        fmu3.log.last().contains("must be finite and > 0"),
+        "{}",
+        fmu3.log.last()
+    );
+    let mut fmu4 = Model::new("MRBrakeDriver").ready();
+    assert_eq!(fmu4.set_integer("scenario", 6), fmi2Error);
+    assert!(
+        fmu4.log.last().contains("fixed parameter"),
+        "{}",
+        fmu4.log.last()
+    );
+    let mut fmu5 = Model::new("MRBrakeDriver").ready();
+    assert_eq!(fmu5.set_real("pedal_displacement", 0.01), fmi2Error);
+    assert!(
+        fmu5.log.last().contains("is an output"),
+        "{}",
+        fmu5.log.last()
+    );
+    drop(fmu);
+}
+
+#[test]
+fn states_restore_and_serialize_for_the_bench_and_the_driver() {
+    for identifier in ["MRBrakeBench", "MRBrakeDriver"] {
+        let mut fmu = Model::new(identifier).ready();
+        let output = fmu.names[if identifier == "MRBrakeBench" { 1 } else { 0 }];
+        let run = |fmu: &mut Model, steps: usize| -> f64 {
+            for k in 0..steps {
+                if identifier == "MRBrakeBench" {
+                    fmu.set_real("brake_demand", demand(k));
+                }
+                assert_eq!(fmu.step(0.001), fmi2OK);
+            }
+            fmu.real(output)
+        };
+        run(&mut fmu, 500);
+        let mut state: fmi2FMUstate = std::ptr::null_mut();
+        assert_eq!(unsafe { fmi2GetFMUstate(fmu.c, &mut state) }, fmi2OK);
+        let (t, first) = (fmu.time, run(&mut fmu, 700));
+        assert_eq!(unsafe { fmi2SetFMUstate(fmu.c, state) }, fmi2OK);
+        fmu.time = t;
+        assert_eq!(
+            run(&mut fmu, 700).to_bits(),
+            first.to_bits(),
+            "{identifier}"
+        );
+        let mut size = 0usize;
+        assert_eq!(
+            unsafe { fmi2SerializedFMUstateSize(fmu.c, state, &mut size) },
+            fmi2OK
+        );
+        let mut bytes = vec![0u8; size];
+        assert_eq!(
+            unsafe {
+                fmi2SerializeFMUstate(fmu.c, state, bytes.as_mut_ptr() as *mut fmi2Byte, size)
+            },
+            fmi2OK
+        );
+        let mut other = Model::new(identifier).ready();
+        let mut restored: fmi2FMUstate = std::ptr::null_mut();
+        assert_eq!(
+            unsafe {
+                fmi2DeSerializeFMUstate(
+                    other.c,
+                    bytes.as_ptr() as *const fmi2Byte,
+                    size,
+                    &mut restored,
+                )
+            },
+            fmi2OK,
+            "{}",
+            other.log.last()
+        );
+        assert_eq!(unsafe { fmi2SetFMUstate(other.c, restored) }, fmi2OK);
+        other.time = t;
+        assert_eq!(
+            run(&mut other, 700).to_bits(),
+            first.to_bits(),
+            "{identifier} deserialized"
+        );
+        // A state of one model is refused by another (its GUID hash differs).
+        let foreign = if identifier == "MRBrakeBench" {
+            "MRBrakeDriver"
+        } else {
+            "MRBrakeBench"
+        };
+        let wrong = Model::new(foreign).ready();
+        let mut none: fmi2FMUstate = std::ptr::null_mut();
+        assert_eq!(
+            unsafe {
+                fmi2DeSerializeFMUstate(wrong.c, bytes.as_ptr() as *const fmi2Byte, size, &mut none)
+            },
+            fmi2Error
+        );
+        assert!(
+            wrong.log.last().contains("another GUID"),
+            "{}",
+            wrong.log.last()
+        );
+        unsafe { assert_eq!(fmi2FreeFMUstate(fmu.c, &mut state), fmi2OK) };
+    }
+}
+
+#[test]
+fn the_packed_archives_hold_the_generated_texts() {
+    let dir = std::path::Path::new(env!("MRPEDAL_FMU_DIR"));
+    for model in &MODELS {
+        let file = std::fs::File::open(dir.join(format!("{}.fmu", model.identifier))).unwrap();
+        let mut zip = zip::ZipArchive::new(file).unwrap();
+        let mut xml = String::new();
+        std::io::Read::read_to_string(&mut zip.by_name("modelDescription.xml").unwrap(), &mut xml)
+            .unwrap();
+        assert_eq!(xml, (model.model_description)(), "{}", model.identifier);
+        assert!(
+            zip.by_name(&format!("binaries/linux64/{}.so", model.identifier))
+                .is_ok()
+        );
+        assert!(zip.by_name("documentation/index.html").is_ok());
+    }
+    let file = std::fs::File::open(dir.join("PedalOnBench.ssp")).unwrap();
+    let mut zip = zip::ZipArchive::new(file).unwrap();
+    let mut ssd = String::new();
+    std::io::Read::read_to_string(&mut zip.by_name("SystemStructure.ssd").unwrap(), &mut ssd)
+        .unwrap();
+    assert_eq!(ssd, mrpedal::fmi::ssp::system_structure());
+    for name in ["MRBrakeDriver", "MRBrakePedal", "MRBrakeBench"] {
+        assert!(
+            ssd.contains(&format!("source=\"resources/{name}.fmu\"")),
+            "{name}"
+        );
+        assert!(
+            zip.by_name(&format!("resources/{name}.fmu")).is_ok(),
+            "{name}"
+        );
+    }
+}
