@@ -8,6 +8,27 @@ import pytest
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 FMU = os.environ.get('MRPEDAL_FMU', os.path.join(ROOT, 'target', 'fmu', 'MRBrakePedal.fmu'))
+# build.rs packs the bench, the driver and the SSP beside the pedal.
+FMU_DIR = os.path.dirname(FMU)
+MRPEDAL = os.path.join(ROOT, 'target', 'release', 'mrpedal')
+
+
+def packed(name):
+    """A file build.rs packs into target/fmu (MRBrakeBench.fmu, PedalOnBench.ssp, ...)."""
+    path = os.path.join(FMU_DIR, name)
+    if not os.path.isfile(path):
+        pytest.fail(f'{path} is missing: build it first with `cargo build --release`', pytrace=False)
+    return path
+
+
+def import_master(name):
+    """A co-simulation master's Python package, or a skip with the reason."""
+    try:
+        return __import__(name)
+    except (ImportError, OSError) as exc:   # OSError: a shared library missing (libtbb.so.12)
+        pytest.skip(f'{name} cannot be imported ({exc.__class__.__name__}: {exc}); '
+                    'install it with `.venv/bin/pip install -r tests/python/requirements.txt` '
+                    '(ecospy also needs libtbb.so.12: `bash .ci/system-packages.sh`)')
 
 
 def fmu_path():

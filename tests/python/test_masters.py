@@ -21,7 +21,7 @@ A master whose Python package cannot be imported is skipped with the reason.
 import numpy as np
 import pytest
 
-from conftest import Driver, Pedal
+from conftest import Driver, Pedal, import_master
 
 H = 0.001
 SIGNALS = ['pedal_force', 'coil_current', 'brake_demand']
@@ -57,15 +57,6 @@ CASES = {
 }
 
 
-def _import(name):
-    try:
-        return __import__(name)
-    except (ImportError, OSError) as exc:   # OSError: a shared library missing (libtbb.so.12)
-        pytest.skip(f'{name} cannot be imported ({exc.__class__.__name__}: {exc}); '
-                    'install it with `.venv/bin/pip install -r tests/python/requirements.txt` '
-                    '(ecospy also needs libtbb.so.12: `bash .ci/system-packages.sh`)')
-
-
 def run_fmpy(model, unzipped, start, changes):
     p = Pedal(model, unzipped, name='fmpy', start_values=start)
     out = np.empty((STEPS, len(SIGNALS)))
@@ -84,7 +75,7 @@ def run_fmpy(model, unzipped, start, changes):
 
 
 def run_libcosim(fmu, start, changes):
-    _import('libcosimpy')
+    import_master('libcosimpy')
     from libcosimpy.CosimEnums import CosimVariableType
     from libcosimpy.CosimExecution import CosimExecution
     from libcosimpy.CosimLogging import CosimLogLevel, log_output_level
@@ -133,7 +124,7 @@ def run_libcosim(fmu, start, changes):
 
 
 def run_ecos(fmu, start, changes):
-    _import('ecospy')
+    import_master('ecospy')
     from ecospy import EcosLib, EcosSimulation, EcosSimulationStructure
 
     EcosLib.set_log_level('warn')
