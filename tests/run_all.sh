@@ -21,7 +21,7 @@ if [ -d tests/python ]; then
     .venv/bin/pip install -q --disable-pip-version-check -r tests/python/requirements.txt
 fi
 
-echo "== cargo build --release (packs target/fmu/MRBrakePedal.fmu)"
+echo "== cargo build --release (packs the FMUs and PedalOnBench.ssp into target/fmu)"
 cargo build --release --locked
 
 echo "== Rust tests"
