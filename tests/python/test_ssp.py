@@ -1,9 +1,13 @@
-"""PedalOnBench.ssp as it is, in libcosimpy and ecospy: driver -> pedal ->
+"""PedalOnBench.ssp as it is, in libcosimpy, ecospy and fmpy.ssp: driver -> pedal ->
 bench, 1 ms steps. Emergency braking (the SSP as shipped) and normal
 braking (the driver's `scenario` set to 6 through the master's API at load,
 the archive untouched) must stop within 2 % of the native runs of
 `mrpedal simulate` with the same seed, which are `mrpedal paper`'s
 emergency I and normal III (sim::run on the flywheel bench).
+
+fmpy reads the SSD through its SSP 1.0 schema (XSD validation) and simulates
+it with its own master, which does not apply an SSD's inline parameter values
+by itself: the test hands it the values fmpy parsed from the SSD.
 
 The braking time is what `mrpedal paper` reports (Recording::braking_time):
 from the first sample with a brake demand to the first sample at standstill.
@@ -99,14 +103,39 @@ def run_ecos(scenario):
     return samples, applied
 
 
-MASTERS = {'libcosimpy': run_libcosim, 'ecospy': run_ecos}
+def run_fmpy(scenario):
+    from fmpy.ssp.simulation import simulate_ssp
+    from fmpy.ssp.ssd import Parameter, ParameterSet, read_ssd
+
+    path = packed('PedalOnBench.ssp')
+    ssd = read_ssd(path, validate=True)  # raises on any departure from the SSP 1.0 XSD
+    shipped = ParameterSet(name='emergency-I')
+    for component in ssd.system.elements:
+        for binding in component.parameterBindings:
+            for values in binding.parameterValues:
+                shipped.parameters += [Parameter(name=f'{component.name}.{p.name}', type=p.type,
+                                                 value=p.value) for p in values.parameters]
+    if scenario is not None:
+        for p in shipped.parameters:
+            if p.name == 'driver.scenario':
+                p.value = str(scenario)
+    result = simulate_ssp(path, stop_time=STEPS * H, step_size=H, parameter_set=shipped)
+    # fmpy records each row with the time at the start of the step it just took.
+    samples = [(t + H, d, v) for t, d, v in zip(result['time'], result['pedal.brake_demand'],
+                                                result['bench.vehicle_speed'])]
+    # fmpy records connectors the FMUs output, not parameters: no read-back; the
+    # braking times (normal is over a second longer) show the values took.
+    return samples, None
+
+
+MASTERS = {'libcosimpy': run_libcosim, 'ecospy': run_ecos, 'fmpy': run_fmpy}
 
 
 @pytest.mark.parametrize('name', list(SCENARIO))
 @pytest.mark.parametrize('master', list(MASTERS))
 def test_ssp_stops_as_the_native_run(master, name, native):
     samples, applied = MASTERS[master](None if name == 'emergency' else SCENARIO[name])
-    assert applied == [SCENARIO[name], SEED]
+    assert applied is None or applied == [SCENARIO[name], SEED]
     t = braking_time(samples)
     print(f'{master} {name}: braking time {t} s, native {native[name]} s')
     assert t is not None, f'{master}: the vehicle never stopped'
