@@ -148,9 +148,12 @@ fn standardised(y: &[f64]) -> Vec<f64> {
 fn correlation_at(a: &[f64], b: &[f64], lag: isize) -> f64 {
     let n = a.len().min(b.len());
     let (lo, hi) = (lag.max(0) as usize, (n as isize + lag.min(0)) as usize);
-    let s: f64 = (lo..hi)
-        .map(|t| a[t] * b[(t as isize - lag) as usize])
-        .sum();
+    if lo >= hi {
+        return 0.0;
+    }
+    // b[t - lag] for t in lo..hi, as one slice: no index check per product.
+    let shifted = &b[(lo as isize - lag) as usize..(hi as isize - lag) as usize];
+    let s: f64 = a[lo..hi].iter().zip(shifted).map(|(x, y)| x * y).sum();
     s / n.max(1) as f64
 }
 
@@ -174,12 +177,21 @@ pub fn analyse(
         .collect();
     let bound = Z99 / (n.max(1) as f64).sqrt();
     let white = autocorrelation[1..].iter().all(|r| r.abs() <= bound);
-    let cross = inputs(model, data)
-        .into_iter()
-        .map(|(name, u)| {
-            cross_correlation(name, &e, &standardised(&u), &autocorrelation, max_lag, dt)
-        })
-        .collect();
+    // One thread per input: each is O(samples × lags) and they are independent.
+    let cross = std::thread::scope(|scope| {
+        let handles: Vec<_> = inputs(model, data)
+            .into_iter()
+            .map(|(name, u)| {
+                let (e, auto) = (&e, &autocorrelation);
+                scope
+                    .spawn(move || cross_correlation(name, e, &standardised(&u), auto, max_lag, dt))
+            })
+            .collect();
+        handles
+            .into_iter()
+            .map(|h| h.join().expect("a cross-correlation does not panic"))
+            .collect()
+    });
     ResidualAnalysis {
         max_lag,
         max_lag_time: max_lag as f64 * dt,

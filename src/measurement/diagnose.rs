@@ -330,11 +330,13 @@ pub(super) fn diagnose_from(
         0.0,
     )?;
     let adequacy = adequacy::judge(refit_model.as_ref(), data, &refit_cmp);
+    let families = model.regimes(data);
     let reference = Reference {
         given: model,
         model: refit_model.as_ref(),
         outcome: &refit_outcome,
         data,
+        families: &families,
         options,
         weights: options.weights(data, model),
         progress,

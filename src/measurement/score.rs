@@ -215,6 +215,8 @@ pub struct Reference<'a> {
     pub model: &'a dyn ModelUnderTest,
     pub outcome: &'a FitOutcome,
     pub data: &'a Measurement,
+    /// The record's regimes (they depend on the record alone: computed once).
+    pub families: &'a [RegimeFamily],
     pub options: &'a Options,
     pub weights: Weights,
     pub progress: Option<&'a (dyn Fn() + Sync)>,
@@ -597,7 +599,7 @@ impl Reference<'_> {
             .find(|p| p.param.is_some() && p.param == params.first().copied())
             .cloned();
         c.evidence = evidence(
-            &with.regimes(self.data),
+            self.families,
             &self.outcome.force_residual,
             &outcome.force_residual,
         );
