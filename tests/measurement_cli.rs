@@ -306,3 +306,73 @@ fn pedal_holdout_and_rig_options() {
     let o = mrpedal(&["compare", "d.csv", "--rig", "damper"], d);
     assert_clean_error(&o, &["d.csv", "displacement", "--column"]);
 }
+
+/// `simulate` writes a measurement record: the documented header, the
+/// `phase_codes` line, every value read back bit for bit, and `compare` and
+/// `diagnose` take it as they take a rig's record.
+#[test]
+fn a_simulated_run_reads_back_as_a_measurement() {
+    use mrpedal::measurement::data::{self, Measurement, ReadOptions};
+    use mrpedal::measurement::model::{ColumnDef, Quantity};
+    use mrpedal::vehicle::{FlywheelBench, VehicleKind};
+
+    let tmp = tempfile::tempdir().unwrap();
+    let d = tmp.path();
+    let o = mrpedal(&["simulate", "--scenario", "stepped", "--out", "s.csv"], d);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let text = std::fs::read_to_string(d.join("s.csv")).unwrap();
+    let header = text.lines().find(|l| !l.starts_with('#')).unwrap();
+    assert_eq!(
+        header,
+        "time,pedal_displacement,pedal_force,coil_current,pedal_velocity,pwm_duty,\
+         reference_force,target_current,pedal_velocity_estimate,rtz_active,brake_demand,\
+         phase,brake_torque,vehicle_speed"
+    );
+    let read = data::read_csv(
+        &d.join("s.csv"),
+        &ReadOptions::new(
+            data::recording_order()
+                .into_iter()
+                .map(|name| ColumnDef::required(name, Quantity::Ratio))
+                .collect(),
+        ),
+    )
+    .unwrap();
+    for key in ["scenario", "controller", "effects", "generator"] {
+        assert!(read.meta(key).is_some(), "no `# {key}:` line");
+    }
+    assert_eq!(
+        read.meta("phase_codes"),
+        Some("1 pressing, 0 holding, -1 releasing")
+    );
+
+    let scenario = mrpedal::scenario::by_name("stepped", 0).unwrap();
+    let mut options = mrpedal::sim::RunOptions::new(mrpedal::params::SystemParams::default());
+    options.vehicle = Some(VehicleKind::Bench(FlywheelBench::default()));
+    let native = Measurement::from_recording(&mrpedal::sim::run(&scenario, &options).unwrap());
+    let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+    assert_eq!(bits(&read.time), bits(&native.time));
+    assert_eq!(read.channels.len(), native.channels.len());
+    for (name, values) in &native.channels {
+        assert_eq!(bits(read.channel(name).unwrap()), bits(values), "{name}");
+    }
+    let phases: std::collections::BTreeSet<i64> = read
+        .channel("phase")
+        .unwrap()
+        .iter()
+        .map(|&p| p as i64)
+        .collect();
+    assert_eq!(phases, [-1, 0, 1].into());
+
+    let json = |command: &str| -> serde_json::Value {
+        let o = mrpedal(&[command, "s.csv", "--json"], d);
+        assert!(o.status.success(), "{command}: {}", stderr(&o));
+        serde_json::from_slice(&o.stdout).unwrap()
+    };
+    let compared = json("compare");
+    assert_eq!(compared["samples"], read.len());
+    let mae = compared["mae_force"].as_f64().unwrap();
+    assert_eq!(mae, 0.0, "the model on its own run, read back");
+    let diagnosed = json("diagnose");
+    assert_eq!(diagnosed["baseline"]["mae_force"].as_f64(), Some(mae));
+}

@@ -1,37 +1,19 @@
 //! `mrpedal simulate`: one scenario to a CSV in the measurement format (docs/model.md §10).
 
-use std::io::Write;
 use std::path::Path;
 
 use anyhow::{Context, Result, bail};
 
-use crate::measurement::data::create_output;
+use crate::measurement::data::{self, Measurement};
 
 use crate::controller::ControllerMode;
 use crate::effects::Effect;
 use crate::params::{EffectSwitches, RigNoise, SystemParams, load_parameter_file};
 use crate::scenario;
-use crate::sim::{self, Recording, RunOptions};
+use crate::sim::{self, RunOptions};
 use crate::vehicle::{FlywheelBench, QuarterCar, VehicleKind};
 
 use super::SimulateArgs;
-
-/// Columns of the measurement format first, then the model's internal signals.
-const COLUMNS: [&str; 12] = [
-    "time",
-    "pedal_displacement",
-    "pedal_force",
-    "coil_current",
-    "pedal_velocity",
-    "pwm_duty",
-    "reference_force",
-    "target_current",
-    "pedal_velocity_estimate",
-    "rtz_active",
-    "brake_demand",
-    "phase",
-];
-const VEHICLE_COLUMNS: [&str; 2] = ["brake_torque", "vehicle_speed"];
 
 /// Parameters from `--params`, `--controller` and `--effects` on top of the defaults.
 pub fn model_params(
@@ -99,8 +81,8 @@ pub fn run(args: SimulateArgs) -> Result<()> {
         other => bail!("unknown vehicle `{other}`; use bench or quarter-car"),
     });
     let recording = sim::run(&scenario, &options)?;
-    let file = create_output(&args.out, args.force).map_err(anyhow::Error::msg)?;
-    let metadata = [
+    let mut record = Measurement::from_recording(&recording);
+    let run_metadata = [
         ("scenario", scenario.name.clone()),
         ("description", scenario.description.clone()),
         ("controller", params.controller.mode.name().to_string()),
@@ -125,8 +107,12 @@ pub fn run(args: SimulateArgs) -> Result<()> {
             format!("mrpedal {}", env!("CARGO_PKG_VERSION")),
         ),
     ];
-    write_csv(file, &recording, &metadata)
-        .with_context(|| format!("writing {}", args.out.display()))?;
+    record.metadata.splice(
+        0..0,
+        run_metadata.map(|(key, value)| (key.to_string(), value)),
+    );
+    // The error names the file already.
+    data::write_csv(&record, &data::recording_order(), &args.out, args.force)?;
     eprintln!(
         "{}: {} samples, {:.2} s, force-tracking MAE over pressing {:.2} N",
         args.out.display(),
@@ -134,51 +120,5 @@ pub fn run(args: SimulateArgs) -> Result<()> {
         scenario.duration(),
         recording.force_tracking_mae(&params)
     );
-    Ok(())
-}
-
-/// Writes a recording with `# key: value` metadata lines and one header row.
-pub fn write_csv(
-    out: impl Write,
-    recording: &Recording,
-    metadata: &[(&str, String)],
-) -> Result<()> {
-    let mut out = std::io::BufWriter::new(out);
-    for (key, value) in metadata {
-        writeln!(out, "# {key}: {value}")?;
-    }
-    let mut writer = csv::Writer::from_writer(out);
-    let mut header: Vec<&str> = COLUMNS.to_vec();
-    if recording.has_vehicle {
-        header.extend(VEHICLE_COLUMNS);
-    }
-    writer.write_record(&header)?;
-    let mut row: Vec<String> = Vec::with_capacity(header.len());
-    for s in &recording.samples {
-        let o = &s.outputs;
-        row.clear();
-        for value in [
-            o.time,
-            o.pedal_displacement,
-            o.pedal_force,
-            o.coil_current,
-            o.pedal_velocity,
-            o.pwm_duty,
-            o.reference_force,
-            o.target_current,
-            o.pedal_velocity_estimate,
-        ] {
-            row.push(value.to_string());
-        }
-        row.push(u8::from(o.rtz_active).to_string());
-        row.push(o.brake_demand.to_string());
-        row.push(format!("{:?}", s.phase).to_lowercase());
-        if recording.has_vehicle {
-            row.push(s.brake_torque.to_string());
-            row.push(s.vehicle_speed.to_string());
-        }
-        writer.write_record(&row)?;
-    }
-    writer.flush()?;
     Ok(())
 }

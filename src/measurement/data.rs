@@ -1,6 +1,8 @@
 //! Measurement files (docs/model.md §10): CSV with one header row, SI units,
 //! `#` comment lines and `# key: value` metadata; columns mapped from other
-//! rigs' names and units; non-uniform sampling allowed.
+//! rigs' names and units; non-uniform sampling allowed. A native run's
+//! [`Recording`] becomes a record here too, so `simulate` and `synth` write
+//! through the one writer and their files read back as measurements.
 //!
 //! Every problem is reported with the file, the line and the column, never a panic.
 
@@ -10,6 +12,8 @@ use std::path::Path;
 
 use super::error::{MeasurementError, Result};
 use super::model::{ColumnDef, Quantity};
+use crate::scenario::Phase;
+use crate::sim::{Recording, Sample};
 
 /// A record: time and named channels, all SI, all the same length.
 #[derive(Clone, Debug, Default)]
@@ -73,6 +77,79 @@ impl Measurement {
                 .iter()
                 .map(|(k, v)| (k.clone(), v[range.clone()].to_vec()))
                 .collect(),
+        }
+    }
+}
+
+/// A recording's channel: its name in files and its value at a sample, SI.
+type RunChannel = (&'static str, fn(&Sample) -> f64);
+
+/// A native run's channels, in the order `simulate` writes them: the
+/// measurement format's columns (docs/model.md §10), then the model's internal
+/// signals; the vehicle's two only for runs with a vehicle.
+const RUN_CHANNELS: [RunChannel; 11] = [
+    ("pedal_displacement", |s| s.outputs.pedal_displacement),
+    ("pedal_force", |s| s.outputs.pedal_force),
+    ("coil_current", |s| s.outputs.coil_current),
+    ("pedal_velocity", |s| s.outputs.pedal_velocity),
+    ("pwm_duty", |s| s.outputs.pwm_duty),
+    ("reference_force", |s| s.outputs.reference_force),
+    ("target_current", |s| s.outputs.target_current),
+    ("pedal_velocity_estimate", |s| {
+        s.outputs.pedal_velocity_estimate
+    }),
+    ("rtz_active", |s| f64::from(u8::from(s.outputs.rtz_active))),
+    ("brake_demand", |s| s.outputs.brake_demand),
+    ("phase", |s| phase_code(s.phase)),
+];
+const VEHICLE_CHANNELS: [RunChannel; 2] = [
+    ("brake_torque", |s| s.brake_torque),
+    ("vehicle_speed", |s| s.vehicle_speed),
+];
+
+/// The `phase` channel's codes, the sign of the driver's move; the record
+/// carries them in its `phase_codes` metadata line so the file explains itself.
+const PHASE_CODES: &str = "1 pressing, 0 holding, -1 releasing";
+
+fn phase_code(phase: Phase) -> f64 {
+    match phase {
+        Phase::Pressing => 1.0,
+        Phase::Holding => 0.0,
+        Phase::Releasing => -1.0,
+    }
+}
+
+/// Every channel a recording may have, in the order `simulate` writes them.
+pub fn recording_order() -> Vec<&'static str> {
+    RUN_CHANNELS
+        .iter()
+        .chain(&VEHICLE_CHANNELS)
+        .map(|(name, _)| *name)
+        .collect()
+}
+
+impl Measurement {
+    /// A native run as a record: its time, every channel of [`recording_order`]
+    /// it has, and the `phase_codes` metadata line.
+    pub fn from_recording(recording: &Recording) -> Measurement {
+        let vehicle: &[RunChannel] = if recording.has_vehicle {
+            &VEHICLE_CHANNELS
+        } else {
+            &[]
+        };
+        let channels = RUN_CHANNELS
+            .iter()
+            .chain(vehicle)
+            .map(|(name, value)| {
+                let values = recording.samples.iter().map(value).collect();
+                (name.to_string(), values)
+            })
+            .collect();
+        Measurement {
+            source: recording.scenario.clone(),
+            metadata: vec![("phase_codes".into(), PHASE_CODES.into())],
+            time: recording.samples.iter().map(|s| s.outputs.time).collect(),
+            channels,
         }
     }
 }
@@ -458,30 +535,43 @@ pub fn write_output(path: &Path, text: &str, force: bool) -> Result<()> {
 /// `order` lists the channels to write (those missing are skipped).
 pub fn write_csv(data: &Measurement, order: &[&str], path: &Path, force: bool) -> Result<()> {
     let file = create_output(path, force)?;
-    let mut out = std::io::BufWriter::new(file);
-    let io = |e: std::io::Error| MeasurementError::io(path, e);
+    write_measurement(file, data, order).map_err(|e| MeasurementError::io(path, e))
+}
+
+/// The one writer of the measurement format (docs/model.md §10): `# key: value`
+/// lines, one header row (`time`, then the channels of `order` the record has)
+/// and the values in Rust's shortest form that parses back to the same `f64`,
+/// so a written record reads back bit for bit.
+pub fn write_measurement(
+    out: impl Write,
+    data: &Measurement,
+    order: &[&str],
+) -> std::io::Result<()> {
+    use std::fmt::Write as _;
+    let mut out = std::io::BufWriter::new(out);
+    // Metadata lines are comments to a CSV reader, so they go in front of the csv writer.
     for (k, v) in &data.metadata {
-        writeln!(out, "# {k}: {v}").map_err(io)?;
+        writeln!(out, "# {k}: {v}")?;
     }
     let names: Vec<&str> = order
         .iter()
         .copied()
         .filter(|n| data.channels.contains_key(*n))
         .collect();
-    write!(out, "time").map_err(io)?;
-    for n in &names {
-        write!(out, ",{n}").map_err(io)?;
-    }
-    writeln!(out).map_err(io)?;
-    let cols: Vec<&[f64]> = names.iter().map(|n| data.channels[*n].as_slice()).collect();
+    let mut writer = csv::Writer::from_writer(out);
+    writer.write_field("time")?;
+    writer.write_record(&names)?;
+    let columns: Vec<&[f64]> = names.iter().map(|n| data.channels[*n].as_slice()).collect();
+    let mut cell = String::new();
     for (i, t) in data.time.iter().enumerate() {
-        write!(out, "{t}").map_err(io)?;
-        for c in &cols {
-            write!(out, ",{}", c[i]).map_err(io)?;
+        for value in std::iter::once(*t).chain(columns.iter().map(|c| c[i])) {
+            cell.clear();
+            write!(cell, "{value}").expect("formatting into a String cannot fail");
+            writer.write_field(&cell)?;
         }
-        writeln!(out).map_err(io)?;
+        writer.write_record(None::<&[u8]>)?;
     }
-    out.flush().map_err(io)
+    writer.flush()
 }
 
 #[cfg(test)]
@@ -514,6 +604,37 @@ mod tests {
         assert_eq!(m.channel("pedal_displacement").unwrap(), &[0.01, 0.02]);
         assert_eq!(m.channel("pedal_force").unwrap(), &[5.0, 6.0]);
         assert!(m.channel("pwm_duty").is_none());
+    }
+
+    #[test]
+    fn written_records_read_back_bit_for_bit() {
+        let awkward = [0.1 + 0.2, -0.0, 1e-300, 5e-324, 123456.789e10, -1.0 / 3.0];
+        let mut m = Measurement {
+            metadata: vec![("scenario".into(), "ramp-low".into())],
+            time: (0..awkward.len()).map(|k| k as f64 * 1e-3 + 1e-9).collect(),
+            ..Default::default()
+        };
+        m.channels.insert("pedal_force".into(), awkward.to_vec());
+        m.channels
+            .insert("pwm_duty".into(), awkward.iter().map(|v| -v).collect());
+        let mut bytes = Vec::new();
+        write_measurement(&mut bytes, &m, &["pwm_duty", "pedal_force", "absent"]).unwrap();
+        let text = String::from_utf8(bytes.clone()).unwrap();
+        assert!(
+            text.starts_with("# scenario: ramp-low\ntime,pwm_duty,pedal_force\n"),
+            "{text}"
+        );
+        let columns = vec![
+            ColumnDef::optional("pedal_force", Quantity::Force),
+            ColumnDef::optional("pwm_duty", Quantity::Ratio),
+        ];
+        let back = read_csv_bytes(&bytes, "w.csv", &ReadOptions::new(columns)).unwrap();
+        let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+        assert_eq!(back.metadata, m.metadata);
+        assert_eq!(bits(&back.time), bits(&m.time));
+        for (name, values) in &m.channels {
+            assert_eq!(bits(back.channel(name).unwrap()), bits(values), "{name}");
+        }
     }
 
     #[test]

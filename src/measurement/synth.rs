@@ -88,10 +88,11 @@ pub fn synthesize_scenario(spec: &SynthSpec, sc: &scenario::Scenario) -> Result<
         .initial_speed
         .map(|_| VehicleKind::Bench(crate::vehicle::FlywheelBench::default()));
     let rec = sim::run(sc, &options)?;
-    let mut m = Measurement {
-        source: format!("synth:{}", spec.scenario),
-        ..Default::default()
-    };
+    let mut m = Measurement::from_recording(&rec);
+    m.source = format!("synth:{}", spec.scenario);
+    // What a rig's sensors read, not the truth's internal signals.
+    m.channels
+        .retain(|name, _| PEDAL_ORDER.contains(&name.as_str()));
     let names = |v: &[Effect]| {
         if v.is_empty() {
             "none".to_string()
@@ -124,21 +125,6 @@ pub fn synthesize_scenario(spec: &SynthSpec, sc: &scenario::Scenario) -> Result<
             format!("{} A", spec.noise.current_noise),
         ),
     ];
-    let col = |f: &dyn Fn(&sim::Sample) -> f64| rec.samples.iter().map(f).collect::<Vec<f64>>();
-    m.time = col(&|s| s.outputs.time);
-    let ch = &mut m.channels;
-    ch.insert(
-        "pedal_displacement".into(),
-        col(&|s| s.outputs.pedal_displacement),
-    );
-    ch.insert("pedal_velocity".into(), col(&|s| s.outputs.pedal_velocity));
-    ch.insert("pedal_force".into(), col(&|s| s.outputs.pedal_force));
-    ch.insert("coil_current".into(), col(&|s| s.outputs.coil_current));
-    ch.insert("pwm_duty".into(), col(&|s| s.outputs.pwm_duty));
-    if rec.has_vehicle {
-        ch.insert("brake_torque".into(), col(&|s| s.brake_torque));
-        ch.insert("vehicle_speed".into(), col(&|s| s.vehicle_speed));
-    }
     Ok(m)
 }
 
