@@ -225,6 +225,26 @@ impl Part {
     fn text(md: String, html: String) -> Part {
         Part { md, html }
     }
+
+    /// A table in both, from one header row.
+    fn table(headers: &[&str], rows: Vec<Vec<String>>) -> Part {
+        Part {
+            md: markdown_table(headers, &rows),
+            html: html::table(headers, &rows),
+        }
+    }
+}
+
+fn markdown_table(headers: &[&str], rows: &[Vec<String>]) -> String {
+    let mut md = format!(
+        "| {} |\n|{}\n",
+        headers.join(" | "),
+        "---|".repeat(headers.len())
+    );
+    for row in rows {
+        let _ = writeln!(md, "| {} |", row.join(" | "));
+    }
+    md
 }
 
 /// The verdict, the summary line and the warnings: what a page opens with.
@@ -383,25 +403,20 @@ fn residual_part(a: &Adequacy) -> Part {
 
 /// Parameters with their uncertainty.
 fn parameters_part(params: &[FittedParam]) -> Part {
-    let mut md =
-        String::from("| parameter | value | std. error | unit | start |\n|---|---|---|---|---|\n");
-    let mut rows = Vec::new();
-    for p in params {
-        let row = vec![
-            p.name.to_string(),
-            significant(p.value),
-            significant(p.std_error),
-            p.unit.to_string(),
-            significant(p.start),
-        ];
-        let _ = writeln!(md, "| {} |", row.join(" | "));
-        rows.push(row);
-    }
-    let h = html::table(
-        &["parameter", "value", "std. error", "unit", "start"],
-        &rows,
-    );
-    Part::headed("Parameters", Part::text(md, h))
+    let rows = params
+        .iter()
+        .map(|p| {
+            vec![
+                p.name.to_string(),
+                significant(p.value),
+                significant(p.std_error),
+                p.unit.to_string(),
+                significant(p.start),
+            ]
+        })
+        .collect();
+    let table = Part::table(&["parameter", "value", "std. error", "unit", "start"], rows);
+    Part::headed("Parameters", table)
 }
 
 /// `compare --report`.
@@ -476,7 +491,7 @@ pub fn calibrate_page(
     let c = &outcome.calibration;
     let headline = super::workflow::summary(c);
     let mut page = opening(&c.adequacy, &headline, &outcome.warnings);
-    page.push(Part::headed("Rounds", rounds_plot(dir, &c.rounds)?));
+    page.push(Part::headed("Rounds", rounds_part(dir, &c.rounds)?));
     let last = c
         .rounds
         .last()
@@ -651,19 +666,7 @@ fn diagnosis_part(d: &Diagnosis) -> Part {
     let md = diagnosis_section(d);
     let mut h = html::paragraph(&d.summary);
     h.push_str(&html::paragraph(&d.refit_finding.explanation));
-    h.push_str(&html::table(
-        &[
-            "effect",
-            "kind",
-            "explained",
-            "held-out",
-            "significant",
-            "χ² / threshold",
-            "MAE after (N)",
-            "magnitude",
-        ],
-        &ranking_rows(d),
-    ));
+    h.push_str(&html::table(&RANKING_HEADERS, &ranking_rows(d)));
     h.push_str("<ul>");
     for c in &d.ranking {
         let _ = write!(h, "<li>{}</li>", html::escape(&c.explanation));
@@ -671,6 +674,17 @@ fn diagnosis_part(d: &Diagnosis) -> Part {
     h.push_str("</ul>");
     Part::text(md, h)
 }
+
+const RANKING_HEADERS: [&str; 8] = [
+    "effect",
+    "kind",
+    "explained",
+    "held-out",
+    "significant",
+    "χ² / threshold",
+    "MAE after (N)",
+    "magnitude",
+];
 
 fn ranking_rows(d: &Diagnosis) -> Vec<Vec<String>> {
     d.ranking
@@ -697,13 +711,7 @@ pub fn diagnosis_section(d: &Diagnosis) -> String {
     let mut md = String::new();
     let _ = writeln!(md, "**{}**\n", d.summary);
     let _ = writeln!(md, "{}\n", d.refit_finding.explanation);
-    let _ = writeln!(
-        md,
-        "| effect | kind | explained | held-out | significant | χ² / threshold | MAE after (N) | magnitude |\n|---|---|---|---|---|---|---|---|"
-    );
-    for row in ranking_rows(d) {
-        let _ = writeln!(md, "| {} |", row.join(" | "));
-    }
+    md.push_str(&markdown_table(&RANKING_HEADERS, &ranking_rows(d)));
     let _ = writeln!(md);
     for c in &d.ranking {
         let _ = writeln!(md, "- {}", c.explanation);
@@ -712,9 +720,18 @@ pub fn diagnosis_section(d: &Diagnosis) -> String {
 }
 
 /// Error per calibrate round (fitted data and, if any, validation), each
-/// round labelled by what it did: chart and table.
-pub fn rounds_plot(dir: &Path, rounds: &[Round]) -> Result<Part> {
+/// round labelled by what it did: the SVG linked from the Markdown, the
+/// HTML's own chart, and the table in both.
+fn rounds_part(dir: &Path, rounds: &[Round]) -> Result<Part> {
     std::fs::create_dir_all(dir).map_err(|e| MeasurementError::io(dir, e))?;
+    write_svg(&dir.join("rounds.svg"), &rounds_panels(rounds))?;
+    let mut part = Part::text("![rounds](rounds.svg)\n\n".into(), rounds_chart(rounds));
+    part.push(rounds_table(rounds));
+    Ok(part)
+}
+
+/// MAE and RMSE against the round, fitted data and validation data apart.
+fn rounds_panels(rounds: &[Round]) -> [Panel<'static>; 2] {
     let per_round = |f: fn(&Round) -> Option<f64>| -> Vec<(f64, f64)> {
         rounds
             .iter()
@@ -735,23 +752,24 @@ pub fn rounds_plot(dir: &Path, rounds: &[Round]) -> Result<Part> {
                 series,
             }
         };
-    write_svg(
-        &dir.join("rounds.svg"),
-        &[
-            panel(
-                "Force MAE after each calibrate round",
-                "force MAE (N)",
-                |r| Some(r.mae_force),
-                |r| r.validation_mae_force,
-            ),
-            panel(
-                "Force RMSE after each calibrate round",
-                "force RMSE (N)",
-                |r| Some(r.rmse_force),
-                |r| r.validation_rmse_force,
-            ),
-        ],
-    )?;
+    [
+        panel(
+            "Force MAE after each calibrate round",
+            "force MAE (N)",
+            |r| Some(r.mae_force),
+            |r| r.validation_mae_force,
+        ),
+        panel(
+            "Force RMSE after each calibrate round",
+            "force RMSE (N)",
+            |r| Some(r.rmse_force),
+            |r| r.validation_rmse_force,
+        ),
+    ]
+}
+
+/// The HTML page's chart: RMSE by round, each bar named by what the round did.
+fn rounds_chart(rounds: &[Round]) -> String {
     let labels: Vec<String> = rounds
         .iter()
         .map(|r| format!("{} {}", r.round, r.label()))
@@ -766,26 +784,26 @@ pub fn rounds_plot(dir: &Path, rounds: &[Round]) -> Result<Part> {
             rounds.iter().map(|r| r.validation_rmse_force).collect(),
         ));
     }
-    let mut h = html::rounds_chart(&labels, &series, "force RMSE (N)");
-    let mut md = String::from(
-        "![rounds](rounds.svg)\n\n| round | did | force MAE (N) | force RMSE (N) | validation MAE (N) | validation RMSE (N) | why |\n|---|---|---|---|---|---|---|\n",
-    );
+    html::rounds_chart(&labels, &series, "force RMSE (N)")
+}
+
+fn rounds_table(rounds: &[Round]) -> Part {
     let cell = |v: Option<f64>| v.map(|v| format!("{v:.3}")).unwrap_or_else(|| "-".into());
-    let mut rows = Vec::new();
-    for r in rounds {
-        let row = vec![
-            r.round.to_string(),
-            r.label(),
-            format!("{:.3}", r.mae_force),
-            format!("{:.3}", r.rmse_force),
-            cell(r.validation_mae_force),
-            cell(r.validation_rmse_force),
-            r.why.clone(),
-        ];
-        let _ = writeln!(md, "| {} |", row.join(" | "));
-        rows.push(row);
-    }
-    h.push_str(&html::table(
+    let rows = rounds
+        .iter()
+        .map(|r| {
+            vec![
+                r.round.to_string(),
+                r.label(),
+                format!("{:.3}", r.mae_force),
+                format!("{:.3}", r.rmse_force),
+                cell(r.validation_mae_force),
+                cell(r.validation_rmse_force),
+                r.why.clone(),
+            ]
+        })
+        .collect();
+    Part::table(
         &[
             "round",
             "did",
@@ -795,12 +813,10 @@ pub fn rounds_plot(dir: &Path, rounds: &[Round]) -> Result<Part> {
             "validation RMSE (N)",
             "why",
         ],
-        &rows,
-    ));
-    Ok(Part::text(md, h))
+        rows,
+    )
 }
 
-/// Writes `index.md` and `report.html` (refusing to replace them without `force`).
 fn write_page(dir: &Path, title: &str, page: Part, force: bool) -> Result<()> {
     std::fs::create_dir_all(dir).map_err(|e| MeasurementError::io(dir, e))?;
     data::write_output(
