@@ -61,7 +61,7 @@ shared_library_present() {
 }
 
 # The headless Chromium that renders the measurement reports in the tests
-# (tests/measurement_report.rs): the path of the first of these commands that
+# (tests/suite/measurement_report.rs): the path of the first of these commands that
 # runs (`--version`), as the test will run it; nothing when none does.
 chromium_binary() {
     local name path
@@ -109,7 +109,7 @@ ensure_system_packages() {
     fi
     if ! chromium_binary >/dev/null; then
         echo "error: no headless Chromium (chromium-headless-shell, chromium) runs after installing" \
-            "chromium-headless-shell; tests/measurement_report.rs renders report.html with it" >&2
+            "chromium-headless-shell; tests/suite/measurement_report.rs renders report.html with it" >&2
         failed=1
     fi
     return "$failed"

@@ -58,7 +58,7 @@ fn once<T>(name: &str, f: impl FnOnce() -> T) -> T {
     out
 }
 
-/// Dyke's record as `tests/damper_dyke.rs` reads it, if it is there.
+/// Dyke's record as `tests/suite/damper_dyke.rs` reads it, if it is there.
 fn dyke() -> Option<(DamperRigModel, Measurement)> {
     let path = std::env::var_os("MRPEDAL_DYKE_DATA")
         .map(PathBuf::from)

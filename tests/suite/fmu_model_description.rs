@@ -3,7 +3,7 @@
 //!
 //! Regenerate the committed file after changing the parameter registry or
 //! the variable table:
-//! `MRPEDAL_WRITE_MODEL_DESCRIPTION=1 cargo test --test fmu_model_description`
+//! `MRPEDAL_WRITE_MODEL_DESCRIPTION=1 cargo test --test suite fmu_model_description`
 
 use mrpedal::fmi::variables::{Causality, Type, Var};
 use mrpedal::fmi::{table, value_reference};
@@ -21,7 +21,7 @@ fn committed_model_description_is_the_generated_one() {
     assert!(
         committed == generated,
         "modelDescription.xml differs from what the variable table generates; run \
-         MRPEDAL_WRITE_MODEL_DESCRIPTION=1 cargo test --test fmu_model_description"
+         MRPEDAL_WRITE_MODEL_DESCRIPTION=1 cargo test --test suite fmu_model_description"
     );
 }
 

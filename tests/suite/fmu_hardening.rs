@@ -5,11 +5,9 @@
 //! and an fmi2OK must never come with an output that is not finite or lies
 //! outside its declared range.
 
-mod common;
-
 use std::time::{Duration, Instant};
 
-use common::*;
+use crate::common::*;
 use mrpedal::fmi::api::*;
 use mrpedal::fmi::instance::{self, Snapshot};
 use mrpedal::fmi::types::*;
@@ -253,8 +251,11 @@ fn the_fmu_prints_nothing_on_the_hosts_stderr() {
     if std::env::var_os("MRPEDAL_HARDENING_CHILD").is_some() {
         return;
     }
+    // This module's tests only: the test binary holds other modules' tests,
+    // which may print (test names leave out the crate: `fmu_hardening::...`).
+    let module = module_path!().split_once("::").unwrap().1;
     let child = std::process::Command::new(std::env::current_exe().unwrap())
-        .args(["--nocapture", "--test-threads=1"])
+        .args([&format!("{module}::"), "--nocapture", "--test-threads=1"])
         .env("MRPEDAL_HARDENING_CHILD", "1")
         .output()
         .unwrap();
@@ -262,6 +263,17 @@ fn the_fmu_prints_nothing_on_the_hosts_stderr() {
         child.status.success(),
         "{}",
         String::from_utf8_lossy(&child.stdout)
+    );
+    let stdout = String::from_utf8_lossy(&child.stdout);
+    let passed: usize = stdout
+        .split("test result: ok. ")
+        .nth(1)
+        .and_then(|rest| rest.split(' ').next())
+        .and_then(|n| n.parse().ok())
+        .unwrap_or(0);
+    assert!(
+        passed > 1,
+        "the filter `{module}::` ran no reproducer:\n{stdout}"
     );
     let stderr = String::from_utf8_lossy(&child.stderr);
     assert!(

@@ -1,8 +1,6 @@
 //! The FMU's exported C functions called directly (linked from the rlib).
 
-mod common;
-
-use common::*;
+use crate::common::*;
 use mrpedal::controller::ControllerMode;
 use mrpedal::fmi::api::*;
 use mrpedal::fmi::types::*;

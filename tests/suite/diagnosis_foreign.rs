@@ -5,7 +5,7 @@
 //! noise, 2 mm of play between pedal and damper). Each case states the truth
 //! and checks what `mrpedal` says about it, through the command line (`--json`).
 //!
-//! `cargo test --release --test diagnosis_foreign -- --nocapture` prints the
+//! `cargo test --release --test suite diagnosis_foreign -- --nocapture` prints the
 //! table of what the tool said against the truth.
 
 use std::path::{Path, PathBuf};
@@ -127,7 +127,7 @@ fn record(truth: &Truth, logger: &Logger) -> String {
     let per_log = (LOG_STEP / TRUTH_STEP).round() as usize;
     let steps = (duration() / TRUTH_STEP).round() as usize;
     let mut csv = String::from(
-        "# generator: tests/diagnosis_foreign.rs (the pedal's stepping core, own profile, 500 Hz)\ntime,pedal_displacement,pedal_force,coil_current\n",
+        "# generator: tests/suite/diagnosis_foreign.rs (the pedal's stepping core, own profile, 500 Hz)\ntime,pedal_displacement,pedal_force,coil_current\n",
     );
     let mut damper = 0.0;
     for k in 0..=steps {
