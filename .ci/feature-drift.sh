@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # Fails when `cargo test` would compile the library a second time: when a
 # crate the normal build shares with the test build gets other features from
-# the dev-dependencies than `cargo build` gives it. The fix is the list of
-# features in Cargo.toml beside typenum and in [build-dependencies].
+# the dev-dependencies than `cargo build` gives it. The fix is Cargo.toml's
+# feature `test-build-features`.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 tree() { cargo tree --locked --prefix none -f '{p} [{f}]' -e "$1" | sed 's/ (\*)$//' | sort -u; }
@@ -14,7 +14,7 @@ shared=$(awk -F' \\[' 'NR == FNR { built[$1] = 1; next } $1 in built' \
 if ! drift=$(diff <(echo "$normal") <(echo "$shared")); then
     echo "the test build gives shared crates other features (< cargo build, > cargo test):" >&2
     echo "$drift" >&2
-    echo "switch the '>' features on in Cargo.toml too (see the comment beside typenum)" >&2
+    echo "switch the '>' features on in Cargo.toml too (its feature test-build-features)" >&2
     exit 1
 fi
 echo "cargo build and cargo test share one build of the library"
