@@ -2,11 +2,9 @@
 //! exported C functions, against the plain Rust modules they wrap, and the
 //! GUID dispatch that lets one binary serve three FMUs.
 
-mod common;
-
 use std::ffi::CString;
 
-use common::{Log, callbacks};
+use crate::common::{Log, callbacks};
 use mrpedal::fmi::api::*;
 use mrpedal::fmi::types::*;
 use mrpedal::fmi::{MODELS, bench, driver, model_named};
