@@ -2,7 +2,7 @@
 //! latter with a trained map, over a press and release; and the update that
 //! ends a press, where the learned map learns from it (the longest one).
 //!
-//! `cargo bench --bench controller`; the target is under 1 µs per update.
+//! `cargo bench --features bench --bench controller`; the target is under 1 µs per update.
 
 use std::hint::black_box;
 

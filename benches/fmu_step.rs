@@ -1,7 +1,7 @@
 //! Cost of one 1 ms `fmi2DoStep` through the C API (native, no Python),
 //! alone and with the master's usual set-input / get-outputs around it.
 //!
-//! `cargo bench --bench fmu_step`
+//! `cargo bench --features bench --bench fmu_step`
 
 use std::hint::black_box;
 

@@ -2,7 +2,7 @@
 //! two-round calibrate (goal < 5 s) and the calibrate on Dyke's damper record
 //! (goal < 10 s, skipped where the data is absent), on the virtual rig's noise.
 //!
-//! `cargo bench --bench measurement`; each benchmark first prints one run's
+//! `cargo bench --features bench --bench measurement`; each benchmark first prints one run's
 //! wall and CPU time (user + system over both cores: on a machine shared with
 //! other builds the wall time stretches, the CPU time hardly). `benches/python_fit.py`
 //! does the same fit the way a Python user would, for the ratio.

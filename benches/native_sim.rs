@@ -1,7 +1,7 @@
 //! Native simulation speed: a 10 s scenario with the 20 ms controller at
 //! 1 ms samples (10 000 plant steps), and one bare system step.
 //!
-//! `cargo bench --bench native_sim`; the real-time factor is 10 s divided by
+//! `cargo bench --features bench --bench native_sim`; the real-time factor is 10 s divided by
 //! the reported time per run.
 
 use std::hint::black_box;
