@@ -75,6 +75,25 @@ chromium_binary() {
     return 1
 }
 
+# True when zstd-sys can link the system's zstd instead of compiling the C
+# library it bundles (a minute of CPU in every cold test build; the `fmi`
+# crate's zip brings it): pkg-config knows `libzstd` and the static archive
+# zstd-sys asks for is in one of the directories given, by default where the
+# linker looks: pkg-config's libdir (Debian's libzstd.pc says /usr/lib) and
+# the multiarch library directories.
+system_zstd_present() {
+    command -v pkg-config >/dev/null 2>&1 || return 1
+    pkg-config --exists libzstd 2>/dev/null || return 1
+    local dirs=("$@") d
+    if [ ${#dirs[@]} -eq 0 ]; then
+        dirs=("$(pkg-config --variable=libdir libzstd)" /usr/lib/*-linux-gnu /usr/local/lib)
+    fi
+    for d in "${dirs[@]}"; do
+        [ -e "$d/libzstd.a" ] && return 0
+    done
+    return 1
+}
+
 # apt-get install as root, or through sudo.
 apt_install() {
     local sudo=""
@@ -95,7 +114,16 @@ ensure_system_packages() {
     # ecospy's libecosc.so links against oneTBB's runtime (tests/python/test_masters.py).
     shared_library_present libtbb.so.12 || missing+=(libtbb12)
     chromium_binary >/dev/null || missing+=(chromium-headless-shell)
+    command -v pkg-config >/dev/null 2>&1 || missing+=(pkg-config)
+    system_zstd_present || missing+=(libzstd-dev)
     [ ${#missing[@]} -eq 0 ] || apt_install "${missing[@]}"
+    # Only a speed-up: without it zstd-sys compiles its own zstd, as it would anyway.
+    if system_zstd_present; then
+        export ZSTD_SYS_USE_PKG_CONFIG=1
+    else
+        echo "warning: no static libzstd found through pkg-config after installing libzstd-dev;" \
+            "zstd-sys compiles its bundled zstd" >&2
+    fi
     local failed=0
     if ! libclang_present; then
         echo "error: libclang (libclang.so or libclang-N.so) still not found after installing libclang-dev;" \

@@ -12,17 +12,33 @@ cd "$(dirname "$0")/.."
 source .ci/system-packages.sh
 ensure_system_packages
 
-if [ -d tests/python ]; then
+# The Python environment is set up beside the build (pip mostly waits on
+# the package index and unpacks, the build keeps both cores busy); its log is
+# shown only if it fails.
+python_env() {
     if [ ! -x .venv/bin/python ]; then
-        echo "== creating .venv"
         python3 -m venv .venv
     fi
-    echo "== installing Python test requirements into .venv"
     .venv/bin/pip install -q --disable-pip-version-check -r tests/python/requirements.txt
+}
+if [ -d tests/python ]; then
+    echo "== creating .venv and installing tests/python/requirements.txt into it (in the background)"
+    mkdir -p target
+    python_env > target/python-env.log 2>&1 &
+    python_env_pid=$!
 fi
 
 echo "== cargo build --release (packs the FMUs and PedalOnBench.ssp into target/fmu)"
 cargo build --release --locked
+
+if [ -d tests/python ]; then
+    if ! wait "$python_env_pid"; then
+        cat target/python-env.log >&2
+        echo "error: setting up .venv failed (log above, also in target/python-env.log)" >&2
+        exit 1
+    fi
+    echo "== .venv ready"
+fi
 
 echo "== Rust tests"
 cargo test --release --locked

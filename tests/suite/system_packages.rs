@@ -2,7 +2,9 @@
 //! directories: a fresh machine of this kind has `libclang-cpp.so.14` but no
 //! libclang, and that must read as "not installed" or the tests cannot build.
 //! The same for a shared library by its soname (`libtbb.so.12` for ecospy):
-//! `libtbbmalloc.so.2` beside it is not it.
+//! `libtbbmalloc.so.2` beside it is not it. And the system zstd that
+//! zstd-sys may link instead of compiling its own: known to pkg-config, with
+//! the static archive.
 
 use std::path::Path;
 use std::process::Command;
@@ -170,4 +172,46 @@ fn sourcing_the_script_installs_nothing() {
         "sourcing ran: {}",
         std::fs::read_to_string(&marker).unwrap_or_default()
     );
+}
+
+/// Runs `system_zstd_present DIR...` with a fake `pkg-config` first on PATH
+/// that knows libzstd or not.
+fn system_zstd_present(pkg_config_knows: bool, dirs: &[&Path]) -> bool {
+    let fakes = tempfile::tempdir().unwrap();
+    let exists = if pkg_config_knows { 0 } else { 1 };
+    fake_command(
+        fakes.path(),
+        "pkg-config",
+        &format!("#!/bin/sh\n[ \"$1\" = --exists ] && exit {exists}\necho /nonexistent\n"),
+    );
+    let script = Path::new(env!("CARGO_MANIFEST_DIR")).join(".ci/system-packages.sh");
+    let path = format!(
+        "{}:{}",
+        fakes.path().display(),
+        std::env::var("PATH").unwrap()
+    );
+    Command::new("bash")
+        .arg("-c")
+        .arg(r#"source "$0" && system_zstd_present "$@""#)
+        .arg(&script)
+        .args(dirs)
+        .env("PATH", path)
+        .status()
+        .expect("bash runs the helper script")
+        .success()
+}
+
+#[test]
+fn system_zstd_needs_pkg_config_and_the_static_archive() {
+    let archive = dir_with(&["libzstd.a", "libzstd.so.1"]);
+    let shared_only = dir_with(&["libzstd.so", "libzstd.so.1"]);
+    assert!(system_zstd_present(true, &[archive.path()]));
+    assert!(system_zstd_present(
+        true,
+        &[shared_only.path(), archive.path()]
+    ));
+    // zstd-sys links it statically: the shared library alone will not do.
+    assert!(!system_zstd_present(true, &[shared_only.path()]));
+    // Not known to pkg-config: zstd-sys could not find it.
+    assert!(!system_zstd_present(false, &[archive.path()]));
 }
