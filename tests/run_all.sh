@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Runs every test of the project on a fresh machine: installs what the tests
 # need (the Debian packages of .ci/system-packages.sh, a project-local
-# Python virtual environment with fmpy and pytest), builds the FMU, runs the
+# Python virtual environment with fmpy and pytest), builds the FMUs, runs the
 # Rust tests and the Python tests. Fails when any test fails.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -28,8 +28,11 @@ if [ -d tests/python ]; then
     python_env_pid=$!
 fi
 
-echo "== cargo build --release (packs the FMUs and PedalOnBench.ssp into target/fmu)"
-cargo build --release --locked
+# One cargo invocation builds the library (and so, through build.rs, the
+# FMUs and PedalOnBench.ssp in target/fmu), the tool and the test binaries:
+# the test build starts while the last of the library's still link.
+echo "== cargo test --release --no-run (also packs the FMUs and PedalOnBench.ssp into target/fmu)"
+cargo test --release --locked --no-run
 
 if [ -d tests/python ]; then
     if ! wait "$python_env_pid"; then
@@ -37,14 +40,25 @@ if [ -d tests/python ]; then
         echo "error: setting up .venv failed (log above, also in target/python-env.log)" >&2
         exit 1
     fi
-    echo "== .venv ready"
+    echo "== .venv ready; Python tests (fmpy, libcosimpy, ecospy) start beside the Rust tests"
+    # Beside the Rust tests: pytest is one process, the Rust tests keep the
+    # other core; its output follows theirs.
+    .venv/bin/python -m pytest -q tests/python > target/pytest.log 2>&1 &
+    pytest_pid=$!
 fi
 
 echo "== Rust tests"
-cargo test --release --locked
+rust_status=0
+cargo test --release --locked || rust_status=$?
 
+python_status=0
 if [ -d tests/python ]; then
-    echo "== Python tests (fmpy)"
-    .venv/bin/python -m pytest -q tests/python
+    wait "$pytest_pid" || python_status=$?
+    echo "== Python tests (output of pytest -q tests/python)"
+    cat target/pytest.log
+fi
+if [ "$rust_status" -ne 0 ] || [ "$python_status" -ne 0 ]; then
+    echo "error: tests failed (cargo test: exit $rust_status, pytest: exit $python_status)" >&2
+    exit 1
 fi
 echo "== all tests passed"
