@@ -5,16 +5,15 @@
 //! the calibrated model's error there estimates the error on the rest of the
 //! record. Skipped (with a message) where the data is absent; point
 //! `MRPEDAL_DYKE_DATA` at the file to use another location.
+//!
+//! The loop runs once, through the command line (which calls the library's
+//! `calibrate`): the rounds, the verdict and the physical ranges are checked
+//! on its JSON, the report and the parameter file on what it wrote.
 
 use std::path::PathBuf;
 
-use mrpedal::measurement::adequacy::Verdict;
-use mrpedal::measurement::calibrate::calibrate;
-use mrpedal::measurement::data::{ReadOptions, read_csv};
-use mrpedal::measurement::diagnose::{Options, Validation};
+use mrpedal::measurement::ModelUnderTest;
 use mrpedal::measurement::rigs::damper::{CommandUnit, DamperRigModel};
-use mrpedal::measurement::warnings::WarningKind;
-use mrpedal::measurement::{Drive, ModelUnderTest};
 
 fn data_file() -> Option<PathBuf> {
     let path = std::env::var_os("MRPEDAL_DYKE_DATA")
@@ -31,127 +30,6 @@ fn data_file() -> Option<PathBuf> {
             path.display()
         );
         None
-    }
-}
-
-#[test]
-fn calibrate_on_dyke_adds_lag_and_hysteresis_and_the_error_falls() {
-    let Some(path) = data_file() else { return };
-    let model = DamperRigModel::bingham(CommandUnit::Volt);
-    let mut read = ReadOptions::new(model.columns());
-    for (k, v) in [
-        ("time", "t"),
-        ("displacement", "D"),
-        ("velocity", "V"),
-        ("command", "Y"),
-        ("force", "F"),
-    ] {
-        read.rename.insert(k.into(), v.into());
-    }
-    for (k, v) in [
-        ("displacement", "cm"),
-        ("velocity", "cm/s"),
-        ("command", "V"),
-    ] {
-        read.units.insert(k.into(), v.into());
-    }
-    let record = read_csv(&path, &read).unwrap();
-    let split = record.len() * 4 / 5;
-    let fit_part = record.slice(0..split);
-    // The model runs over the whole record (its state right where the held-out part
-    // starts); only the last 20 % are scored.
-    let held_out = Validation::tail(record.clone(), split);
-    let options = Options {
-        drive: Drive::OpenLoop,
-        ..Options::default()
-    };
-    let started = std::time::Instant::now();
-    // Round 0 is Bingham's model, fitted: the loop fits a rig's core parameters first.
-    let calibration = calibrate(
-        &model,
-        &fit_part,
-        Some(&held_out),
-        &options,
-        6,
-        None,
-        |_| {},
-    )
-    .unwrap();
-    let elapsed = started.elapsed().as_secs_f64();
-    for r in &calibration.rounds {
-        eprintln!(
-            "round {}: {:<22} fit RMSE {:7.1} N, held-out RMSE {:7.1} N  ({})",
-            r.round,
-            r.label(),
-            r.rmse_force,
-            r.validation_rmse_force.unwrap_or(f64::NAN),
-            r.why
-        );
-    }
-    eprintln!("calibrate took {elapsed:.1} s");
-    let added = &calibration.added;
-    assert!(added.iter().any(|a| a.contains("command_lag")), "{added:?}");
-    assert!(
-        added.iter().any(|a| a.contains("preyield_hysteresis")),
-        "{added:?}"
-    );
-    for w in calibration.rounds.windows(2) {
-        assert!(
-            w[1].rmse_force < w[0].rmse_force,
-            "RMSE rose: {} -> {}",
-            w[0].rmse_force,
-            w[1].rmse_force
-        );
-    }
-    let first = &calibration.rounds[0];
-    let last = calibration.rounds.last().unwrap();
-    // Bingham leaves about 300 N; the calibrated model must get well below the
-    // hand-built Bouc-Wen's 120 N on data it never saw (115 N when this was written).
-    assert!((250.0..350.0).contains(&first.validation_rmse_force.unwrap()));
-    assert!(
-        last.validation_rmse_force.unwrap() < 125.0,
-        "held-out RMSE {}",
-        last.validation_rmse_force.unwrap()
-    );
-    assert!(elapsed < 60.0, "calibrate took {elapsed:.1} s");
-
-    // What the model still lacks is far above the record's noise (about 2 N on a
-    // quiet stretch, its README says): unexplained, never "nothing is missing".
-    let a = &calibration.adequacy;
-    eprintln!("{}", a.message);
-    assert_eq!(a.verdict, Verdict::Unexplained, "{}", a.message);
-    assert!(
-        (1.0..4.0).contains(&a.noise_floor_rmse),
-        "{}",
-        a.noise_floor_rmse
-    );
-    assert!(a.ratio > 20.0, "{}", a.ratio);
-    // Every fitted value is physical, and one on a physical bound is warned about.
-    let catalogue = model.parameters();
-    for p in &last.parameters {
-        let info = catalogue.iter().find(|i| i.name == p.name).unwrap();
-        let (lo, hi) = info.physical;
-        assert!(
-            (lo..=hi).contains(&p.value),
-            "{} = {} outside [{lo}, {hi}]",
-            p.name,
-            p.value
-        );
-        if info.at_physical_bound(p.value).is_some() {
-            assert!(
-                calibration
-                    .warnings
-                    .iter()
-                    .any(|w| w.kind == WarningKind::PhysicalBound
-                        && w.parameter.as_deref() == Some(p.name)),
-                "{} = {} on its physical bound without a warning",
-                p.name,
-                p.value
-            );
-        }
-    }
-    for w in &calibration.warnings {
-        eprintln!("warning: {}", w.message);
     }
 }
 
@@ -184,7 +62,7 @@ fn json_of(mut command: std::process::Command) -> serde_json::Value {
 }
 
 #[test]
-fn calibrate_cli_prints_the_rounds_as_json() {
+fn calibrate_on_dyke_adds_lag_and_hysteresis_and_the_error_falls() {
     let Some(path) = data_file() else { return };
     let tmp = tempfile::tempdir().unwrap();
     let (report, params) = (tmp.path().join("report"), tmp.path().join("damper.json"));
@@ -197,9 +75,15 @@ fn calibrate_cli_prints_the_rounds_as_json() {
         .arg("--out")
         .arg(&params)
         .args(["--rig", "damper", "--command-unit", "V", "--holdout", "0.2"]);
+    let started = std::time::Instant::now();
     let v = json_of(calibrate);
+    let elapsed = started.elapsed().as_secs_f64();
+    eprintln!("calibrate took {elapsed:.1} s");
+    assert!(elapsed < 60.0, "calibrate took {elapsed:.1} s");
     let rounds = v["rounds"].as_array().unwrap();
     assert!(rounds.len() >= 3);
+    check_rounds(&v);
+    check_verdict_and_ranges(&v);
     for r in rounds {
         assert!(r["rmse_force"].is_f64() && r["validation_rmse_force"].is_f64());
     }
@@ -258,4 +142,74 @@ fn calibrate_cli_prints_the_rounds_as_json() {
         "{whole} against {fitted} fitted, {held} held out"
     );
     assert_eq!(c["drive"], "open-loop");
+}
+
+/// The loop adds the command's lag and the pre-yield hysteresis, every round
+/// lowers the error, and the held-out error ends well below Bingham's.
+fn check_rounds(v: &serde_json::Value) {
+    let rounds = v["rounds"].as_array().unwrap();
+    for r in rounds {
+        eprintln!(
+            "round {}: {:<8} {:<22} fit RMSE {:7.1} N, held-out RMSE {:7.1} N",
+            r["round"], r["action"], r["added"], r["rmse_force"], r["validation_rmse_force"]
+        );
+    }
+    let added: Vec<&str> = v["added"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter_map(|a| a.as_str())
+        .collect();
+    assert!(added.contains(&"command_lag"), "{added:?}");
+    assert!(added.contains(&"preyield_hysteresis"), "{added:?}");
+    let rmse = |r: &serde_json::Value| r["rmse_force"].as_f64().unwrap();
+    for w in rounds.windows(2) {
+        assert!(
+            rmse(&w[1]) < rmse(&w[0]),
+            "RMSE rose: {} -> {}",
+            rmse(&w[0]),
+            rmse(&w[1])
+        );
+    }
+    // Bingham leaves about 300 N on the held-out part; the calibrated model
+    // gets below the hand-built Bouc-Wen's 120 N (114 N when this was written).
+    let held_out = |r: &serde_json::Value| r["validation_rmse_force"].as_f64().unwrap();
+    assert!((250.0..350.0).contains(&held_out(&rounds[0])));
+    assert!(held_out(rounds.last().unwrap()) < 120.0);
+}
+
+/// What the model still lacks is far above the record's noise (about 2 N on a
+/// quiet stretch): unexplained, never "nothing is missing". Every fitted value
+/// is physical, and one on a physical bound is warned about.
+fn check_verdict_and_ranges(v: &serde_json::Value) {
+    let a = &v["adequacy"];
+    eprintln!("{}", v["remaining"]);
+    assert_eq!(a["verdict"], "unexplained", "{a}");
+    let floor = a["noise_floor_rmse"].as_f64().unwrap();
+    assert!((1.0..4.0).contains(&floor), "{floor}");
+    assert!(a["ratio"].as_f64().unwrap() > 20.0, "{a}");
+    let warnings = v["warnings"].as_array().unwrap();
+    let catalogue = DamperRigModel::bingham(CommandUnit::Volt).parameters();
+    let fitted = v["parameters"].as_object().unwrap();
+    assert!(fitted.len() >= 4, "{fitted:?}");
+    for (name, p) in fitted {
+        let value = p["value"].as_f64().unwrap();
+        let info = catalogue.iter().find(|i| i.name == name).unwrap();
+        let (lo, hi) = info.physical;
+        assert!(
+            (lo..=hi).contains(&value),
+            "{name} = {value} outside [{lo}, {hi}]"
+        );
+        if info.at_physical_bound(value).is_some() {
+            assert!(
+                warnings
+                    .iter()
+                    .any(|w| w["kind"] == "physical-bound" && w["parameter"] == name.as_str()),
+                "{name} = {value} on its physical bound without a warning"
+            );
+        }
+    }
+    for w in warnings {
+        eprintln!("warning: {}", w["message"]);
+    }
 }
