@@ -673,12 +673,14 @@ impl Reference<'_> {
         }
     }
 
-    /// Every switched-off effect scored, in parallel (each fit parallelises
-    /// its Jacobian too), the significant first, then by what they explain.
-    pub fn rank(&self, candidates: &[EffectId]) -> Result<Vec<Candidate>> {
-        // Screened first, so that only the promising are refitted in full.
-        let worth = |share: f64| share >= 0.25 * MIN_SHARE;
-        let results: Vec<Result<Candidate>> = std::thread::scope(|scope| {
+    /// Each candidate scored alone, one thread each (each fit parallelises its
+    /// Jacobian too); `worth` says which screened shares earn a full refit.
+    fn score_each(
+        &self,
+        candidates: &[EffectId],
+        worth: impl Fn(f64) -> bool + Copy + Send,
+    ) -> Vec<Result<Candidate>> {
+        std::thread::scope(|scope| {
             let handles: Vec<_> = candidates
                 .iter()
                 .map(|e| scope.spawn(move || self.score(std::slice::from_ref(e), None, worth)))
@@ -690,8 +692,18 @@ impl Reference<'_> {
                         .unwrap_or(Err(MeasurementError::Panicked("diagnosing")))
                 })
                 .collect()
-        });
-        let mut ranking = results.into_iter().collect::<Result<Vec<_>>>()?;
+        })
+    }
+
+    /// Every switched-off effect scored, in parallel (each fit parallelises
+    /// its Jacobian too), the significant first, then by what they explain.
+    pub fn rank(&self, candidates: &[EffectId]) -> Result<Vec<Candidate>> {
+        // Screened first, so that only the promising are refitted in full.
+        let worth = |share: f64| share >= 0.25 * MIN_SHARE;
+        let mut ranking = self
+            .score_each(candidates, worth)
+            .into_iter()
+            .collect::<Result<Vec<_>>>()?;
         // Ranked by the share explained on held-out blocks: between look-alikes
         // (a force gain against the pedal's hysteresis) the in-sample share
         // favours the more flexible one, the held-out share the one that predicts.
@@ -715,19 +727,7 @@ impl Reference<'_> {
     /// refitting every present parameter explains (`refit_share`).
     pub fn cheapest(&self, candidates: &[EffectId], refit_share: f64) -> Result<Option<Candidate>> {
         let competes = |share: f64| share >= refit_share - CHEAPER_BY;
-        let results: Vec<Result<Candidate>> = std::thread::scope(|scope| {
-            let handles: Vec<_> = candidates
-                .iter()
-                .map(|e| scope.spawn(move || self.score(std::slice::from_ref(e), None, competes)))
-                .collect();
-            handles
-                .into_iter()
-                .map(|h| {
-                    h.join()
-                        .unwrap_or(Err(MeasurementError::Panicked("diagnosing")))
-                })
-                .collect()
-        });
+        let results = self.score_each(candidates, competes);
         let mut best: Option<Candidate> = None;
         for c in results {
             let c = c?;
