@@ -290,9 +290,14 @@ impl<'a, 'b> Evaluator<'a, 'b> {
         let prediction = self
             .model_at(x)
             .simulate(self.problem.data, self.problem.drive)?;
+        Ok((self.residual(&prediction)?, prediction))
+    }
+
+    /// The weighted residual of a prediction; a non-finite one has diverged.
+    fn residual(&self, prediction: &Prediction) -> Result<Vec<f64>> {
         let r = weighted_residual(
             self.problem.data,
-            &prediction,
+            prediction,
             0.0,
             &self.problem.weights,
             &self.channels,
@@ -300,53 +305,36 @@ impl<'a, 'b> Evaluator<'a, 'b> {
         if r.iter().any(|v| !v.is_finite()) {
             return Err(MeasurementError::Diverged);
         }
-        Ok((r, prediction))
+        Ok(r)
     }
 
     /// The start: the model's values, clamped into the bounds.
     fn start(&self) -> Result<State> {
-        let x: Vec<f64> = self
-            .problem
+        let prediction = self
+            .model_at(&self.start_x())
+            .simulate(self.problem.data, self.problem.drive)?;
+        let mut state = self.state_at(prediction)?;
+        state.simulations = 1;
+        Ok(state)
+    }
+
+    /// The start's unknowns: the model's values, clamped into the bounds.
+    fn start_x(&self) -> Vec<f64> {
+        self.problem
             .params
             .iter()
             .zip(&self.info)
             .map(|(&p, info)| to_x(info, self.base.get(p).clamp(info.lower, info.upper)))
-            .collect();
-        let (r, prediction) = self.eval(&x)?;
-        Ok(State {
-            cost: cost(&r),
-            jac: DMatrix::zeros(r.len(), self.nx),
-            x,
-            r,
-            prediction,
-            lambda: 1e-3,
-            simulations: 1,
-        })
+            .collect()
     }
 
     /// The start's state from a prediction already made at the model's values.
     fn state_at(&self, prediction: Prediction) -> Result<State> {
-        let x = self
-            .problem
-            .params
-            .iter()
-            .zip(&self.info)
-            .map(|(&p, info)| to_x(info, self.base.get(p).clamp(info.lower, info.upper)))
-            .collect();
-        let r = weighted_residual(
-            self.problem.data,
-            &prediction,
-            0.0,
-            &self.problem.weights,
-            &self.channels,
-        );
-        if r.iter().any(|v| !v.is_finite()) {
-            return Err(MeasurementError::Diverged);
-        }
+        let r = self.residual(&prediction)?;
         Ok(State {
             cost: cost(&r),
             jac: DMatrix::zeros(r.len(), self.nx),
-            x,
+            x: self.start_x(),
             r,
             prediction,
             lambda: 1e-3,

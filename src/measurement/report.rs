@@ -286,19 +286,33 @@ fn comparison_part(
     Ok(part)
 }
 
-/// The figures and the regime table as HTML.
-fn comparison_html(cmp: &Comparison) -> String {
-    let mut out = html::paragraph(&format!(
-        "Drive: {}; {} samples over {:.2} s; force MAE {:.3} N, RMSE {:.3} N, max {:.3} N; estimated force noise {:.3} N.{}",
+/// One sentence on the run and its force error, for the Markdown and the HTML report.
+fn comparison_summary(cmp: &Comparison) -> String {
+    format!(
+        "Drive: {}; {} samples over {:.2} s; force MAE {:.3} N, RMSE {:.3} N, max {:.3} N; estimated force noise {:.3} N.",
         cmp.drive,
         cmp.samples,
         cmp.duration,
         cmp.force.mae,
         cmp.force.rmse,
         cmp.force.max_abs,
-        cmp.estimated_force_noise,
-        cmp.current
-            .map(|c| format!(" Coil current MAE {:.4} A, max {:.4} A.", c.mae, c.max_abs))
+        cmp.estimated_force_noise
+    )
+}
+
+/// The coil current's error, when the model predicts the current.
+fn current_summary(cmp: &Comparison) -> Option<String> {
+    cmp.current
+        .map(|c| format!("Coil current MAE {:.4} A, max {:.4} A.", c.mae, c.max_abs))
+}
+
+/// The figures and the regime table as HTML.
+fn comparison_html(cmp: &Comparison) -> String {
+    let mut out = html::paragraph(&format!(
+        "{}{}",
+        comparison_summary(cmp),
+        current_summary(cmp)
+            .map(|c| format!(" {c}"))
             .unwrap_or_default()
     ));
     let rows: Vec<Vec<String>> = cmp
@@ -611,23 +625,9 @@ fn round_loops(
 /// Markdown table of a comparison.
 pub fn comparison_table(cmp: &Comparison) -> String {
     let mut md = String::new();
-    let _ = writeln!(
-        md,
-        "Drive: {}; {} samples over {:.2} s; force MAE {:.3} N, RMSE {:.3} N, max {:.3} N; estimated force noise {:.3} N.\n",
-        cmp.drive,
-        cmp.samples,
-        cmp.duration,
-        cmp.force.mae,
-        cmp.force.rmse,
-        cmp.force.max_abs,
-        cmp.estimated_force_noise
-    );
-    if let Some(c) = &cmp.current {
-        let _ = writeln!(
-            md,
-            "Coil current MAE {:.4} A, max {:.4} A.\n",
-            c.mae, c.max_abs
-        );
+    let _ = writeln!(md, "{}\n", comparison_summary(cmp));
+    if let Some(c) = current_summary(cmp) {
+        let _ = writeln!(md, "{c}\n");
     }
     let _ = writeln!(
         md,
