@@ -4,6 +4,7 @@
 //! each with its 99 % bound): at the noise, or unexplained, and then where
 //! the residual lives.
 
+use rayon::prelude::*;
 use serde::Serialize;
 
 use super::data::Measurement;
@@ -177,21 +178,13 @@ pub fn analyse(
         .collect();
     let bound = Z99 / (n.max(1) as f64).sqrt();
     let white = autocorrelation[1..].iter().all(|r| r.abs() <= bound);
-    // One thread per input: each is O(samples × lags) and they are independent.
-    let cross = std::thread::scope(|scope| {
-        let handles: Vec<_> = inputs(model, data)
-            .into_iter()
-            .map(|(name, u)| {
-                let (e, auto) = (&e, &autocorrelation);
-                scope
-                    .spawn(move || cross_correlation(name, e, &standardised(&u), auto, max_lag, dt))
-            })
-            .collect();
-        handles
-            .into_iter()
-            .map(|h| h.join().expect("a cross-correlation does not panic"))
-            .collect()
-    });
+    // In parallel: each input is O(samples × lags) and they are independent.
+    let cross = inputs(model, data)
+        .into_par_iter()
+        .map(|(name, u)| {
+            cross_correlation(name, &e, &standardised(&u), &autocorrelation, max_lag, dt)
+        })
+        .collect();
     ResidualAnalysis {
         max_lag,
         max_lag_time: max_lag as f64 * dt,

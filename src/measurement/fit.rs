@@ -13,6 +13,7 @@ use serde::Serialize;
 use super::data::Measurement;
 use super::error::{MeasurementError, Result};
 use super::model::{Channels, Drive, ModelUnderTest, ParamId, ParamInfo, Prediction, Transform};
+use super::parallel;
 use super::regimes::noise_floor;
 use super::warnings::{self, Warning, WarningKind};
 
@@ -350,12 +351,8 @@ impl<'a, 'b> Evaluator<'a, 'b> {
         r: &[f64],
         progress: Option<&(dyn Fn() + Sync)>,
     ) -> Result<DMatrix<f64>> {
-        let np = self.np();
-        let threads = std::thread::available_parallelism()
-            .map(|n| n.get())
-            .unwrap_or(1)
-            .clamp(1, 4);
-        let column = |j: usize| -> Result<Vec<f64>> {
+        let unknowns: Vec<usize> = (0..self.np()).collect();
+        let columns = parallel::map(&unknowns, "fitting", |&j| {
             let step = step_for(&self.info[j], x[j]);
             let mut xj = x.to_vec();
             xj[j] += step;
@@ -363,28 +360,11 @@ impl<'a, 'b> Evaluator<'a, 'b> {
             if let Some(f) = progress {
                 f();
             }
-            Ok(rj.iter().zip(r).map(|(a, b)| (a - b) / step).collect())
-        };
-        let columns: Vec<Result<Vec<f64>>> = std::thread::scope(|scope| {
-            let handles: Vec<_> = (0..threads)
-                .map(|t| {
-                    let column = &column;
-                    scope.spawn(move || {
-                        (t..np)
-                            .step_by(threads)
-                            .map(|j| (j, column(j)))
-                            .collect::<Vec<_>>()
-                    })
-                })
-                .collect();
-            let mut out: Vec<Result<Vec<f64>>> = (0..np).map(|_| Ok(Vec::new())).collect();
-            for h in handles {
-                match h.join() {
-                    Ok(done) => done.into_iter().for_each(|(j, c)| out[j] = c),
-                    Err(_) => out[0] = Err(MeasurementError::Panicked("fitting")),
-                }
-            }
-            out
+            Ok(rj
+                .iter()
+                .zip(r)
+                .map(|(a, b)| (a - b) / step)
+                .collect::<Vec<f64>>())
         });
         let mut jac = DMatrix::<f64>::zeros(r.len(), self.nx);
         for (j, col) in columns.into_iter().enumerate() {

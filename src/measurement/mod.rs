@@ -32,6 +32,7 @@ pub mod error;
 pub mod fit;
 pub mod html;
 pub mod model;
+pub mod parallel;
 pub mod regimes;
 pub mod report;
 pub mod rigs;

@@ -23,9 +23,10 @@ use serde::Serialize;
 
 use super::data::Measurement;
 use super::diagnose::Options;
-use super::error::{MeasurementError, Result};
+use super::error::Result;
 use super::fit::{self, FitOutcome, FittedParam, Linearisation, Problem, Weights};
 use super::model::{EffectId, EffectKind, ModelUnderTest, ParamId, Prediction, RegimeFamily};
+use super::parallel;
 use super::regimes::ErrorStats;
 use super::warnings::Warning;
 
@@ -35,6 +36,10 @@ pub const MIN_SHARE: f64 = 0.01;
 /// A candidate alone wins over refitting everything when it explains at most
 /// this much less of the residual (it moves one or two parameters, not all).
 pub const CHEAPER_BY: f64 = 0.02;
+
+/// The least share the one-step estimate must reach for a candidate to be
+/// refitted in full (below it the refit cannot explain [`MIN_SHARE`]).
+const WORTH_A_REFIT: f64 = 0.25 * MIN_SHARE;
 
 /// Iteration cap of a candidate's joint refit while screening: with the
 /// active-set LM a fit that matters converges in a handful; calibrate polishes
@@ -673,25 +678,15 @@ impl Reference<'_> {
         }
     }
 
-    /// Each candidate scored alone, one thread each (each fit parallelises its
+    /// Each candidate scored alone, in parallel (each fit parallelises its
     /// Jacobian too); `worth` says which screened shares earn a full refit.
     fn score_each(
         &self,
         candidates: &[EffectId],
-        worth: impl Fn(f64) -> bool + Copy + Send,
+        worth: impl Fn(f64) -> bool + Sync,
     ) -> Vec<Result<Candidate>> {
-        std::thread::scope(|scope| {
-            let handles: Vec<_> = candidates
-                .iter()
-                .map(|e| scope.spawn(move || self.score(std::slice::from_ref(e), None, worth)))
-                .collect();
-            handles
-                .into_iter()
-                .map(|h| {
-                    h.join()
-                        .unwrap_or(Err(MeasurementError::Panicked("diagnosing")))
-                })
-                .collect()
+        parallel::map(candidates, "diagnosing", |e| {
+            self.score(std::slice::from_ref(e), None, &worth)
         })
     }
 
@@ -699,7 +694,7 @@ impl Reference<'_> {
     /// its Jacobian too), the significant first, then by what they explain.
     pub fn rank(&self, candidates: &[EffectId]) -> Result<Vec<Candidate>> {
         // Screened first, so that only the promising are refitted in full.
-        let worth = |share: f64| share >= 0.25 * MIN_SHARE;
+        let worth = |share: f64| share >= WORTH_A_REFIT;
         let mut ranking = self
             .score_each(candidates, worth)
             .into_iter()
@@ -771,8 +766,13 @@ impl Reference<'_> {
             at_noise: super::adequacy::judge(model.as_ref(), self.data, &cmp).gate(),
             ..*self
         };
-        for c in rest.iter_mut().filter(|c| c.significant) {
-            let again = reference.score(&c.effects, None, |_| true)?;
+        let significant: Vec<&mut Candidate> = rest.iter_mut().filter(|c| c.significant).collect();
+        let effects: Vec<&[EffectId]> = significant.iter().map(|c| c.effects.as_slice()).collect();
+        let again = parallel::map(&effects, "diagnosing", |e| {
+            reference.score(e, None, |_| true)
+        });
+        for (c, again) in significant.into_iter().zip(again) {
+            let again = again?;
             if !again.significant {
                 c.significant = false;
                 c.explanation = format!(
