@@ -7,14 +7,13 @@
 //! coil and sensors ([`plant`], [`rig`]), the RTZRC controller and its
 //! comparison modes ([`controller`]), the flywheel test bench and a
 //! quarter-car ([`vehicle`]), driver scenarios ([`scenario`]) and the
-//! paper's experiments ([`experiments`]).
+//! paper's experiments ([`experiments`], with the tool: feature `cli`).
 //!
 //! [`system::PedalSystem`] is the one stepping core: the command-line tool
 //! and the FMI 2.0 Co-Simulation FMU (module `fmi`) both drive it.
 
 pub mod controller;
 pub mod effects;
-pub mod experiments;
 pub mod fmi;
 pub mod params;
 pub mod plant;
@@ -27,6 +26,9 @@ pub mod versioned;
 
 #[cfg(feature = "cli")]
 pub mod cli;
+// The paper's experiments are the tool's (`mrpedal paper`), not the FMU's.
+#[cfg(feature = "cli")]
+pub mod experiments;
 // Needs csv, nalgebra and plotters, which only the `cli` feature brings.
 #[cfg(feature = "cli")]
 pub mod measurement;
