@@ -38,7 +38,8 @@ pub const MIN_SHARE: f64 = 0.01;
 pub const CHEAPER_BY: f64 = 0.02;
 
 /// The least share the one-step estimate must reach for a candidate to be
-/// refitted in full (below it the refit cannot explain [`MIN_SHARE`]).
+/// refitted in full: a quarter of [`MIN_SHARE`], the margin the estimate is
+/// given for what a full refit may add.
 const WORTH_A_REFIT: f64 = 0.25 * MIN_SHARE;
 
 /// Iteration cap of a candidate's joint refit while screening: with the
