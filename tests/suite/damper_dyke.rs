@@ -154,12 +154,7 @@ fn check_rounds(v: &serde_json::Value) {
             r["round"], r["action"], r["added"], r["rmse_force"], r["validation_rmse_force"]
         );
     }
-    let added: Vec<&str> = v["added"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .filter_map(|a| a.as_str())
-        .collect();
+    let added = crate::cli::added(v);
     assert!(added.contains(&"command_lag"), "{added:?}");
     assert!(added.contains(&"preyield_hysteresis"), "{added:?}");
     let rmse = |r: &serde_json::Value| r["rmse_force"].as_f64().unwrap();

@@ -18,6 +18,8 @@ use rand_chacha::rand_core::SeedableRng;
 use rand_distr::{Distribution, StandardNormal};
 use serde_json::Value;
 
+use crate::cli::write;
+
 /// The truth's own time step, s, and the logger's, s (500 Hz).
 const TRUTH_STEP: f64 = 0.0005;
 const LOG_STEP: f64 = 0.002;
@@ -158,13 +160,6 @@ fn record(truth: &Truth, logger: &Logger) -> String {
     csv
 }
 
-/// Writes a record into `dir` and returns its path.
-fn write(dir: &Path, name: &str, text: &str) -> PathBuf {
-    let path = dir.join(name);
-    std::fs::write(&path, text).unwrap();
-    path
-}
-
 /// `mrpedal <command> <record> <args> --json`, parsed.
 fn run(command: &str, record: &Path, args: &[&str]) -> Value {
     let out = Command::new(env!("CARGO_BIN_EXE_mrpedal"))
@@ -184,11 +179,8 @@ fn run(command: &str, record: &Path, args: &[&str]) -> Value {
 
 /// The physical effects calibrate switched on.
 fn physical_added(v: &Value) -> Vec<String> {
-    v["added"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .filter_map(|a| a.as_str())
+    crate::cli::added(v)
+        .into_iter()
         .filter(|a| !a.starts_with("sensor."))
         .map(str::to_string)
         .collect()

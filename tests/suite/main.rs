@@ -10,6 +10,7 @@
 #[path = "../common/mod.rs"]
 mod common;
 
+mod cli;
 mod controller_breakdown;
 mod controller_learned_map;
 mod controller_robustness;

@@ -3,26 +3,9 @@
 //! replaced without --force, the --json shapes, and one set of options for every rig.
 
 use std::io::Write;
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::process::Output;
 
-fn mrpedal(args: &[&str], dir: &Path) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_mrpedal"))
-        .args(args)
-        .current_dir(dir)
-        .output()
-        .expect("run mrpedal")
-}
-
-fn write(dir: &Path, name: &str, text: &str) -> PathBuf {
-    let p = dir.join(name);
-    std::fs::write(&p, text).unwrap();
-    p
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).to_string()
-}
+use crate::cli::{mrpedal, stderr, synth_hidden_friction, write};
 
 fn assert_clean_error(o: &Output, must: &[&str]) {
     let e = stderr(o);
@@ -31,25 +14,6 @@ fn assert_clean_error(o: &Output, must: &[&str]) {
     for m in must {
         assert!(e.contains(m), "`{m}` not in: {e}");
     }
-}
-
-/// `d.csv`: a pedal record of `scenario` with a 20 N friction the model will lack.
-fn synth_hidden_friction(dir: &Path, scenario: &str) {
-    let o = mrpedal(
-        &[
-            "synth",
-            "--scenario",
-            scenario,
-            "--hidden",
-            "friction",
-            "--effect-param",
-            "friction.force=20",
-            "--out",
-            "d.csv",
-        ],
-        dir,
-    );
-    assert!(o.status.success(), "{}", stderr(&o));
 }
 
 const HEADER: &str = "time,pedal_displacement,pedal_force,coil_current\n";

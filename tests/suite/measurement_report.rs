@@ -9,19 +9,7 @@ use std::process::{Command, Output};
 use mrpedal::measurement::ModelUnderTest;
 use mrpedal::measurement::rigs::damper::{CommandUnit, DamperRigModel};
 
-fn mrpedal(args: &[&str], dir: &Path) -> Output {
-    let out = Command::new(env!("CARGO_BIN_EXE_mrpedal"))
-        .args(args)
-        .current_dir(dir)
-        .output()
-        .expect("run mrpedal");
-    assert!(
-        out.status.success(),
-        "{args:?}: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    out
-}
+use crate::cli::{added, mrpedal_ok, synth_hidden_friction};
 
 /// The browser `.ci/system-packages.sh` finds (what it installs when missing).
 fn chromium() -> PathBuf {
@@ -112,21 +100,8 @@ fn check_report(dir: &Path, must: &[&str]) {
 fn the_pedal_calibrate_report_renders_in_a_browser() {
     let tmp = tempfile::tempdir().unwrap();
     let d = tmp.path();
-    mrpedal(
-        &[
-            "synth",
-            "--scenario",
-            "ramp-high",
-            "--hidden",
-            "friction",
-            "--effect-param",
-            "friction.force=20",
-            "--out",
-            "d.csv",
-        ],
-        d,
-    );
-    mrpedal(
+    synth_hidden_friction(d, "ramp-high");
+    mrpedal_ok(
         &[
             "calibrate",
             "d.csv",
@@ -195,7 +170,7 @@ fn the_damper_calibrate_report_renders_in_a_browser() {
     let tmp = tempfile::tempdir().unwrap();
     let d = tmp.path();
     std::fs::write(d.join("damper.csv"), damper_record()).unwrap();
-    let out = mrpedal(
+    let out = mrpedal_ok(
         &[
             "calibrate",
             "damper.csv",
@@ -210,12 +185,7 @@ fn the_damper_calibrate_report_renders_in_a_browser() {
         d,
     );
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
-    let added: Vec<&str> = v["added"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .filter_map(|a| a.as_str())
-        .collect();
+    let added = added(&v);
     assert!(added.contains(&"sensor.force_offset"), "{added:?}");
     check_report(
         &d.join("rep"),
