@@ -9,6 +9,7 @@ use serde::Serialize;
 
 use super::data::Measurement;
 use super::diagnose::Comparison;
+use super::fit;
 use super::model::ModelUnderTest;
 use super::regimes::{hold_noise, local_slope, noise_floor};
 
@@ -154,8 +155,7 @@ fn correlation_at(a: &[f64], b: &[f64], lag: isize) -> f64 {
     }
     // b[t - lag] for t in lo..hi, as one slice: no index check per product.
     let shifted = &b[(lo as isize - lag) as usize..(hi as isize - lag) as usize];
-    let s: f64 = a[lo..hi].iter().zip(shifted).map(|(x, y)| x * y).sum();
-    s / n.max(1) as f64
+    fit::dot(&a[lo..hi], shifted) / n.max(1) as f64
 }
 
 /// The residual's autocorrelation and its cross-correlation with each input.

@@ -7,7 +7,7 @@
 
 use std::sync::Arc;
 
-use nalgebra::{DMatrix, DVector};
+use nalgebra::{DMatrix, DVector, DVectorView};
 use serde::Serialize;
 
 use super::data::Measurement;
@@ -194,6 +194,13 @@ pub fn weighted_residual(
     r
 }
 
+/// Σ aᵢ·bᵢ over the common length, by nalgebra's dot product (eight partial
+/// sums: the lag sums below are the measurement's longest loops).
+pub fn dot(a: &[f64], b: &[f64]) -> f64 {
+    let n = a.len().min(b.len());
+    DVectorView::from_slice(&a[..n], n).dot(&DVectorView::from_slice(&b[..n], n))
+}
+
 /// Integrated autocorrelation time of a residual, in samples (≥ 1).
 pub fn correlation_time(r: &[f64]) -> f64 {
     let n = r.len();
@@ -201,25 +208,35 @@ pub fn correlation_time(r: &[f64]) -> f64 {
         return 1.0;
     }
     let mean = r.iter().sum::<f64>() / n as f64;
-    let var = r.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / n as f64;
+    let centred: Vec<f64> = r.iter().map(|v| v - mean).collect();
+    let var = dot(&centred, &centred) / n as f64;
     if var <= 0.0 {
         return 1.0;
     }
     let mut tau = 1.0;
     let max_lag = (n / 10).min(2000);
     for lag in 1..max_lag {
-        let c = r[..n - lag]
-            .iter()
-            .zip(&r[lag..])
-            .map(|(a, b)| (a - mean) * (b - mean))
-            .sum::<f64>()
-            / (n as f64 * var);
+        let c = dot(&centred[..n - lag], &centred[lag..]) / (n as f64 * var);
         if c < 0.05 {
             break;
         }
         tau += 2.0 * c;
     }
     tau
+}
+
+/// JᵀJ: each entry of the upper triangle the column dot product `tr_mul`
+/// takes, mirrored (the matrix is symmetric; half the products).
+pub fn gram(jac: &DMatrix<f64>) -> DMatrix<f64> {
+    let n = jac.ncols();
+    let mut g = DMatrix::zeros(n, n);
+    for a in 0..n {
+        for b in a..n {
+            let v = jac.column(a).dot(&jac.column(b));
+            (g[(a, b)], g[(b, a)]) = (v, v);
+        }
+    }
+    g
 }
 
 fn cost(r: &[f64]) -> f64 {
@@ -377,7 +394,7 @@ impl<'a, 'b> Evaluator<'a, 'b> {
     /// descent direction pushes further out is held there (a projected step would
     /// distort the others and stall LM).
     fn normal_equations(&self, s: &State) -> (DMatrix<f64>, DVector<f64>) {
-        let mut jtj = s.jac.tr_mul(&s.jac);
+        let mut jtj = gram(&s.jac);
         let mut jtr = s.jac.tr_mul(&DVector::from_column_slice(&s.r));
         for (k, held) in self.held(s, &jtr).into_iter().enumerate() {
             if held {
@@ -538,7 +555,7 @@ fn uncertainty(
         return out;
     }
     let s2 = 2.0 * cost / (n as f64 - nx as f64).max(1.0);
-    let jtj = jac.tr_mul(jac);
+    let jtj = gram(jac);
     let norms: Vec<f64> = (0..nx).map(|k| jtj[(k, k)].sqrt()).collect();
     for k in 0..nx {
         if norms[k] * (s2.max(1e-300)).sqrt().recip() < 1e-6 || norms[k] == 0.0 {

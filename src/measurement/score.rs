@@ -475,7 +475,11 @@ impl Reference<'_> {
             given_with.set_enabled(e, true);
         }
         let (mut fitted, mut outcome) = self.joint_fit(given_with.as_ref(), &params)?;
-        if outcome.cost_after > 0.999 * self.cost() {
+        // A fallback that starts where the first refit did would repeat it
+        // (the reference is the model as given, and the step did not help).
+        if outcome.cost_after > 0.999 * self.cost()
+            && !same_values(given_with.as_ref(), screen.start.as_ref())
+        {
             let (f2, o2) = self.joint_fit(screen.start.as_ref(), &params)?;
             if o2.cost_after < outcome.cost_after {
                 (fitted, outcome) = (f2, o2);
@@ -992,12 +996,20 @@ fn joined(
     (ids, m)
 }
 
+/// Whether two models with the same effects on have the same fitted
+/// parameter values, bit for bit (a fit from either is the same fit).
+fn same_values(a: &dyn ModelUnderTest, b: &dyn ModelUnderTest) -> bool {
+    a.fitted_parameters()
+        .into_iter()
+        .all(|p| a.get(p).to_bits() == b.get(p).to_bits())
+}
+
 /// The Gauss–Newton step δ minimising ‖r + J·δ‖ (minimum norm where J is singular).
 fn least_squares_step(jac: &DMatrix<f64>, r: &DVector<f64>) -> DVector<f64> {
     if jac.ncols() == 0 {
         return DVector::zeros(0);
     }
-    let a = jac.tr_mul(jac);
+    let a = fit::gram(jac);
     let g = jac.tr_mul(r);
     let tol = 1e-12 * a.diagonal().max().max(1e-300);
     a.svd(true, true)
