@@ -134,6 +134,11 @@ pub struct Linearisation {
     pub held: Vec<bool>,
 }
 
+/// Levenberg–Marquardt tries per step (raising λ after each failure) on a
+/// fresh finite-difference Jacobian and on a Broyden-updated one.
+const FRESH_TRIES: usize = 8;
+const UPDATED_TRIES: usize = 2;
+
 /// Number of contiguous time blocks of the blocked cross-validation.
 pub const CV_BLOCKS: usize = 10;
 
@@ -420,27 +425,40 @@ impl<'a, 'b> Evaluator<'a, 'b> {
             .collect()
     }
 
-    /// One step: raise λ until a step lowers the cost (at most 8 tries);
-    /// an accepted step updates the Jacobian by Broyden's rank-1 formula.
-    fn step(&self, s: &mut State) -> Step {
-        let (jtj, jtr) = self.normal_equations(s);
-        for _ in 0..8 {
-            let mut a = jtj.clone();
-            for k in 0..self.nx {
-                a[(k, k)] += s.lambda * jtj[(k, k)].max(1e-12);
+    /// The point a step damped by λ reaches, inside the bounds (None where
+    /// the damped normal equations are not positive definite).
+    fn trial(
+        &self,
+        x: &[f64],
+        jtj: &DMatrix<f64>,
+        jtr: &DVector<f64>,
+        lambda: f64,
+    ) -> Option<Vec<f64>> {
+        let mut a = jtj.clone();
+        for k in 0..self.nx {
+            a[(k, k)] += lambda * jtj[(k, k)].max(1e-12);
+        }
+        let delta = a.cholesky()?.solve(&(-jtr));
+        let mut trial = x.to_vec();
+        for k in 0..self.nx {
+            trial[k] += delta[k];
+            if let Some(p) = self.info.get(k) {
+                // Stay inside the bounds in x space too.
+                trial[k] = to_x(p, to_theta(p, trial[k]));
             }
-            let Some(delta) = a.cholesky().map(|ch| ch.solve(&(-&jtr))) else {
+        }
+        Some(trial)
+    }
+
+    /// One step: raise λ until a step lowers the cost (at most `tries`);
+    /// an accepted step updates the Jacobian by Broyden's rank-1 formula.
+    fn step(&self, s: &mut State, tries: usize) -> Step {
+        let (jtj, jtr) = self.normal_equations(s);
+        for _ in 0..tries {
+            let Some(trial) = self.trial(&s.x, &jtj, &jtr, s.lambda) else {
                 s.lambda *= 10.0;
                 continue;
             };
-            let mut trial = s.x.clone();
-            for k in 0..self.nx {
-                trial[k] += delta[k];
-                if let Some(p) = self.info.get(k) {
-                    // Stay inside the bounds in x space too.
-                    trial[k] = to_x(p, to_theta(p, trial[k]));
-                }
-            }
             s.simulations += 1;
             let Ok((rt, pt)) = self.eval(&trial) else {
                 s.lambda *= 10.0;
@@ -448,30 +466,41 @@ impl<'a, 'b> Evaluator<'a, 'b> {
             };
             let ct = cost(&rt);
             if ct < s.cost {
-                let gain = (s.cost - ct) / s.cost.max(1e-300);
-                let step =
-                    DVector::from_iterator(self.nx, trial.iter().zip(&s.x).map(|(a, b)| a - b));
-                let dd = step.norm_squared();
-                if dd > 0.0 {
-                    // J += (Δr − J·δ)·δᵀ / (δᵀδ).
-                    let dr =
-                        DVector::from_iterator(rt.len(), rt.iter().zip(&s.r).map(|(a, b)| a - b));
-                    let u = (dr - &s.jac * &step) / dd;
-                    s.jac += u * step.transpose();
-                }
-                (s.x, s.r, s.prediction, s.cost) = (trial, rt, pt, ct);
-                s.lambda = (s.lambda / 3.0).max(1e-9);
-                let largest_step = step.iter().fold(0.0f64, |m, d| m.max(d.abs()));
-                return Step {
-                    improved: true,
-                    converged: gain < 1e-5 || largest_step < 1e-4,
-                };
+                return self.accept(s, trial, rt, pt, ct);
             }
             s.lambda *= 4.0;
         }
         Step {
             improved: false,
             converged: false,
+        }
+    }
+
+    /// Moves to an improving trial point: Broyden's update of the Jacobian,
+    /// less damping, and whether the step was too small to go on.
+    fn accept(
+        &self,
+        s: &mut State,
+        trial: Vec<f64>,
+        rt: Vec<f64>,
+        pt: Prediction,
+        ct: f64,
+    ) -> Step {
+        let gain = (s.cost - ct) / s.cost.max(1e-300);
+        let step = DVector::from_iterator(self.nx, trial.iter().zip(&s.x).map(|(a, b)| a - b));
+        let dd = step.norm_squared();
+        if dd > 0.0 {
+            // J += (Δr − J·δ)·δᵀ / (δᵀδ).
+            let dr = DVector::from_iterator(rt.len(), rt.iter().zip(&s.r).map(|(a, b)| a - b));
+            let u = (dr - &s.jac * &step) / dd;
+            s.jac.ger(1.0, &u, &step, 1.0);
+        }
+        (s.x, s.r, s.prediction, s.cost) = (trial, rt, pt, ct);
+        s.lambda = (s.lambda / 3.0).max(1e-9);
+        let largest_step = step.iter().fold(0.0f64, |m, d| m.max(d.abs()));
+        Step {
+            improved: true,
+            converged: gain < 1e-5 || largest_step < 1e-4,
         }
     }
 
@@ -493,7 +522,9 @@ impl<'a, 'b> Evaluator<'a, 'b> {
                 // `need_fd` is set again after the step.
                 (fresh, since_fd) = (true, 0);
             }
-            let step = self.step(s);
+            // On an updated Jacobian two failed tries say the direction is
+            // wrong, not the length: a fresh Jacobian is cheaper than more λ.
+            let step = self.step(s, if fresh { FRESH_TRIES } else { UPDATED_TRIES });
             // The fresh Jacobian was taken at the point the step started from.
             let was_fresh = fresh;
             if trace {
