@@ -351,6 +351,18 @@ impl<'a, 'b> Evaluator<'a, 'b> {
             .collect()
     }
 
+    /// Whether the model's values are inside the bounds (the start is them).
+    fn starts_inside(&self) -> bool {
+        self.problem
+            .params
+            .iter()
+            .zip(&self.info)
+            .all(|(&p, info)| {
+                let value = self.base.get(p);
+                value == value.clamp(info.lower, info.upper)
+            })
+    }
+
     /// The start's state from a prediction already made at the model's values.
     fn state_at(&self, prediction: Prediction) -> Result<State> {
         let r = self.residual(&prediction)?;
@@ -365,15 +377,18 @@ impl<'a, 'b> Evaluator<'a, 'b> {
         })
     }
 
-    /// Forward-difference Jacobian at `x` (residual `r` there), one
-    /// simulation per parameter, columns in parallel.
+    /// Forward-difference Jacobian at `x` (residual `r` there): the `known`
+    /// columns as given, one simulation for each other parameter, in
+    /// parallel. Returns it with the number of simulations.
     fn jacobian(
         &self,
         x: &[f64],
         r: &[f64],
+        known: &[(ParamId, DVector<f64>)],
         progress: Option<&(dyn Fn() + Sync)>,
-    ) -> Result<DMatrix<f64>> {
-        let unknowns: Vec<usize> = (0..self.np()).collect();
+    ) -> Result<(DMatrix<f64>, usize)> {
+        let given = |j: usize| known.iter().find(|(p, _)| *p == self.problem.params[j]);
+        let unknowns: Vec<usize> = (0..self.np()).filter(|&j| given(j).is_none()).collect();
         let columns = parallel::map(&unknowns, "fitting", |&j| {
             let step = step_for(&self.info[j], x[j]);
             let mut xj = x.to_vec();
@@ -382,17 +397,21 @@ impl<'a, 'b> Evaluator<'a, 'b> {
             if let Some(f) = progress {
                 f();
             }
-            Ok(rj
-                .iter()
-                .zip(r)
-                .map(|(a, b)| (a - b) / step)
-                .collect::<Vec<f64>>())
+            Ok(DVector::from_iterator(
+                r.len(),
+                rj.iter().zip(r).map(|(a, b)| (a - b) / step),
+            ))
         });
         let mut jac = DMatrix::<f64>::zeros(r.len(), self.nx);
-        for (j, col) in columns.into_iter().enumerate() {
-            jac.set_column(j, &DVector::from_vec(col?));
+        for (&j, col) in unknowns.iter().zip(columns) {
+            jac.set_column(j, &col?);
         }
-        Ok(jac)
+        for j in 0..self.np() {
+            if let Some((_, col)) = given(j) {
+                jac.set_column(j, col);
+            }
+        }
+        Ok((jac, unknowns.len()))
     }
 
     /// JᵀJ and Jᵀr with the active set applied: a parameter at a bound that the
@@ -507,18 +526,20 @@ impl<'a, 'b> Evaluator<'a, 'b> {
     /// Levenberg–Marquardt iterations: a finite-difference Jacobian every few
     /// iterations (each costs one simulation per parameter), Broyden updates
     /// between. Returns the iterations and whether the last Jacobian is a fresh one.
+    /// `fresh`: `s.jac` is already the finite-difference Jacobian at `s.x`.
     fn iterate(
         &self,
         s: &mut State,
+        fresh: bool,
         progress: Option<&(dyn Fn() + Sync)>,
     ) -> Result<(usize, bool)> {
         let trace = std::env::var_os("MRPEDAL_FIT_TRACE").is_some();
-        let (mut iterations, mut fresh, mut need_fd, mut since_fd) = (0, false, true, 0);
+        let (mut iterations, mut fresh, mut need_fd, mut since_fd) = (0, fresh, !fresh, 0);
         while iterations < self.problem.max_iterations && self.nx > 0 {
             iterations += 1;
             if need_fd {
-                s.jac = self.jacobian(&s.x, &s.r, progress)?;
-                s.simulations += self.np();
+                let (jac, simulations) = self.jacobian(&s.x, &s.r, &[], progress)?;
+                (s.jac, s.simulations) = (jac, s.simulations + simulations);
                 // `need_fd` is set again after the step.
                 (fresh, since_fd) = (true, 0);
             }
@@ -715,6 +736,14 @@ pub fn blocked_cv_cost(lin: &Linearisation, samples: usize) -> f64 {
     total
 }
 
+/// What a fit can start from instead of simulating: the prediction at the
+/// model's values and finite-difference columns of some of the parameters
+/// there, taken with this module's steps (a screening's linearisation).
+pub struct Known {
+    pub prediction: Prediction,
+    pub columns: Vec<(ParamId, DVector<f64>)>,
+}
+
 /// Fits `problem.params` (starting from `model`'s values) and returns the
 /// fitted model with the outcome.
 pub fn fit(
@@ -722,14 +751,37 @@ pub fn fit(
     problem: &Problem,
     progress: Option<&(dyn Fn() + Sync)>,
 ) -> Result<(Box<dyn ModelUnderTest>, FitOutcome)> {
+    fit_from(model, problem, None, progress)
+}
+
+/// [`fit`] reusing what is `known` at the start.
+pub fn fit_from(
+    model: &dyn ModelUnderTest,
+    problem: &Problem,
+    known: Option<Known>,
+    progress: Option<&(dyn Fn() + Sync)>,
+) -> Result<(Box<dyn ModelUnderTest>, FitOutcome)> {
     let ev = Evaluator::new(model, problem);
-    let mut state = ev.start()?;
+    // Known at the model's values, which a start clamped into the bounds is not.
+    let known = known.filter(|_| ev.starts_inside());
+    let mut state = match &known {
+        Some(k) => ev.state_at(k.prediction.clone())?,
+        None => ev.start()?,
+    };
     let cost_before = state.cost;
-    let (iterations, fresh) = ev.iterate(&mut state, progress)?;
+    let fresh = match known {
+        Some(k) if ev.nx > 0 => {
+            let (jac, simulations) = ev.jacobian(&state.x, &state.r, &k.columns, progress)?;
+            (state.jac, state.simulations) = (jac, state.simulations + simulations);
+            true
+        }
+        _ => false,
+    };
+    let (iterations, fresh) = ev.iterate(&mut state, fresh, progress)?;
     if !fresh && ev.nx > 0 {
         // Uncertainties need the Jacobian at the optimum, not one a step (or a Broyden update) away.
-        state.jac = ev.jacobian(&state.x, &state.r, progress)?;
-        state.simulations += ev.np();
+        let (jac, simulations) = ev.jacobian(&state.x, &state.r, &[], progress)?;
+        (state.jac, state.simulations) = (jac, state.simulations + simulations);
     }
     let names: Vec<&'static str> = ev.info.iter().map(|p| p.name).collect();
     let mut u = uncertainty(&state.jac, &state.r, state.cost, ev.force_rows, &names);
@@ -799,7 +851,7 @@ pub fn linearise(
         None => ev.start()?,
     };
     let jacobian = if ev.nx > 0 {
-        ev.jacobian(&state.x, &state.r, progress)?
+        ev.jacobian(&state.x, &state.r, &[], progress)?.0
     } else {
         DMatrix::zeros(state.r.len(), 0)
     };

@@ -463,6 +463,8 @@ impl Reference<'_> {
         if !told {
             return Ok(self.cannot_tell(with.as_ref(), effects, &params, visible));
         }
+        // A pair's columns were taken where its members were on alone, not here.
+        let at_with = columns.is_none().then(|| on.clone());
         let screen = self.screen(with.as_ref(), on, &params, columns)?;
         if !full(screen.predicted.max(screen.actual)) {
             return Ok(self.screened_out(with.as_ref(), effects, &params, screen));
@@ -474,13 +476,16 @@ impl Reference<'_> {
         for &e in effects {
             given_with.set_enabled(e, true);
         }
-        let (mut fitted, mut outcome) = self.joint_fit(given_with.as_ref(), &params)?;
+        let known = at_with
+            .filter(|_| same_values(given_with.as_ref(), with.as_ref()))
+            .map(|on| self.known_at_with(on, &screen.columns, reads_true));
+        let (mut fitted, mut outcome) = self.joint_fit(given_with.as_ref(), &params, known)?;
         // A fallback that starts where the first refit did would repeat it
         // (the reference is the model as given, and the step did not help).
         if outcome.cost_after > 0.999 * self.cost()
             && !same_values(given_with.as_ref(), screen.start.as_ref())
         {
-            let (f2, o2) = self.joint_fit(screen.start.as_ref(), &params)?;
+            let (f2, o2) = self.joint_fit(screen.start.as_ref(), &params, None)?;
             if o2.cost_after < outcome.cost_after {
                 (fitted, outcome) = (f2, o2);
             }
@@ -491,12 +496,38 @@ impl Reference<'_> {
         Ok(c)
     }
 
+    /// What the joint refit knows at its start when it starts where the
+    /// screening did (the model as given is the reference: calibrate's later
+    /// rounds, the look-alikes scored given the best): the prediction there
+    /// and the candidate's columns; for a sensor fault that reads true until
+    /// fitted the prediction is the reference's, and so are the other columns.
+    fn known_at_with(&self, on: Prediction, columns: &Columns, reads_true: bool) -> fit::Known {
+        let Columns(ids, jac) = columns;
+        let mut known: Vec<(ParamId, DVector<f64>)> = ids
+            .iter()
+            .enumerate()
+            .map(|(k, &id)| (id, jac.column(k).into_owned()))
+            .collect();
+        if let Some(lin) = self.outcome.linearisation.as_deref().filter(|_| reads_true) {
+            for (k, p) in self.outcome.params.iter().enumerate() {
+                if let Some(id) = p.param.filter(|id| !ids.contains(id)) {
+                    known.push((id, lin.jacobian.column(k).into_owned()));
+                }
+            }
+        }
+        fit::Known {
+            prediction: on,
+            columns: known,
+        }
+    }
+
     /// The joint refit: every parameter of the model with the candidate on,
     /// the candidate's first in the report.
     fn joint_fit(
         &self,
         start: &dyn ModelUnderTest,
         candidate: &[ParamId],
+        known: Option<fit::Known>,
     ) -> Result<(Box<dyn ModelUnderTest>, FitOutcome)> {
         let mut params = if self.alone {
             candidate.to_vec()
@@ -505,7 +536,12 @@ impl Reference<'_> {
         };
         params.sort_by_key(|p| !candidate.contains(p));
         let iterations = self.options.max_iterations.min(SCREEN_ITERATIONS);
-        fit::fit(start, &self.problem(params, iterations), self.progress)
+        fit::fit_from(
+            start,
+            &self.problem(params, iterations),
+            known,
+            self.progress,
+        )
     }
 
     /// A candidate the one-step estimate already rules out.

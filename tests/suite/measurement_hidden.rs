@@ -110,6 +110,48 @@ fn hidden_hysteresis_is_found_and_fitted() {
     check_detectable(Effect::Hysteresis, &[("hysteresis.weight", 0.08)]);
 }
 
+/// A fit handed the prediction and finite-difference columns at its start
+/// (what a screening has) skips those simulations and is otherwise the same
+/// fit, bit for bit: the joint refits of calibrate's later rounds rely on it.
+#[test]
+fn a_fit_from_known_columns_is_the_same_fit() {
+    let (m, _) = data(
+        "intermittent",
+        &[Effect::Spring],
+        &[("spring.stiffness", 150.0)],
+        7,
+    );
+    let model = model_with(&as_built_without(&[]));
+    let problem = Problem {
+        data: &m,
+        drive: Drive::ClosedLoop,
+        params: model.fitted_parameters(),
+        weights: Weights::estimate(&m, &model),
+        max_iterations: 25,
+    };
+    let (_, plain) = fit::fit(&model, &problem, None).unwrap();
+    let (prediction, lin) = fit::linearise(&model, &problem, None, None).unwrap();
+    let columns = (problem.params.iter().enumerate())
+        .map(|(k, &p)| (p, lin.jacobian.column(k).into_owned()))
+        .collect();
+    let known = fit::Known {
+        prediction,
+        columns,
+    };
+    let (_, reused) = fit::fit_from(&model, &problem, Some(known), None).unwrap();
+    let np = problem.params.len();
+    assert_eq!(reused.simulations, plain.simulations - 1 - np);
+    assert_eq!(reused.cost_after.to_bits(), plain.cost_after.to_bits());
+    for (a, b) in plain.params.iter().zip(&reused.params) {
+        assert_eq!(a.value.to_bits(), b.value.to_bits(), "{}", a.name);
+        assert_eq!(a.std_error.to_bits(), b.std_error.to_bits(), "{}", a.name);
+    }
+    assert!(
+        plain.cost_after < 0.5 * plain.cost_before,
+        "the fit did something"
+    );
+}
+
 #[test]
 fn weak_effects_are_not_claimed() {
     // Viscous and inertia at their defaults are below the noise: the data cannot
