@@ -11,7 +11,9 @@ use serde::Serialize;
 
 use super::adequacy::{self, Adequacy};
 use super::data::Measurement;
-use super::diagnose::{Diagnosis, Options, Validation, compare, diagnose, diagnose_from, refit};
+use super::diagnose::{
+    Candidate, Diagnosis, Options, Validation, compare, diagnose, diagnose_from, refit,
+};
 use super::error::Result;
 use super::fit::{FitOutcome, FittedParam};
 use super::model::{EffectId, ModelUnderTest};
@@ -100,6 +102,22 @@ struct Pick {
 }
 
 /// What every round of one calibration shares.
+impl Pick {
+    /// A significant candidate of the ranking, fitted jointly with the rest.
+    fn top(c: &Candidate) -> Option<Self> {
+        let (Some(model), Some(fit)) = (&c.model, &c.fit) else {
+            return None;
+        };
+        Some(Self {
+            effects: c.effects.clone(),
+            model: model.clone(),
+            fit: fit.clone(),
+            why: c.explanation.clone(),
+            alone: false,
+        })
+    }
+}
+
 struct Loop<'a> {
     data: &'a Measurement,
     validation: Option<&'a Validation>,
@@ -179,16 +197,13 @@ impl Loop<'_> {
     /// The top significant effect, else a non-additive pair fitted together,
     /// else one that alone explains as much as a refit, else nothing.
     fn pick(&self, diagnosis: &Diagnosis) -> Result<Option<Pick>> {
-        if let Some(top) = diagnosis.ranking.iter().find(|c| c.significant)
-            && let (Some(model), Some(fit)) = (&top.model, &top.fit)
+        if let Some(pick) = diagnosis
+            .ranking
+            .iter()
+            .find(|c| c.significant)
+            .and_then(Pick::top)
         {
-            return Ok(Some(Pick {
-                effects: top.effects.clone(),
-                model: model.clone(),
-                fit: fit.clone(),
-                why: top.explanation.clone(),
-                alone: false,
-            }));
+            return Ok(Some(pick));
         }
         if let Some(c) = &diagnosis.alone
             && let (Some(model), Some(fit)) = (&c.model, &c.fit)
@@ -297,12 +312,19 @@ pub fn calibrate(
     let mut added = Vec::new();
     loop {
         let present = rounds[rounds.len() - 1].model.clone();
-        let diagnosis = diagnose_from(
+        // The best candidate is what this round adds: it is polished while
+        // the look-alikes are scored again given it.
+        let (diagnosis, polished) = diagnose_from(
             present.as_ref(),
             present_fit.take(),
             data,
             options,
             progress,
+            |best| {
+                Pick::top(best)
+                    .map(|p| work.polish(p, start.as_ref()))
+                    .transpose()
+            },
         )?;
         let Some(pick) = work.pick(&diagnosis)? else {
             // Nothing to add: a significant refit is the last round (the ranking was against it).
@@ -314,8 +336,11 @@ pub fn calibrate(
             }
             return finish(rounds, added, diagnosis, &work);
         };
+        let polished = polished.flatten().filter(|p| p.effects == pick.effects);
         let pick = if pick.alone {
             pick
+        } else if let Some(polished) = polished {
+            polished
         } else {
             work.polish(pick, start.as_ref())?
         };

@@ -11,6 +11,7 @@ use super::data::Measurement;
 use super::error::{MeasurementError, Result};
 use super::fit::{self, FitOutcome, FittedParam, Problem, Weights};
 use super::model::{Drive, ModelUnderTest, Prediction, RegimeFamily};
+use super::parallel;
 use super::regimes::{ErrorStats, RegimeError, Window, breakdown, worst_windows};
 use super::score::{self, Reference, RefitFinding};
 use super::warnings::Warning;
@@ -304,17 +305,21 @@ pub fn diagnose(
     options: &Options,
     progress: Option<&(dyn Fn() + Sync)>,
 ) -> Result<Diagnosis> {
-    diagnose_from(model, None, data, options, progress)
+    diagnose_from(model, None, data, options, progress, |_| Ok(())).map(|(d, _)| d)
 }
 
-/// [`diagnose`] with the refit of the existing parameters already done (calibrate has it).
-pub(super) fn diagnose_from(
+/// [`diagnose`] with the refit of the existing parameters already done
+/// (calibrate has it), running `beside` on the best candidate, when it is
+/// significant, while the others are scored again given it (calibrate
+/// polishes the best meanwhile).
+pub(super) fn diagnose_from<T: Send>(
     model: &dyn ModelUnderTest,
     known_refit: Option<(Box<dyn ModelUnderTest>, FitOutcome)>,
     data: &Measurement,
     options: &Options,
     progress: Option<&(dyn Fn() + Sync)>,
-) -> Result<Diagnosis> {
+    beside: impl FnOnce(&Candidate) -> Result<T> + Send,
+) -> Result<(Diagnosis, Option<T>)> {
     let refitted_here = known_refit.is_none();
     let (refit_model, refit_outcome) = match known_refit {
         Some(r) => r,
@@ -344,7 +349,19 @@ pub(super) fn diagnose_from(
         alone: false,
     };
     let mut ranking = reference.rank(&model.disabled())?;
-    reference.given_the_best(&mut ranking)?;
+    let alongside = match ranking.split_first_mut() {
+        Some((best, rest)) if best.significant => {
+            let best = &*best;
+            let (checked, alongside) = parallel::join(
+                "diagnosing",
+                || reference.given_the_best(best, rest),
+                || beside(best),
+            );
+            checked?;
+            Some(alongside?)
+        }
+        _ => None,
+    };
     ranking.sort_by_key(|c| std::cmp::Reverse(c.significant));
     let pairs = reference.pairs(&ranking)?;
     let given_gate = adequacy::judge(model, data, &base).gate();
@@ -368,7 +385,7 @@ pub(super) fn diagnose_from(
     } else {
         None
     };
-    Ok(Diagnosis {
+    let diagnosis = Diagnosis {
         summary: summary(&ranking, &pairs, &refit_finding, alone.as_ref(), &adequacy),
         alone,
         baseline: Baseline {
@@ -385,5 +402,6 @@ pub(super) fn diagnose_from(
         adequacy,
         refit_model: Some(refit_model),
         refit_fit: Some(refit_outcome),
-    })
+    };
+    Ok((diagnosis, alongside))
 }

@@ -23,3 +23,36 @@ pub fn map<T: Sync, R: Send>(
         })
         .collect()
 }
+
+/// `a` and `b` in parallel (rayon's `join`); a panic in either is its error.
+pub fn join<A: Send, B: Send>(
+    what: &'static str,
+    a: impl FnOnce() -> Result<A> + Send,
+    b: impl FnOnce() -> Result<B> + Send,
+) -> (Result<A>, Result<B>) {
+    rayon::join(
+        || catch_unwind(AssertUnwindSafe(a)).unwrap_or(Err(MeasurementError::Panicked(what))),
+        || catch_unwind(AssertUnwindSafe(b)).unwrap_or(Err(MeasurementError::Panicked(what))),
+    )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_panic_is_the_error_of_its_item_and_the_others_finish() {
+        let out = map(&[1, 2, 3], "testing", |&k| {
+            if k == 2 {
+                panic!("item {k}");
+            }
+            Ok(10 * k)
+        });
+        assert!(matches!(out[0], Ok(10)));
+        assert!(matches!(out[1], Err(MeasurementError::Panicked("testing"))));
+        assert!(matches!(out[2], Ok(30)));
+        let (a, b) = join("testing", || Ok(1), || -> Result<i32> { panic!("beside") });
+        assert!(matches!(a, Ok(1)));
+        assert!(matches!(b, Err(MeasurementError::Panicked("testing"))));
+    }
+}

@@ -783,10 +783,7 @@ impl Reference<'_> {
     /// first one switched on: look-alikes (a force gain mimics the pedal's
     /// hysteresis while pressing; a current offset part of a missing coil lag)
     /// are findings only if they explain more than the best one already does.
-    pub fn given_the_best(&self, ranking: &mut [Candidate]) -> Result<()> {
-        let Some((best, rest)) = ranking.split_first_mut() else {
-            return Ok(());
-        };
+    pub fn given_the_best(&self, best: &Candidate, rest: &mut [Candidate]) -> Result<()> {
         if !best.significant || !rest.iter().any(|c| c.significant) {
             return Ok(());
         }
