@@ -46,6 +46,17 @@ fn data(scenario: &str, hidden: &[Effect], truth: &[(&str, f64)], seed: u64) -> 
     (m, floor)
 }
 
+/// `fit` of every parameter the model has on, as `mrpedal fit` sets it up.
+fn fit_everything<'a>(m: &'a Measurement, model: &PedalModel) -> Problem<'a> {
+    Problem {
+        data: m,
+        drive: Drive::ClosedLoop,
+        params: model.fitted_parameters(),
+        weights: Weights::estimate(m, model),
+        max_iterations: 25,
+    }
+}
+
 fn check_detectable(hidden: Effect, truth: &[(&str, f64)]) {
     let (m, floor) = data("intermittent", &[hidden], truth, 7);
     let model = model_with(&as_built_without(&[hidden]));
@@ -66,13 +77,7 @@ fn check_detectable(hidden: Effect, truth: &[(&str, f64)]) {
         m2.effect(hidden.name()).unwrap(),
         PedalModel::effect_id(hidden)
     );
-    let problem = Problem {
-        data: &m,
-        drive: Drive::ClosedLoop,
-        params: m2.fitted_parameters(),
-        weights: Weights::estimate(&m, &m2),
-        max_iterations: 25,
-    };
+    let problem = fit_everything(&m, &m2);
     let (fitted, _) = fit::fit(&m2, &problem, None).unwrap();
     let before = diagnose::compare(&model, &m, Drive::ClosedLoop, 0.0)
         .unwrap()
@@ -122,13 +127,7 @@ fn a_fit_from_known_columns_is_the_same_fit() {
         7,
     );
     let model = model_with(&as_built_without(&[]));
-    let problem = Problem {
-        data: &m,
-        drive: Drive::ClosedLoop,
-        params: model.fitted_parameters(),
-        weights: Weights::estimate(&m, &model),
-        max_iterations: 25,
-    };
+    let problem = fit_everything(&m, &model);
     let (_, plain) = fit::fit(&model, &problem, None).unwrap();
     let (prediction, lin) = fit::linearise(&model, &problem, None, None).unwrap();
     let columns = (problem.params.iter().enumerate())
