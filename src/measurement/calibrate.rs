@@ -101,7 +101,6 @@ struct Pick {
     alone: bool,
 }
 
-/// What every round of one calibration shares.
 impl Pick {
     /// A significant candidate of the ranking, fitted jointly with the rest.
     fn top(c: &Candidate) -> Option<Self> {
@@ -118,6 +117,7 @@ impl Pick {
     }
 }
 
+/// What every round of one calibration shares.
 struct Loop<'a> {
     data: &'a Measurement,
     validation: Option<&'a Validation>,
