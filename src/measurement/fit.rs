@@ -378,8 +378,8 @@ impl<'a, 'b> Evaluator<'a, 'b> {
     }
 
     /// Forward-difference Jacobian at `x` (residual `r` there): the `known`
-    /// columns as given, one simulation for each other parameter, in
-    /// parallel. Returns it with the number of simulations.
+    /// columns as given (if they have `r`'s length), one simulation for each
+    /// other parameter, in parallel. Returns it with the number of simulations.
     fn jacobian(
         &self,
         x: &[f64],
@@ -387,7 +387,9 @@ impl<'a, 'b> Evaluator<'a, 'b> {
         known: &[(ParamId, DVector<f64>)],
         progress: Option<&(dyn Fn() + Sync)>,
     ) -> Result<(DMatrix<f64>, usize)> {
-        let given = |j: usize| known.iter().find(|(p, _)| *p == self.problem.params[j]);
+        let given = |j: usize| {
+            (known.iter()).find(|(p, c)| *p == self.problem.params[j] && c.len() == r.len())
+        };
         let unknowns: Vec<usize> = (0..self.np()).filter(|&j| given(j).is_none()).collect();
         let columns = parallel::map(&unknowns, "fitting", |&j| {
             let step = step_for(&self.info[j], x[j]);
