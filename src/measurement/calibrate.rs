@@ -102,7 +102,7 @@ struct Pick {
 }
 
 impl Pick {
-    /// A significant candidate of the ranking, fitted jointly with the rest.
+    /// A fitted candidate as what a round adds (fitted jointly with the rest).
     fn top(c: &Candidate) -> Option<Self> {
         let (Some(model), Some(fit)) = (&c.model, &c.fit) else {
             return None;
@@ -206,17 +206,15 @@ impl Loop<'_> {
             return Ok(Some(pick));
         }
         if let Some(c) = &diagnosis.alone
-            && let (Some(model), Some(fit)) = (&c.model, &c.fit)
+            && let Some(pick) = Pick::top(c)
         {
             return Ok(Some(Pick {
-                effects: c.effects.clone(),
-                model: model.clone(),
-                fit: fit.clone(),
                 why: format!(
                     "{} (alone, the rest as given: the cheaper explanation than refitting everything)",
                     c.explanation
                 ),
                 alone: true,
+                ..pick
             }));
         }
         let (Some(pair), Some(refit_model)) = (diagnosis.pairs.first(), &diagnosis.refit_model)

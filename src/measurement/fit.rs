@@ -387,10 +387,11 @@ impl<'a, 'b> Evaluator<'a, 'b> {
         known: &[(ParamId, DVector<f64>)],
         progress: Option<&(dyn Fn() + Sync)>,
     ) -> Result<(DMatrix<f64>, usize)> {
-        let given = |j: usize| {
-            (known.iter()).find(|(p, c)| *p == self.problem.params[j] && c.len() == r.len())
-        };
-        let unknowns: Vec<usize> = (0..self.np()).filter(|&j| given(j).is_none()).collect();
+        let given: Vec<Option<&DVector<f64>>> = (self.problem.params.iter())
+            .map(|p| known.iter().find(|(q, c)| q == p && c.len() == r.len()))
+            .map(|found| found.map(|(_, c)| c))
+            .collect();
+        let unknowns: Vec<usize> = (0..self.np()).filter(|&j| given[j].is_none()).collect();
         let columns = parallel::map(&unknowns, "fitting", |&j| {
             let step = step_for(&self.info[j], x[j]);
             let mut xj = x.to_vec();
@@ -408,12 +409,25 @@ impl<'a, 'b> Evaluator<'a, 'b> {
         for (&j, col) in unknowns.iter().zip(columns) {
             jac.set_column(j, &col?);
         }
-        for j in 0..self.np() {
-            if let Some((_, col)) = given(j) {
+        for (j, col) in given.into_iter().enumerate() {
+            if let Some(col) = col {
                 jac.set_column(j, col);
             }
         }
         Ok((jac, unknowns.len()))
+    }
+
+    /// `s.jac` becomes the finite-difference Jacobian at `s.x` (the `known`
+    /// columns as given), its simulations counted.
+    fn refresh(
+        &self,
+        s: &mut State,
+        known: &[(ParamId, DVector<f64>)],
+        progress: Option<&(dyn Fn() + Sync)>,
+    ) -> Result<()> {
+        let (jac, simulations) = self.jacobian(&s.x, &s.r, known, progress)?;
+        (s.jac, s.simulations) = (jac, s.simulations + simulations);
+        Ok(())
     }
 
     /// JᵀJ and Jᵀr with the active set applied: a parameter at a bound that the
@@ -540,8 +554,7 @@ impl<'a, 'b> Evaluator<'a, 'b> {
         while iterations < self.problem.max_iterations && self.nx > 0 {
             iterations += 1;
             if need_fd {
-                let (jac, simulations) = self.jacobian(&s.x, &s.r, &[], progress)?;
-                (s.jac, s.simulations) = (jac, s.simulations + simulations);
+                self.refresh(s, &[], progress)?;
                 // `need_fd` is set again after the step.
                 (fresh, since_fd) = (true, 0);
             }
@@ -765,25 +778,21 @@ pub fn fit_from(
 ) -> Result<(Box<dyn ModelUnderTest>, FitOutcome)> {
     let ev = Evaluator::new(model, problem);
     // Known at the model's values, which a start clamped into the bounds is not.
-    let known = known.filter(|_| ev.starts_inside());
-    let mut state = match &known {
-        Some(k) => ev.state_at(k.prediction.clone())?,
-        None => ev.start()?,
+    let (mut state, known_columns) = match known.filter(|_| ev.starts_inside()) {
+        Some(Known {
+            prediction,
+            columns,
+        }) => (ev.state_at(prediction)?, Some(columns)),
+        None => (ev.start()?, None),
     };
     let cost_before = state.cost;
-    let fresh = match known {
-        Some(k) if ev.nx > 0 => {
-            let (jac, simulations) = ev.jacobian(&state.x, &state.r, &k.columns, progress)?;
-            (state.jac, state.simulations) = (jac, state.simulations + simulations);
-            true
-        }
-        _ => false,
-    };
-    let (iterations, fresh) = ev.iterate(&mut state, fresh, progress)?;
+    if let Some(columns) = &known_columns {
+        ev.refresh(&mut state, columns, progress)?;
+    }
+    let (iterations, fresh) = ev.iterate(&mut state, known_columns.is_some(), progress)?;
     if !fresh && ev.nx > 0 {
         // Uncertainties need the Jacobian at the optimum, not one a step (or a Broyden update) away.
-        let (jac, simulations) = ev.jacobian(&state.x, &state.r, &[], progress)?;
-        (state.jac, state.simulations) = (jac, state.simulations + simulations);
+        ev.refresh(&mut state, &[], progress)?;
     }
     let names: Vec<&'static str> = ev.info.iter().map(|p| p.name).collect();
     let mut u = uncertainty(&state.jac, &state.r, state.cost, ev.force_rows, &names);

@@ -509,10 +509,8 @@ impl Reference<'_> {
             .map(|(k, &id)| (id, jac.column(k).into_owned()))
             .collect();
         if let Some(lin) = self.outcome.linearisation.as_deref().filter(|_| reads_true) {
-            for (k, p) in self.outcome.params.iter().enumerate() {
-                if let Some(id) = p.param.filter(|id| !ids.contains(id)) {
-                    known.push((id, lin.jacobian.column(k).into_owned()));
-                }
+            for (k, id) in fitted_columns(self.outcome).filter(|(_, id)| !ids.contains(id)) {
+                known.push((id, lin.jacobian.column(k).into_owned()));
             }
         }
         fit::Known {
@@ -1007,11 +1005,8 @@ fn joined(
     let mut ids = Vec::new();
     let mut cols: Vec<DVector<f64>> = Vec::new();
     if let Some(lin) = reference.filter(|l| l.jacobian.nrows() == columns.nrows()) {
-        for (k, p) in outcome.params.iter().enumerate() {
-            if let Some(id) = p.param
-                && !lin.held[k]
-                && !candidate.contains(&id)
-            {
+        for (k, id) in fitted_columns(outcome) {
+            if !lin.held[k] && !candidate.contains(&id) {
                 ids.push(id);
                 cols.push(lin.jacobian.column(k).into_owned());
             }
@@ -1027,6 +1022,11 @@ fn joined(
         DMatrix::from_columns(&cols)
     };
     (ids, m)
+}
+
+/// A fit's parameters with the index of their column in its linearisation.
+fn fitted_columns(outcome: &FitOutcome) -> impl Iterator<Item = (usize, ParamId)> + '_ {
+    (outcome.params.iter().enumerate()).filter_map(|(k, p)| p.param.map(|id| (k, id)))
 }
 
 /// Whether two models with the same effects on have the same fitted
