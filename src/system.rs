@@ -86,6 +86,11 @@ pub struct PedalSystem {
     force: ForceBreakdown,
     measured_force: f64,
     measured_current: f64,
+    /// A current reading given from outside for the present instant (a
+    /// record's, replayed): what the controller reads if it updates now.
+    /// Transient: never part of a saved state.
+    #[serde(skip)]
+    given_current_reading: Option<f64>,
 }
 
 /// Times closer than this fraction of a PWM period count as the same instant,
@@ -135,6 +140,7 @@ impl PedalSystem {
             force: ForceBreakdown::default(),
             measured_force: 0.0,
             measured_current: 0.0,
+            given_current_reading: None,
         };
         system.reset();
         Ok(system)
@@ -156,6 +162,7 @@ impl PedalSystem {
         self.force = ForceBreakdown::default();
         self.measured_force = 0.0;
         self.measured_current = 0.0;
+        self.given_current_reading = None;
     }
 
     pub fn params(&self) -> &SystemParams {
@@ -261,6 +268,14 @@ impl PedalSystem {
         self.settled = false;
     }
 
+    /// The current sensor's reading at the present instant, as a record
+    /// holds it (replaying a record whose controller read that sensor): the
+    /// controller uses it if it updates now, instead of the rig's reading.
+    pub fn set_current_reading(&mut self, reading: f64) {
+        self.given_current_reading = Some(reading);
+        self.settled = false;
+    }
+
     /// The pedal displacement from now on, m. Applied when the state settles.
     pub fn set_pedal_displacement(&mut self, displacement: f64) {
         self.pending_input = Some(displacement);
@@ -293,7 +308,10 @@ impl PedalSystem {
             }
             self.input_time = self.time;
         }
-        self.measured_current = self.rig.current_reading(self.plant.state.current);
+        self.measured_current = match self.given_current_reading.take() {
+            Some(reading) => reading,
+            None => self.rig.current_reading(self.plant.state.current),
+        };
         // The force does not depend on the duty set at this instant, so it is
         // read first: a mode that uses the force sensor sees this reading.
         self.force = self.plant.force_breakdown();

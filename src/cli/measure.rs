@@ -234,23 +234,20 @@ pub fn diagnose(args: DiagnoseArgs) -> Result<()> {
     }
     let diagnosis = &d.diagnosis;
     println!(
-        "{}: model [{}], force MAE {:.3} N (RMSE {:.3} N); existing parameters refitted: MAE {:.3} N (RMSE {:.3} N)",
+        "{}: model [{}], force MAE {:.3} N (RMSE {:.3} N)",
         d.subject.source,
         d.subject.effects.join(", "),
         diagnosis.baseline.mae_force,
         diagnosis.baseline.rmse_force,
-        diagnosis.refit.mae_force,
-        diagnosis.refit.rmse_force
     );
     print_warnings(&d.warnings);
-    for p in &diagnosis.refit_parameters {
+    for p in &diagnosis.reference_parameters {
         println!(
-            "    refitted: {} (was {})",
+            "    fitted: {} (was {})",
             p.display(),
             fit::significant(p.start)
         );
     }
-    println!("    {}", diagnosis.refit_finding.explanation);
     for (k, c) in diagnosis.ranking.iter().enumerate() {
         println!("{:>2}. {}", k + 1, c.explanation);
     }

@@ -11,15 +11,15 @@ use super::data::Measurement;
 use super::diagnose::Comparison;
 use super::fit;
 use super::model::ModelUnderTest;
-use super::regimes::{hold_noise, local_slope, noise_floor};
+use super::noise::{self, NoiseEstimate};
+use super::regimes::local_slope;
+use super::signature::{Signature, Signatures};
 
-/// A residual RMSE up to this multiple of the noise floor is "at the noise".
-/// The floor sees the white noise and what varies within a hold; a model run
-/// without the rig's sensor noise also misses what that noise does through a
-/// controller acting on it (each hold settles a little off, the hysteresis
-/// state is stirred): on the virtual rig's typical noise (1 N, 3 mA, ±5 %
-/// friction) the noise-free truth itself sits at 1.3–1.8 times the floor.
-pub const AT_NOISE_RATIO: f64 = 2.0;
+/// A residual RMSE up to this multiple of the sensor noise is "at the
+/// noise": the misfit left, √(RMSE² − σ²), is then smaller than the noise
+/// itself. The floor is the sensor's white noise alone (`noise::white`), so
+/// an estimate 25 % high still keeps "at the noise" below twice the real noise.
+pub const AT_NOISE_RATIO: f64 = std::f64::consts::SQRT_2;
 
 /// Two-sided 99 % quantile of the normal distribution.
 const Z99: f64 = 2.576;
@@ -31,6 +31,28 @@ pub enum Verdict {
     AtNoise,
     /// The residual is above the noise and the catalogue does not explain it.
     Unexplained,
+    /// The record does not move the rig enough to show its physics: no verdict on the model.
+    NotExcited,
+}
+
+impl Verdict {
+    /// The JSON name, also the report's CSS class.
+    pub fn name(self) -> &'static str {
+        match self {
+            Verdict::AtNoise => "at-noise",
+            Verdict::Unexplained => "unexplained",
+            Verdict::NotExcited => "not-excited",
+        }
+    }
+
+    /// As a person reads it.
+    pub fn words(self) -> &'static str {
+        match self {
+            Verdict::AtNoise => "at the noise",
+            Verdict::Unexplained => "unexplained",
+            Verdict::NotExcited => "not excited",
+        }
+    }
 }
 
 /// The correlation of the residual with one input over lags, and its bound.
@@ -68,41 +90,16 @@ pub struct ResidualAnalysis {
     pub cross: Vec<CrossCorrelation>,
 }
 
-/// What the record itself says a perfect model would leave on a signal.
-#[derive(Clone, Copy, Debug, Serialize)]
-pub struct NoiseFloor {
-    /// The larger of the two estimates below.
-    pub rmse: f64,
-    /// White sensor noise, from the signal's high-frequency part.
-    pub white: f64,
-    /// Noise over the record's holds (colored disturbances included), if it has holds.
-    pub holds: Option<f64>,
-}
-
-impl NoiseFloor {
-    /// The floor of the signal `y` of the record (motion `velocity`).
-    pub fn of(data: &Measurement, y: &[f64], velocity: &[f64]) -> Self {
-        let white = noise_floor(y);
-        let fastest = velocity.iter().fold(0.0f64, |m, v| m.max(v.abs()));
-        let holds = hold_noise(&data.time, y, velocity, 0.02 * fastest);
-        Self {
-            rmse: white.max(holds.unwrap_or(0.0)).max(1e-12),
-            white,
-            holds,
-        }
-    }
-}
-
 /// The verdict on a model's residual.
 #[derive(Clone, Debug, Serialize)]
 pub struct Adequacy {
-    /// Force noise floor estimated from the record, N: the larger of its
-    /// high-frequency (white) part and its spread over the holds.
+    /// Force noise floor estimated from the record, N: its sensor's white
+    /// noise over the samples scored (`force_floor` has its uncertainty).
     pub noise_floor_rmse: f64,
     pub residual_rmse: f64,
     pub ratio: f64,
     pub verdict: Verdict,
-    pub force_floor: NoiseFloor,
+    pub force_floor: NoiseEstimate,
     /// The same for the current, when the model predicts it (closed loop), A.
     pub current_noise_floor_rmse: Option<f64>,
     pub current_residual_rmse: Option<f64>,
@@ -110,6 +107,10 @@ pub struct Adequacy {
     /// Where the residual is largest: regimes with their RMSE, worst windows.
     pub lives_in: Vec<String>,
     pub residual_analysis: ResidualAnalysis,
+    /// What the residual looks like (fitted when it is unexplained or has samples set apart).
+    pub signatures: Vec<Signature>,
+    /// The one it is named by, if one removes most of the misfit.
+    pub signature: Option<Signature>,
     /// One paragraph a person reads.
     pub message: String,
 }
@@ -164,6 +165,11 @@ pub fn analyse(
     data: &Measurement,
     residual: &[f64],
 ) -> ResidualAnalysis {
+    // A sample set apart says nothing about the residual's correlation.
+    let residual: Vec<f64> = (residual.iter().enumerate())
+        .map(|(k, r)| if data.used(k) { *r } else { 0.0 })
+        .collect();
+    let residual = residual.as_slice();
     let n = residual.len();
     let dt = if n > 1 {
         data.duration() / (n - 1) as f64
@@ -271,36 +277,49 @@ fn lives_in(cmp: &Comparison) -> Vec<String> {
 /// [`AT_NOISE_RATIO`] of their floors.
 pub fn judge(model: &dyn ModelUnderTest, data: &Measurement, cmp: &Comparison) -> Adequacy {
     let channels = model.channels();
-    let velocity = model.velocity(data);
+    let used = |k: usize| data.used(k);
     let force = data.channel(channels.force).unwrap_or(&[]);
-    let floor = NoiseFloor::of(data, force, &velocity);
+    let floor = noise::white(force, &used);
+    let sigma = fit::Weights::at_least(force, floor.sigma);
     let rmse = cmp.force.rmse;
-    let ratio = rmse / floor.rmse;
+    let ratio = rmse / sigma;
     let current = match (&cmp.current, data.channel(channels.command)) {
         (Some(stats), Some(i)) => {
-            let f = NoiseFloor::of(data, i, &velocity);
-            Some((f.rmse, stats.rmse, stats.rmse / f.rmse))
+            let f = fit::Weights::at_least(i, noise::white(i, &used).sigma);
+            Some((f, stats.rmse, stats.rmse / f))
         }
         _ => None,
     };
     let current_ok = current.is_none_or(|(_, _, r)| r <= AT_NOISE_RATIO);
-    let verdict = if ratio <= AT_NOISE_RATIO && current_ok {
+    let excitation = super::screen::excitation(data, model);
+    let verdict = if !excitation.excited {
+        Verdict::NotExcited
+    } else if ratio <= AT_NOISE_RATIO && current_ok {
         Verdict::AtNoise
     } else {
         Verdict::Unexplained
     };
     let analysis = analyse(model, data, &cmp.force_residual);
     let lives = lives_in(cmp);
-    let mut message = message(verdict, rmse, floor.rmse, ratio, &lives, &analysis);
+    let mut message = if verdict == Verdict::NotExcited {
+        excitation.message
+    } else {
+        message(verdict, rmse, sigma, ratio, &lives, &analysis)
+    };
     if let Some((f, r, q)) = current {
         message.push_str(&format!(
             "; current RMSE {:.2} mA against {:.2} mA ({q:.2})",
             1e3 * r,
             1e3 * f
         ));
+        if ratio <= AT_NOISE_RATIO && q > AT_NOISE_RATIO {
+            message.push_str(
+                "; the force is at the noise but the current is not: the rig's controller may have acted on a noisy current sensor at instants the record does not sample (its updates fall between the samples)",
+            );
+        }
     }
     Adequacy {
-        noise_floor_rmse: floor.rmse,
+        noise_floor_rmse: sigma,
         residual_rmse: rmse,
         ratio,
         verdict,
@@ -310,19 +329,38 @@ pub fn judge(model: &dyn ModelUnderTest, data: &Measurement, cmp: &Comparison) -
         current_ratio: current.map(|c| c.2),
         lives_in: lives,
         residual_analysis: analysis,
+        signatures: Vec::new(),
+        signature: None,
         message,
     }
 }
 
 impl Adequacy {
-    /// Why nothing more is worth having, when the residual is at the noise.
-    pub fn gate(&self) -> Option<String> {
-        (self.verdict == Verdict::AtNoise).then(|| {
-            format!(
-                "the residual is already at the noise (force RMSE {:.3} N against {:.3} N)",
-                self.residual_rmse, self.noise_floor_rmse
-            )
-        })
+    /// With the residual's signatures, the named one said in the message:
+    /// "unexplained …; it looks like a delay of the force reading of 8 ± 1 ms".
+    pub fn with_signatures(mut self, found: Signatures) -> Self {
+        if let Some(s) = &found.named {
+            let said = match self.verdict {
+                Verdict::Unexplained if s.explained > 0.0 => format!(
+                    "; it looks like {} ({:.0} % of the misfit beyond the noise)",
+                    s.description,
+                    100.0 * s.explained
+                ),
+                _ => format!("; {}", s.description),
+            };
+            self.message.push_str(&said);
+        } else if self.verdict == Verdict::Unexplained
+            && let Some(best) = found.all.first()
+        {
+            self.message.push_str(&format!(
+                "; no signature fits (the closest, {}, removes {:.0} % of the misfit)",
+                best.name,
+                100.0 * best.explained
+            ));
+        }
+        self.signature = found.named;
+        self.signatures = found.all;
+        self
     }
 }
 
@@ -352,6 +390,7 @@ fn message(
         })
         .collect();
     match verdict {
+        Verdict::NotExcited => figures,
         Verdict::AtNoise => {
             let mut m = format!("at the noise: {figures} (ratio {ratio:.2})");
             if !with.is_empty() {

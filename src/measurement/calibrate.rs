@@ -1,22 +1,22 @@
-//! The calibrate loop on any [`ModelUnderTest`]: compare → diagnose → add the
-//! top significant effect, physical or `sensor.*` (fitted jointly with
-//! everything already in) → repeat, until nothing significant is left.
+//! The calibrate loop on any [`ModelUnderTest`]: compare → diagnose → make
+//! the top significant change → repeat, until nothing significant is left.
 //!
-//! A wrong magnitude is a round of its own: when no addition is significant
-//! but refitting the effects already on is (docs/model.md §14), the refit is
-//! taken as a round (`refit`) naming the parameters that moved. An addition
-//! refits everything jointly, so it needs no refit round before it.
+//! A change is an effect or a sensor fault switched on (`add`) or a
+//! parameter already in refitted (`refit`, a wrong magnitude): all compete by
+//! the same rule (docs/model.md §14), one per round. Its parameters join the
+//! free ones, which every later round refits jointly; the others keep their
+//! given values, so each value a round moves is one the record asked for.
 
 use serde::Serialize;
 
-use super::adequacy::{self, Adequacy};
+use super::adequacy::Adequacy;
 use super::data::Measurement;
 use super::diagnose::{
-    Candidate, Diagnosis, Options, Validation, compare, diagnose, diagnose_from, refit,
+    Candidate, Change, Diagnosis, Options, Validation, compare, diagnose_from, refit,
 };
 use super::error::Result;
 use super::fit::{FitOutcome, FittedParam};
-use super::model::{EffectId, ModelUnderTest};
+use super::model::{EffectId, ModelUnderTest, ParamId};
 use super::score::{self, Moved};
 use super::warnings::Warning;
 
@@ -39,6 +39,8 @@ pub struct Round {
     pub action: Action,
     /// The effect added this round (`None` for the start and a refit).
     pub added: Option<String>,
+    /// The parameter a refit round freed (`None` otherwise).
+    pub refitted: Option<&'static str>,
     pub why: String,
     pub mae_force: f64,
     pub rmse_force: f64,
@@ -60,8 +62,8 @@ impl Round {
     pub fn label(&self) -> String {
         match (self.action, &self.added) {
             (Action::Add, Some(a)) => format!("+ {a}"),
-            (Action::Refit, _) => match self.moved.first() {
-                Some(m) => format!("refit {}", short(m.name)),
+            (Action::Refit, _) => match self.refitted {
+                Some(name) => format!("refit {}", short(name)),
                 None => "refit".into(),
             },
             _ => "start".into(),
@@ -91,29 +93,36 @@ pub struct Calibration {
     pub warnings: Vec<Warning>,
 }
 
-/// What a round adds: effects, the fitted model, its fit, why.
+/// What a round changes: the change, the fitted model, its fit, why.
 struct Pick {
-    effects: Vec<EffectId>,
+    change: Change,
+    /// The parameters it frees.
+    params: Vec<ParamId>,
     model: Box<dyn ModelUnderTest>,
     fit: FitOutcome,
     why: String,
-    /// Only the effect's own parameters were fitted: the next diagnosis refits the rest.
-    alone: bool,
 }
 
 impl Pick {
-    /// A fitted candidate as what a round adds (fitted jointly with the rest).
-    fn top(c: &Candidate) -> Option<Self> {
+    /// A fitted candidate as what a round makes (fitted jointly with the free ones).
+    fn top(c: &Candidate, present: &dyn ModelUnderTest) -> Option<Self> {
         let (Some(model), Some(fit)) = (&c.model, &c.fit) else {
             return None;
         };
         Some(Self {
-            effects: c.effects.clone(),
+            change: c.change.clone(),
+            params: c.params(present),
             model: model.clone(),
             fit: fit.clone(),
             why: c.explanation.clone(),
-            alone: false,
         })
+    }
+
+    fn effects(&self) -> Vec<EffectId> {
+        match &self.change {
+            Change::Effects(e) => e.clone(),
+            Change::Refit(_) => Vec::new(),
+        }
     }
 }
 
@@ -128,32 +137,24 @@ struct Loop<'a> {
 impl Loop<'_> {
     /// Round 0: the model as given, its core parameters fitted if the rig has
     /// any (the simplest model a user writes first, such as Bingham's, fitted).
-    fn start(&self, model: &dyn ModelUnderTest) -> Result<(Round, Option<FitOutcome>)> {
-        if model.base_parameters().is_empty() {
-            let why = "the model as given".to_string();
-            let round = self.round(
-                0,
-                Action::Start,
-                model.clone_box(),
-                Vec::new(),
-                why,
-                &[],
-                None,
-            )?;
-            return Ok((round, None));
-        }
-        let (fitted, outcome) = refit(model, self.data, self.options, self.progress)?;
-        let why = "the model as given, its core parameters fitted".to_string();
+    fn start(&self, model: &dyn ModelUnderTest) -> Result<(Round, FitOutcome)> {
+        let free = model.base_parameters();
+        let why = if free.is_empty() {
+            "the model as given"
+        } else {
+            "the model as given, its core parameters fitted"
+        };
+        let (fitted, outcome) = refit(model, free, self.data, self.options, self.progress)?;
         let round = self.round(
             0,
             Action::Start,
             fitted,
             Vec::new(),
-            why,
+            why.to_string(),
             &outcome.params,
             None,
         )?;
-        Ok((round, Some(outcome)))
+        Ok((round, outcome))
     }
 
     /// A round's figures on the fitted and the validation data; what moved is
@@ -182,6 +183,7 @@ impl Loop<'_> {
             round: number,
             action,
             added,
+            refitted: None,
             why,
             mae_force: c.force.mae,
             rmse_force: c.force.rmse,
@@ -194,40 +196,37 @@ impl Loop<'_> {
         })
     }
 
-    /// The top significant effect, else a non-additive pair fitted together,
-    /// else one that alone explains as much as a refit, else nothing.
-    fn pick(&self, diagnosis: &Diagnosis) -> Result<Option<Pick>> {
-        if let Some(pick) = diagnosis
-            .ranking
-            .iter()
-            .find(|c| c.significant)
-            .and_then(Pick::top)
+    /// The top significant change, else a non-additive pair fitted together, else nothing.
+    fn pick(
+        &self,
+        diagnosis: &Diagnosis,
+        present: &dyn ModelUnderTest,
+        free: &[ParamId],
+    ) -> Result<Option<Pick>> {
+        if let Some(pick) =
+            (diagnosis.ranking.iter().find(|c| c.significant)).and_then(|c| Pick::top(c, present))
         {
             return Ok(Some(pick));
         }
-        if let Some(c) = &diagnosis.alone
-            && let Some(pick) = Pick::top(c)
-        {
-            return Ok(Some(Pick {
-                why: format!(
-                    "{} (alone, the rest as given: the cheaper explanation than refitting everything)",
-                    c.explanation
-                ),
-                alone: true,
-                ..pick
-            }));
-        }
-        let (Some(pair), Some(refit_model)) = (diagnosis.pairs.first(), &diagnosis.refit_model)
-        else {
+        let Some(pair) = diagnosis.pairs.first() else {
             return Ok(None);
         };
-        let mut m = refit_model.clone();
+        let mut m = present.clone_box();
         for &e in &pair.ids {
             m.set_enabled(e, true);
         }
-        let (model, fit) = refit(m.as_ref(), self.data, self.options, self.progress)?;
+        let change = Change::Effects(pair.ids.to_vec());
+        let params: Vec<ParamId> = pair
+            .ids
+            .iter()
+            .flat_map(|&e| m.effect_parameters(e))
+            .collect();
+        let mut all = params.clone();
+        all.extend(free.iter().filter(|p| !params.contains(p)));
+        let (model, fit) = refit(m.as_ref(), all, self.data, self.options, self.progress)?;
         Ok(Some(Pick {
-            effects: pair.ids.to_vec(),
+            change,
+            params,
             model,
             fit,
             why: format!(
@@ -235,46 +234,29 @@ impl Loop<'_> {
                 pair.effects.join(" and "),
                 100.0 * pair.explained_fraction
             ),
-            alone: false,
         }))
-    }
-
-    /// The diagnosis' refit as round `number`, if it is a finding.
-    fn refit_round(
-        &self,
-        diagnosis: &Diagnosis,
-        number: usize,
-        present: &dyn ModelUnderTest,
-    ) -> Result<Option<Round>> {
-        let (Some(model), Some(fit)) = (&diagnosis.refit_model, &diagnosis.refit_fit) else {
-            return Ok(None);
-        };
-        if !diagnosis.refit_finding.significant {
-            return Ok(None);
-        }
-        let why = diagnosis.refit_finding.explanation.clone();
-        let round = self.round(
-            number,
-            Action::Refit,
-            model.clone(),
-            Vec::new(),
-            why,
-            &fit.params,
-            Some(present),
-        )?;
-        Ok(Some(round))
     }
 
     /// The picked model refitted (full iteration cap) from the start's values,
     /// kept if better: earlier rounds may have bent parameters to mimic the
-    /// effect still missing then.
-    fn polish(&self, pick: Pick, start: &dyn ModelUnderTest) -> Result<Pick> {
+    /// change still missing then.
+    fn polish(&self, pick: Pick, free: &[ParamId], start: &dyn ModelUnderTest) -> Result<Pick> {
         let mut restart = pick.model.clone();
-        for p in restart.fitted_parameters() {
+        let mut params = pick.params.clone();
+        params.extend(free.iter().filter(|p| !pick.params.contains(p)));
+        for &p in &params {
             let info = restart.param(p);
-            restart.set(p, start.get(p).clamp(info.lower, info.upper));
+            if info.effect.is_none_or(|e| start.is_enabled(e)) {
+                restart.set(p, start.get(p).clamp(info.lower, info.upper));
+            }
         }
-        let (model, fit) = refit(restart.as_ref(), self.data, self.options, self.progress)?;
+        let (model, fit) = refit(
+            restart.as_ref(),
+            params,
+            self.data,
+            self.options,
+            self.progress,
+        )?;
         Ok(if fit.cost_after < pick.fit.cost_after {
             Pick { model, fit, ..pick }
         } else {
@@ -283,9 +265,10 @@ impl Loop<'_> {
     }
 }
 
-/// Compare → diagnose → add the top significant effect (fitted jointly), or
-/// refit when only the magnitudes are off → repeat, at most `max_rounds`
-/// rounds; `validation` is only compared with, never fitted.
+/// Compare → diagnose → make the top significant change (an effect or a
+/// sensor fault switched on, a parameter refitted; fitted jointly with the
+/// free ones) → repeat, at most `max_rounds` rounds; `validation` is only
+/// compared with, never fitted.
 pub fn calibrate(
     model: &dyn ModelUnderTest,
     data: &Measurement,
@@ -304,65 +287,81 @@ pub fn calibrate(
     let (first, first_fit) = work.start(model)?;
     on_round(&first);
     let start = first.model.clone();
-    // The fit that produced the present model (None for the model as given).
-    let mut present_fit = first_fit.map(|f| (first.model.clone(), f));
+    let mut free = model.base_parameters();
+    // The fit that produced the present model.
+    let mut present_fit = Some((first.model.clone(), first_fit));
     let mut rounds = vec![first];
     let mut added = Vec::new();
     loop {
         let present = rounds[rounds.len() - 1].model.clone();
-        // The best candidate is what this round adds: it is polished while
+        // The best candidate is what this round makes: it is polished while
         // the look-alikes are scored again given it.
         let (diagnosis, polished) = diagnose_from(
             present.as_ref(),
+            &free,
             present_fit.take(),
             data,
             options,
             progress,
             |best| {
-                Pick::top(best)
-                    .map(|p| work.polish(p, start.as_ref()))
+                Pick::top(best, present.as_ref())
+                    .map(|p| work.polish(p, &free, start.as_ref()))
                     .transpose()
             },
         )?;
-        let Some(pick) = work.pick(&diagnosis)? else {
-            // Nothing to add: a significant refit is the last round (the ranking was against it).
-            if rounds.len() <= max_rounds
-                && let Some(round) = work.refit_round(&diagnosis, rounds.len(), present.as_ref())?
-            {
-                on_round(&round);
-                rounds.push(round);
-            }
-            return finish(rounds, added, diagnosis, &work);
+        let Some(pick) = work.pick(&diagnosis, present.as_ref(), &free)? else {
+            return finish(rounds, added, diagnosis);
         };
-        let polished = polished.flatten().filter(|p| p.effects == pick.effects);
-        let pick = if pick.alone {
-            pick
-        } else if let Some(polished) = polished {
-            polished
-        } else {
-            work.polish(pick, start.as_ref())?
+        let pick = match polished.flatten().filter(|p| p.change == pick.change) {
+            Some(polished) => polished,
+            None => work.polish(pick, &free, start.as_ref())?,
         };
+        let effects = pick.effects();
         added.extend(
-            pick.effects
+            effects
                 .iter()
                 .map(|&e| pick.model.effect_name(e).to_string()),
         );
-        present_fit = (!pick.alone).then(|| (pick.model.clone(), pick.fit.clone()));
-        let round = work.round(
+        for &p in &pick.params {
+            if !free.contains(&p) {
+                free.push(p);
+            }
+        }
+        present_fit = Some((pick.model.clone(), pick.fit.clone()));
+        let action = if effects.is_empty() {
+            Action::Refit
+        } else {
+            Action::Add
+        };
+        let refitted = match pick.change {
+            Change::Refit(p) => Some(pick.model.param(p).name),
+            Change::Effects(_) => None,
+        };
+        let mut round = work.round(
             rounds.len(),
-            Action::Add,
+            action,
             pick.model,
-            pick.effects,
+            effects,
             pick.why,
             &pick.fit.params,
             Some(present.as_ref()),
         )?;
+        round.refitted = refitted;
         on_round(&round);
         rounds.push(round);
         if rounds.len() > max_rounds {
             let last = &rounds[rounds.len() - 1];
-            let diagnosis = diagnose(last.model.as_ref(), data, options, progress)?;
-            return finish(rounds, added, diagnosis, &work);
+            let known = present_fit.take();
+            let (diagnosis, _) = diagnose_from(
+                last.model.as_ref(),
+                &free,
+                known,
+                data,
+                options,
+                progress,
+                |_| Ok(()),
+            )?;
+            return finish(rounds, added, diagnosis);
         }
     }
 }
@@ -389,11 +388,10 @@ fn finish(
     rounds: Vec<Round>,
     added: Vec<String>,
     final_diagnosis: Diagnosis,
-    work: &Loop,
 ) -> Result<Calibration> {
     let last = &rounds[rounds.len() - 1];
-    let cmp = compare(last.model.as_ref(), work.data, work.options.drive, 0.0)?;
-    let adequacy = adequacy::judge(last.model.as_ref(), work.data, &cmp);
+    // The final diagnosis was made on the last round's model: its verdict is the calibration's.
+    let adequacy = final_diagnosis.adequacy.clone();
     // The fit that made the final model is the final diagnosis' reference;
     // a model as given, unfitted, has no fitted values to warn about.
     let warnings = if last.parameters.is_empty() {

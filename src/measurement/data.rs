@@ -26,6 +26,23 @@ pub struct Measurement {
     pub time: Vec<f64>,
     /// Channels by canonical name (`pedal_force`, `coil_current`, ...), SI units.
     pub channels: BTreeMap<String, Vec<f64>>,
+    /// Per sample, whether it is scored or set apart and why (empty: every
+    /// sample is used); `screen` fills it before any fit.
+    pub apart: Vec<Apart>,
+}
+
+/// Why a sample is left out of fits, costs and error statistics.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Apart {
+    #[default]
+    Used,
+    /// A reading far from its neighbours (a spike).
+    Outlier,
+    /// A reading stuck at a limit of its channel.
+    Clipped,
+    /// Within the timing uncertainty of an event (a release onset).
+    Event,
 }
 
 impl Measurement {
@@ -35,6 +52,16 @@ impl Measurement {
 
     pub fn is_empty(&self) -> bool {
         self.time.is_empty()
+    }
+
+    /// Whether sample `k` is scored (not set apart).
+    pub fn used(&self, k: usize) -> bool {
+        self.apart.get(k).is_none_or(|a| *a == Apart::Used)
+    }
+
+    /// The samples that are scored.
+    pub fn used_count(&self) -> usize {
+        (0..self.len()).filter(|&k| self.used(k)).count()
     }
 
     pub fn channel(&self, name: &str) -> Option<&[f64]> {
@@ -77,6 +104,11 @@ impl Measurement {
                 .iter()
                 .map(|(k, v)| (k.clone(), v[range.clone()].to_vec()))
                 .collect(),
+            apart: self
+                .apart
+                .get(range)
+                .map(<[Apart]>::to_vec)
+                .unwrap_or_default(),
         }
     }
 }
@@ -150,6 +182,7 @@ impl Measurement {
             metadata: vec![("phase_codes".into(), PHASE_CODES.into())],
             time: recording.samples.iter().map(|s| s.outputs.time).collect(),
             channels,
+            apart: Vec::new(),
         }
     }
 }
@@ -314,6 +347,7 @@ pub fn read_csv_bytes(
         metadata: read_metadata(bytes),
         time,
         channels,
+        apart: Vec::new(),
     })
 }
 

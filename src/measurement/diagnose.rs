@@ -1,22 +1,23 @@
 //! Compare and diagnose, the generic workflow on any [`ModelUnderTest`]:
-//! the model's error overall and by regime, then every switched-off effect
-//! (physical or `sensor.*`) scored by what it explains ([`super::score`]),
-//! the refit of the present parameters judged the same way, and a verdict on
+//! the model's error overall and by regime, then every change (an effect or
+//! a sensor fault switched on, a parameter already in refitted) scored by
+//! the one rule of [`super::select`] ([`super::score`]), and the verdict on
 //! the residual left ([`super::adequacy`]).
 
 use serde::Serialize;
 
 use super::adequacy::{self, Adequacy, Verdict};
-use super::data::Measurement;
+use super::data::{Apart, Measurement};
 use super::error::{MeasurementError, Result};
 use super::fit::{self, FitOutcome, FittedParam, Problem, Weights};
-use super::model::{Drive, ModelUnderTest, Prediction, RegimeFamily};
+use super::model::{Drive, ModelUnderTest, ParamId, Prediction, RegimeFamily};
 use super::parallel;
 use super::regimes::{ErrorStats, RegimeError, Window, breakdown, worst_windows};
-use super::score::{self, Reference, RefitFinding};
+use super::score::Reference;
+use super::signature::{self, Signatures};
 use super::warnings::Warning;
 
-pub use super::score::{Candidate, PairFinding, chi2_threshold};
+pub use super::score::{Candidate, Change, PairFinding, chi2_threshold};
 
 /// Options shared by compare, diagnose, fit and calibrate.
 #[derive(Clone, Debug)]
@@ -101,7 +102,10 @@ pub fn comparison(
         return Err(MeasurementError::Diverged);
     }
     let current = match (&prediction.current, data.channel(channels.command)) {
-        (Some(m), Some(y)) => Some(ErrorStats::of(m.iter().zip(y).map(|(a, b)| a - b))),
+        (Some(m), Some(y)) => {
+            let r: Vec<f64> = m.iter().zip(y).map(|(a, b)| a - b).collect();
+            Some(ErrorStats::of_used(&r, data))
+        }
         _ => None,
     };
     let families = model.regimes(data);
@@ -112,12 +116,14 @@ pub fn comparison(
         drive: drive.name().into(),
         samples: data.len(),
         duration: data.duration(),
-        force: ErrorStats::of(residual.iter().copied()),
+        force: ErrorStats::of_used(&residual, data),
         current,
         estimated_force_noise: w.force_sigma,
         estimated_current_noise: w.current_sigma,
-        regimes: breakdown(&families, &residual),
-        worst_windows: worst_windows(&data.time, &residual, &families, window, 5),
+        regimes: breakdown(&families, &residual, &|k| data.used(k)),
+        worst_windows: worst_windows(&data.time, &residual, &families, window, 5, &|k| {
+            data.used(k)
+        }),
         force_model,
         current_model: prediction.current,
         force_residual: residual,
@@ -175,32 +181,32 @@ impl Validation {
     }
 }
 
+/// What a record says about a model: every change scored against the
+/// model with its free parameters fitted, the one to make (if any), and the
+/// verdict on that model's residual, all from one result.
 #[derive(Clone, Debug, Serialize)]
 pub struct Diagnosis {
+    /// The model as given, its free parameters fitted (a rig's core, what
+    /// earlier rounds claimed): the reference the changes are scored against.
     pub baseline: Baseline,
-    /// Refit of the existing parameters alone (the reference of the candidates).
-    pub refit: Baseline,
-    /// Whether that refit is a finding of its own (a wrong magnitude).
-    pub refit_finding: RefitFinding,
-    /// A candidate that alone, the rest as given, explains about as much as
-    /// that refit: the cheaper explanation (a sensor offset rather than every
-    /// magnitude bent to mimic it).
-    pub alone: Option<Candidate>,
-    /// The refitted parameters of the effects already on.
-    pub refit_parameters: Vec<FittedParam>,
+    /// Those free parameters, fitted.
+    pub reference_parameters: Vec<FittedParam>,
+    /// Every change: effects and sensor faults switched on, parameters refitted.
     pub ranking: Vec<Candidate>,
-    /// One line: what is missing, or what the residual is.
-    pub summary: String,
     /// Pairs that explain significantly more together than either alone.
     pub pairs: Vec<PairFinding>,
-    /// The verdict on the refit model's residual.
+    /// The change the record asks for: the top significant one, else a pair.
+    pub decision: Option<String>,
+    /// One line: what is missing, or what the residual is.
+    pub summary: String,
+    /// The verdict on the reference's residual.
     pub adequacy: Adequacy,
-    /// The refit's parameter warnings (physical bounds, implausible values, ...).
+    /// The reference fit's parameter warnings (physical bounds, implausible values, ...).
     pub warnings: Vec<Warning>,
     #[serde(skip)]
-    pub refit_model: Option<Box<dyn ModelUnderTest>>,
+    pub reference_model: Option<Box<dyn ModelUnderTest>>,
     #[serde(skip)]
-    pub refit_fit: Option<FitOutcome>,
+    pub reference_fit: Option<FitOutcome>,
 }
 
 #[derive(Clone, Copy, Debug, Serialize)]
@@ -210,18 +216,10 @@ pub struct Baseline {
     pub cost: f64,
 }
 
-fn baseline_of(residual: &[f64], cost: f64) -> Baseline {
-    let s = ErrorStats::of(residual.iter().copied());
-    Baseline {
-        mae_force: s.mae,
-        rmse_force: s.rmse,
-        cost,
-    }
-}
-
-/// Fits the present model's parameters (existing effects and base).
+/// Fits `params` of `model` (nothing fitted, nothing moves: the model evaluated).
 pub fn refit(
     model: &dyn ModelUnderTest,
+    params: Vec<ParamId>,
     data: &Measurement,
     options: &Options,
     progress: Option<&(dyn Fn() + Sync)>,
@@ -229,126 +227,184 @@ pub fn refit(
     let problem = Problem {
         data,
         drive: options.drive,
-        params: model.fitted_parameters(),
+        params,
         weights: options.weights(data, model),
         max_iterations: options.max_iterations,
     };
     fit::fit(model, &problem, progress)
 }
 
+/// The change a candidate makes, in one line of the summary.
+fn claim(c: &Candidate) -> String {
+    let figures = format!(
+        "explains {:.1} % of the residual, {:.0} % of the misfit beyond the noise",
+        100.0 * c.evidence.explained_fraction,
+        100.0 * c.evidence.excess_fraction
+    );
+    let value = c
+        .magnitude
+        .as_ref()
+        .map(|m| m.display())
+        .unwrap_or_default();
+    match c.kind {
+        "refit" => {
+            let from = c
+                .magnitude
+                .as_ref()
+                .map(|m| fit::significant(m.start))
+                .unwrap_or_default();
+            format!("magnitude off: {} (was {from}; {figures})", value)
+        }
+        "sensor" => format!("sensor fault: {} ({value}; {figures})", c.effect),
+        _ => format!("missing: {} ({value}; {figures})", c.effect),
+    }
+}
+
 /// One line: what is missing, or what the residual is.
-fn summary(
-    ranking: &[Candidate],
-    pairs: &[PairFinding],
-    refit: &RefitFinding,
-    alone: Option<&Candidate>,
-    adequacy: &Adequacy,
-) -> String {
-    if let Some(c) = alone {
-        return format!(
-            "missing: {} (alone, the rest as given, it explains {:.1} % of the residual, about as much as refitting the parameters already in: {:.1} %)",
-            c.effect,
-            100.0 * c.explained_fraction,
-            100.0 * refit.evidence.explained_fraction
-        );
+fn summary(ranking: &[Candidate], pairs: &[PairFinding], adequacy: &Adequacy) -> String {
+    if adequacy.verdict == Verdict::NotExcited {
+        return adequacy.message.clone();
     }
     let significant: Vec<&Candidate> = ranking.iter().filter(|c| c.significant).collect();
-    let mut summary = match significant.first() {
-        Some(top) => format!(
-            "missing: {} (explains {:.1} % of the residual){}",
-            top.effect,
-            100.0 * top.explained_fraction,
-            if significant.len() > 1 {
-                format!(
-                    "; also significant: {}",
-                    significant[1..]
-                        .iter()
-                        .map(|c| c.effect.as_str())
-                        .collect::<Vec<_>>()
-                        .join(", ")
-                )
-            } else {
-                String::new()
+    let Some(top) = significant.first() else {
+        return match pairs.first() {
+            Some(p) => format!(
+                "no single change is significant, but together {} are (explaining {:.1} %)",
+                p.effects.join(" and "),
+                100.0 * p.explained_fraction
+            ),
+            None if adequacy.verdict == Verdict::AtNoise => {
+                format!("nothing significant is missing: {}", adequacy.message)
             }
-        ),
-        None if !pairs.is_empty() => format!(
-            "no single effect is significant, but together {} are",
-            pairs[0].effects.join(" and ")
-        ),
-        None if adequacy.verdict == Verdict::AtNoise => {
-            format!("nothing significant is missing: {}", adequacy.message)
-        }
-        None => format!(
-            "{}; no effect of the catalogue explains it",
-            adequacy.message
-        ),
+            None => format!(
+                "{}; no change of the catalogue explains it",
+                adequacy.message
+            ),
+        };
     };
-    // Effects that change the prediction alike cannot be told apart from one record.
-    if let (Some(a), Some(b)) = (significant.first(), significant.get(1))
-        && (a.explained_fraction - b.explained_fraction).abs() < 0.02 * a.explained_fraction
-    {
-        summary.push_str(&format!(
-            "; note: {} and {} explain nearly the same, this record may not tell them apart",
-            a.effect, b.effect
-        ));
+    let mut summary = claim(top);
+    if significant.len() > 1 {
+        let others: Vec<&str> = significant[1..].iter().map(|c| c.effect.as_str()).collect();
+        summary.push_str(&format!("; also significant: {}", others.join(", ")));
     }
-    if refit.significant && significant.is_empty() && pairs.is_empty() {
-        summary = format!("magnitudes off: {}; then {summary}", refit.explanation);
+    // Changes that alter the prediction alike cannot be told apart from one record.
+    if let Some(b) = significant.get(1) {
+        let (a, b) = (
+            top.evidence.explained_fraction,
+            b.evidence.explained_fraction,
+        );
+        if (a - b).abs() < 0.02 * a {
+            summary.push_str(&format!(
+                "; note: {} and {} explain nearly the same, this record may not tell them apart",
+                top.effect, significant[1].effect
+            ));
+        }
     }
     summary
 }
 
-/// Ranks every switched-off effect of the model by what it explains.
+/// A change is no explanation of a residual that a signature outside the
+/// catalogue describes clearly better: the change then absorbs a share of
+/// it (a spring refitted to a drifting load cell). Compared on the share of
+/// the force misfit beyond the noise each removes, with 10 points of margin.
+fn outside_the_catalogue(ranking: &mut [Candidate], adequacy: &Adequacy, rmse: f64, sigma: f64) {
+    let Some(s) = adequacy.signature.as_ref().filter(|s| s.explained > 0.0) else {
+        return;
+    };
+    let excess = (rmse * rmse - sigma * sigma).max(1e-300);
+    for c in ranking.iter_mut().filter(|c| c.significant) {
+        let share = c.evidence.effect_size.powi(2) / excess;
+        if s.explained > share + 0.1 {
+            c.significant = false;
+            c.explanation = format!(
+                "{}; but not the explanation: the residual looks more like {} ({:.0} % of the force misfit beyond the noise) than like this change ({:.0} %)",
+                c.explanation,
+                s.description,
+                100.0 * s.explained,
+                100.0 * share
+            );
+        }
+    }
+    ranking.sort_by_key(|c| std::cmp::Reverse(c.significant));
+}
+
+/// Scores every change of the model as given (its rig's core fitted).
 pub fn diagnose(
     model: &dyn ModelUnderTest,
     data: &Measurement,
     options: &Options,
     progress: Option<&(dyn Fn() + Sync)>,
 ) -> Result<Diagnosis> {
-    diagnose_from(model, None, data, options, progress, |_| Ok(())).map(|(d, _)| d)
+    let free = model.base_parameters();
+    diagnose_from(model, &free, None, data, options, progress, |_| Ok(())).map(|(d, _)| d)
 }
 
-/// [`diagnose`] with the refit of the existing parameters already done
-/// (calibrate has it), running `beside` on the best candidate, when it is
-/// significant, while the others are scored again given it (calibrate
-/// polishes the best meanwhile).
+/// [`diagnose`] of `model` with `free` parameters, their fit already done
+/// if `known` (calibrate has it), running `beside` on the best candidate,
+/// when it is significant, while the others are scored again given it
+/// (calibrate polishes the best meanwhile).
 pub(super) fn diagnose_from<T: Send>(
     model: &dyn ModelUnderTest,
-    known_refit: Option<(Box<dyn ModelUnderTest>, FitOutcome)>,
+    free: &[ParamId],
+    known: Option<(Box<dyn ModelUnderTest>, FitOutcome)>,
     data: &Measurement,
     options: &Options,
     progress: Option<&(dyn Fn() + Sync)>,
     beside: impl FnOnce(&Candidate) -> Result<T> + Send,
 ) -> Result<(Diagnosis, Option<T>)> {
-    let refitted_here = known_refit.is_none();
-    let (refit_model, refit_outcome) = match known_refit {
+    let (reference_model, outcome) = match known {
         Some(r) => r,
-        None => refit(model, data, options, progress)?,
+        None => refit(model, free.to_vec(), data, options, progress)?,
     };
-    let base = compare(model, data, options.drive, 0.0)?;
-    // The refit's residual without simulating again: the fit returns its prediction.
-    let refit_cmp = comparison(
-        refit_model.as_ref(),
+    // The reference's residual without simulating again: the fit returns its prediction.
+    let cmp = comparison(
+        reference_model.as_ref(),
         data,
-        refit_outcome.prediction.clone(),
+        outcome.prediction.clone(),
         options.drive,
         0.0,
     )?;
-    let adequacy = adequacy::judge(refit_model.as_ref(), data, &refit_cmp);
+    let weights = options.weights(data, model);
+    let adequacy = adequacy::judge(reference_model.as_ref(), data, &cmp);
+    // What the residual looks like, when it is unexplained or has readings set apart.
+    let apart = data
+        .apart
+        .iter()
+        .any(|a| matches!(a, Apart::Outlier | Apart::Clipped));
+    let signatures = if adequacy.verdict == Verdict::Unexplained || apart {
+        signature::examine(
+            reference_model.as_ref(),
+            data,
+            options.drive,
+            &outcome.prediction,
+            weights.force_sigma,
+            outcome.correlation_time,
+        )?
+    } else {
+        Signatures::default()
+    };
+    let adequacy = adequacy.with_signatures(signatures);
     let families = model.regimes(data);
+    let rest = model.at_rest(data);
     let reference = Reference {
-        given: model,
-        model: refit_model.as_ref(),
-        outcome: &refit_outcome,
+        model: reference_model.as_ref(),
+        free,
+        outcome: &outcome,
         data,
         families: &families,
+        rest: &rest,
         options,
-        weights: options.weights(data, model),
+        weights,
         progress,
-        at_noise: adequacy.gate(),
-        alone: false,
     };
-    let mut ranking = reference.rank(&model.disabled())?;
+    let excited = adequacy.verdict != Verdict::NotExcited;
+    let changes = if excited {
+        reference.changes()
+    } else {
+        Vec::new()
+    };
+    let mut ranking = reference.rank(&changes)?;
+    outside_the_catalogue(&mut ranking, &adequacy, cmp.force.rmse, weights.force_sigma);
     let alongside = match ranking.split_first_mut() {
         Some((best, rest)) if best.significant => {
             let best = &*best;
@@ -364,44 +420,26 @@ pub(super) fn diagnose_from<T: Send>(
     };
     ranking.sort_by_key(|c| std::cmp::Reverse(c.significant));
     let pairs = reference.pairs(&ranking)?;
-    let given_gate = adequacy::judge(model, data, &base).gate();
-    let refit_finding = if refitted_here {
-        // A model as given already at the noise needs no refit either.
-        score::refit_finding(&refit_outcome, given_gate.clone())
-    } else {
-        RefitFinding::already_fitted()
-    };
-    let nothing_else = !ranking.iter().any(|c| c.significant) && pairs.is_empty();
-    let alone = if refit_finding.significant && nothing_else {
-        let given = Reference {
-            given: model,
-            model,
-            outcome: &fit::fit(model, &reference.problem(Vec::new(), 1), progress)?.1,
-            at_noise: given_gate,
-            alone: true,
-            ..reference
-        };
-        given.cheapest(&model.disabled(), refit_finding.evidence.explained_fraction)?
-    } else {
-        None
-    };
+    let decision = (ranking
+        .iter()
+        .find(|c| c.significant)
+        .map(|c| c.effect.clone()))
+    .or_else(|| pairs.first().map(|p| p.effects.join("+")));
     let diagnosis = Diagnosis {
-        summary: summary(&ranking, &pairs, &refit_finding, alone.as_ref(), &adequacy),
-        alone,
+        summary: summary(&ranking, &pairs, &adequacy),
         baseline: Baseline {
-            mae_force: base.force.mae,
-            rmse_force: base.force.rmse,
-            cost: refit_outcome.cost_before,
+            mae_force: cmp.force.mae,
+            rmse_force: cmp.force.rmse,
+            cost: outcome.cost_after,
         },
-        refit: baseline_of(&refit_outcome.force_residual, refit_outcome.cost_after),
-        refit_finding,
-        refit_parameters: refit_outcome.params.clone(),
-        warnings: refit_outcome.warnings.clone(),
+        reference_parameters: outcome.params.clone(),
+        warnings: outcome.warnings.clone(),
         ranking,
         pairs,
+        decision,
         adequacy,
-        refit_model: Some(refit_model),
-        refit_fit: Some(refit_outcome),
+        reference_model: Some(reference_model),
+        reference_fit: Some(outcome),
     };
     Ok((diagnosis, alongside))
 }

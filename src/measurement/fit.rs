@@ -13,8 +13,8 @@ use serde::Serialize;
 use super::data::Measurement;
 use super::error::{MeasurementError, Result};
 use super::model::{Channels, Drive, ModelUnderTest, ParamId, ParamInfo, Prediction, Transform};
+use super::noise;
 use super::parallel;
-use super::regimes::noise_floor;
 use super::warnings::{self, Warning, WarningKind};
 
 /// Residual weights: the residual of a channel is divided by its noise level.
@@ -24,23 +24,52 @@ pub struct Weights {
     pub force_sigma: f64,
     /// Current sensor noise, A (used when the drive predicts the current).
     pub current_sigma: f64,
+    /// Their standard errors (how well the record tells them).
+    pub force_error: f64,
+    pub current_error: f64,
 }
 
 impl Weights {
     /// Sensor noise estimated from the record itself (its high-frequency
-    /// part, [`noise_floor`]) on the rig's force and command channels.
+    /// part, [`noise::white`], over the samples it scores) on the rig's force
+    /// and command channels.
     pub fn estimate(data: &Measurement, model: &dyn ModelUnderTest) -> Self {
-        let floor = |y: &[f64]| {
-            let rms = (y.iter().map(|v| v * v).sum::<f64>() / y.len().max(1) as f64).sqrt();
-            (1e-4 * rms).max(1e-9)
-        };
         let channels = model.channels();
-        let f = data.channel(channels.force).unwrap_or(&[]);
-        let i = data.channel(channels.command).unwrap_or(&[]);
+        let floor = |name: &str| {
+            let y = data.channel(name).unwrap_or(&[]);
+            let e = noise::white(y, &|k| data.used(k));
+            let sigma = Self::at_least(y, e.sigma);
+            (sigma, e.std_error.min(sigma))
+        };
+        let (force_sigma, force_error) = floor(channels.force);
+        let (current_sigma, current_error) = floor(channels.command);
         Self {
-            force_sigma: noise_floor(f).max(floor(f)),
-            current_sigma: noise_floor(i).max(floor(i)),
+            force_sigma,
+            current_sigma,
+            force_error,
+            current_error,
         }
+    }
+
+    /// The two floors as the selection rule takes them.
+    pub fn floors(&self) -> (super::select::Floor, super::select::Floor) {
+        (
+            super::select::Floor {
+                sigma: self.force_sigma,
+                std_error: self.force_error,
+            },
+            super::select::Floor {
+                sigma: self.current_sigma,
+                std_error: self.current_error,
+            },
+        )
+    }
+
+    /// A noise level kept above 10⁻⁴ of the signal's RMS (a noise-free record
+    /// still needs a finite weight).
+    pub fn at_least(y: &[f64], sigma: f64) -> f64 {
+        let rms = (y.iter().map(|v| v * v).sum::<f64>() / y.len().max(1) as f64).sqrt();
+        sigma.max(1e-4 * rms).max(1e-9)
     }
 }
 
@@ -112,6 +141,8 @@ pub struct FitOutcome {
     /// from the optimum without the block), summed. Equal to the cost when
     /// nothing is fitted.
     pub cv_cost: f64,
+    /// The cost of each of the [`CV_BLOCKS`] time blocks at the optimum.
+    pub block_costs: Vec<f64>,
     #[serde(skip)]
     pub prediction: Prediction,
     /// Residual force model − measured, N.
@@ -183,17 +214,15 @@ pub fn weighted_residual(
     channels: &Channels,
 ) -> Vec<f64> {
     let f = data.channel(channels.force).unwrap_or(&[]);
-    let mut r: Vec<f64> = prediction
-        .force
-        .iter()
-        .zip(f)
-        .map(|(m, y)| (m + offset - y) / weights.force_sigma)
+    // A sample set apart (a spike, a clipped reading, an event's instant) weighs nothing.
+    let scored = |k: usize, r: f64| if data.used(k) { r } else { 0.0 };
+    let mut r: Vec<f64> = (prediction.force.iter().zip(f).enumerate())
+        .map(|(k, (m, y))| scored(k, (m + offset - y) / weights.force_sigma))
         .collect();
     if let (Some(ic), Some(im)) = (&prediction.current, data.channel(channels.command)) {
         r.extend(
-            ic.iter()
-                .zip(im)
-                .map(|(m, y)| (m - y) / weights.current_sigma),
+            (ic.iter().zip(im).enumerate())
+                .map(|(k, (m, y))| scored(k, (m - y) / weights.current_sigma)),
         );
     }
     r
@@ -587,6 +616,12 @@ impl<'a, 'b> Evaluator<'a, 'b> {
     }
 }
 
+/// The rows of a residual of `rows` that score a sample (a set-apart sample's rows are 0).
+fn scored_rows(data: &Measurement, rows: usize) -> usize {
+    let per_sample = rows / data.len().max(1);
+    rows - per_sample * (data.len() - data.used_count())
+}
+
 /// Standard errors and identifiability from the Jacobian at the optimum.
 struct Uncertainty {
     /// Per unknown, in optimiser space (∞ where the record does not constrain it).
@@ -603,9 +638,10 @@ fn uncertainty(
     r: &[f64],
     cost: f64,
     force_rows: usize,
+    n: usize,
     names: &[&str],
 ) -> Uncertainty {
-    let (n, nx) = jac.shape();
+    let nx = jac.ncols();
     let nf = force_rows.min(r.len());
     let tau = correlation_time(&r[..nf]).max(if r.len() > nf {
         correlation_time(&r[nf..])
@@ -702,6 +738,15 @@ fn block_of(row: usize, samples: usize) -> usize {
     (k * CV_BLOCKS / samples.max(1)).min(CV_BLOCKS - 1)
 }
 
+/// The weighted cost ½Σr² of each contiguous time block (force and current rows of its samples).
+pub fn block_costs(r: &[f64], samples: usize) -> Vec<f64> {
+    let mut out = vec![0.0; CV_BLOCKS];
+    for (i, ri) in r.iter().enumerate() {
+        out[block_of(i, samples)] += 0.5 * ri * ri;
+    }
+    out
+}
+
 /// Leave-one-block-out cost, linearised: block b is predicted by
 /// θ̂ + Δ_b with Δ_b = −(JᵀJ − J_bᵀJ_b)⁻¹·(Jᵀr − J_bᵀr_b), the Gauss–Newton
 /// step from the optimum to the fit without the block. Held columns stay put.
@@ -795,7 +840,15 @@ pub fn fit_from(
         ev.refresh(&mut state, &[], progress)?;
     }
     let names: Vec<&'static str> = ev.info.iter().map(|p| p.name).collect();
-    let mut u = uncertainty(&state.jac, &state.r, state.cost, ev.force_rows, &names);
+    let rows = scored_rows(problem.data, state.r.len());
+    let mut u = uncertainty(
+        &state.jac,
+        &state.r,
+        state.cost,
+        ev.force_rows,
+        rows,
+        &names,
+    );
     let fitted = ev.model_at(&state.x);
     let mut params = Vec::new();
     for (k, (&id, p)) in problem.params.iter().zip(&ev.info).enumerate() {
@@ -826,6 +879,7 @@ pub fn fit_from(
         residual: state.r,
     };
     let cv_cost = blocked_cv_cost(&lin, ev.force_rows);
+    let block_costs = block_costs(&lin.residual, ev.force_rows);
     Ok((
         fitted,
         FitOutcome {
@@ -838,7 +892,8 @@ pub fn fit_from(
             max_correlation: u.max_correlation,
             warnings: u.warnings,
             cv_cost,
-            residual_count: lin.residual.len(),
+            block_costs,
+            residual_count: scored_rows(problem.data, lin.residual.len()),
             prediction: state.prediction,
             force_residual,
             linearisation: Some(Arc::new(lin)),

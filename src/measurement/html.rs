@@ -7,7 +7,7 @@
 use std::fmt::Write as _;
 use std::path::Path;
 
-use super::adequacy::{Adequacy, ResidualAnalysis, Verdict};
+use super::adequacy::{Adequacy, ResidualAnalysis};
 use super::error::{MeasurementError, Result};
 use super::warnings::Warning;
 
@@ -54,16 +54,20 @@ pub fn section(heading: &str, body: &str) -> String {
     format!("<h2>{}</h2>\n{body}", escape(heading))
 }
 
+fn capitalised(s: &str) -> String {
+    let mut c = s.chars();
+    c.next()
+        .map(|f| f.to_uppercase().chain(c).collect())
+        .unwrap_or_default()
+}
+
 pub fn paragraph(text: &str) -> String {
     format!("<p>{}</p>", escape(text))
 }
 
 /// The verdict box the page opens with.
 pub fn verdict(a: &Adequacy, headline: &str) -> String {
-    let (class, word) = match a.verdict {
-        Verdict::AtNoise => ("at-noise", "At the noise"),
-        Verdict::Unexplained => ("unexplained", "Unexplained"),
-    };
+    let (class, word) = (a.verdict.name(), capitalised(a.verdict.words()));
     format!(
         "<div class=\"verdict {class}\"><b>{word}</b>: force RMSE {:.3} N against a noise floor of {:.3} N (ratio {:.2}).<br>{}</div>",
         a.residual_rmse,

@@ -104,6 +104,34 @@ pub enum EffectKind {
     Sensor,
 }
 
+/// Which reading a sensor fault distorts.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Reading {
+    Force,
+    Command,
+    Displacement,
+}
+
+impl Reading {
+    /// The channel of the rig that holds this reading.
+    pub fn channel(self, channels: &Channels) -> &'static str {
+        match self {
+            Reading::Force => channels.force,
+            Reading::Command => channels.command,
+            Reading::Displacement => channels.displacement,
+        }
+    }
+}
+
+/// What a sensor fault does to its reading: the evidence only such a fault leaves.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum SensorShape {
+    /// reading = true + offset: it shows where the true value is known (at rest).
+    Offset(Reading),
+    /// reading = gain · true: the error scales with the level, in every regime alike.
+    Gain(Reading),
+}
+
 /// One switchable effect of a rig's catalogue.
 #[derive(Clone, Copy, Debug)]
 pub struct EffectInfo {
@@ -112,6 +140,8 @@ pub struct EffectInfo {
     /// One line of physics.
     pub description: &'static str,
     pub kind: EffectKind,
+    /// For a sensor fault: what it does to which reading.
+    pub shape: Option<SensorShape>,
 }
 
 impl EffectInfo {
@@ -120,14 +150,16 @@ impl EffectInfo {
             name,
             description,
             kind: EffectKind::Physical,
+            shape: None,
         }
     }
 
-    pub const fn sensor(name: &'static str, description: &'static str) -> Self {
+    pub const fn sensor(name: &'static str, description: &'static str, shape: SensorShape) -> Self {
         Self {
             name,
             description,
             kind: EffectKind::Sensor,
+            shape: Some(shape),
         }
     }
 }
@@ -263,6 +295,59 @@ pub trait ModelUnderTest: Send + Sync {
     /// drives the plant, when the column is quantised (an encoder).
     fn input_smoothing(&self) -> Option<&'static str> {
         None
+    }
+
+    /// Events whose instants the record resolves only to a sample or a
+    /// quantum of its motion (a pedal's release onset: its clutch lets the
+    /// damper go at once), with the samples within that uncertainty.
+    fn events(&self, _data: &Measurement) -> Vec<super::screen::Event> {
+        Vec::new()
+    }
+
+    /// Per sample, whether the rig is at rest where its true outputs are
+    /// known (a pedal on its stop: no force, no current, displacement 0);
+    /// empty when the rig has no such state.
+    fn at_rest(&self, _data: &Measurement) -> Vec<bool> {
+        Vec::new()
+    }
+
+    /// The fastest motion a record of this rig plausibly shows, least and
+    /// most, m/s: outside, its time column is in another unit.
+    fn plausible_speed(&self) -> (f64, f64) {
+        (1e-5, 100.0)
+    }
+
+    /// The least spread of the imposed motion that can show the rig's physics, SI.
+    fn least_motion(&self) -> f64 {
+        self.columns()
+            .iter()
+            .find(|c| c.name == self.channels().displacement)
+            .and_then(|c| c.span)
+            .map_or(0.0, |(least, _, _)| least)
+    }
+
+    /// The period of the rig's controller, when it has one whose updates
+    /// fall on a grid (their phase against the record's clock matters).
+    fn control_period(&self) -> Option<f64> {
+        None
+    }
+
+    /// Where the controller's grid lies on the record's clock: its updates
+    /// at `phase + n·period`, s.
+    fn set_control_phase(&mut self, _phase: f64) {}
+
+    fn control_phase(&self) -> f64 {
+        0.0
+    }
+
+    /// Whether the rig's controller read the sensor the record logged
+    /// (closed loop): the model's controller then reads the record's
+    /// readings at its updates instead of its own noise-free ones, so that
+    /// what the sensor's noise did through the loop is replayed, not missed.
+    fn set_feedback_from_record(&mut self, _on: bool) {}
+
+    fn feedback_from_record(&self) -> bool {
+        false
     }
 
     /// How long a stretch the report's force loops show, s (`None`: the whole record).

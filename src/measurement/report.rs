@@ -251,10 +251,7 @@ fn markdown_table(headers: &[&str], rows: &[Vec<String>]) -> String {
 fn opening(adequacy: &Adequacy, headline: &str, warnings: &[Warning]) -> Part {
     let mut md = format!(
         "**Verdict: {}** ({})\n\n**{headline}**\n\n",
-        match adequacy.verdict {
-            super::adequacy::Verdict::AtNoise => "at the noise",
-            super::adequacy::Verdict::Unexplained => "unexplained",
-        },
+        adequacy.verdict.words(),
         adequacy.message
     );
     if !warnings.is_empty() {
@@ -458,7 +455,7 @@ pub fn diagnose_page(
     let diagnosis = &d.diagnosis;
     let mut page = opening(&diagnosis.adequacy, &diagnosis.summary, &d.warnings);
     page.push(Part::headed("Diagnosis", diagnosis_part(diagnosis)));
-    page.push(parameters_part(&diagnosis.refit_parameters));
+    page.push(parameters_part(&diagnosis.reference_parameters));
     page.push(residual_part(&diagnosis.adequacy));
     page.push(Part::headed(
         "The model as given",
@@ -665,7 +662,6 @@ pub fn comparison_table(cmp: &Comparison) -> String {
 fn diagnosis_part(d: &Diagnosis) -> Part {
     let md = diagnosis_section(d);
     let mut h = html::paragraph(&d.summary);
-    h.push_str(&html::paragraph(&d.refit_finding.explanation));
     h.push_str(&html::table(&RANKING_HEADERS, &ranking_rows(d)));
     h.push_str("<ul>");
     for c in &d.ranking {
@@ -675,11 +671,12 @@ fn diagnosis_part(d: &Diagnosis) -> Part {
     Part::text(md, h)
 }
 
-const RANKING_HEADERS: [&str; 8] = [
-    "effect",
+const RANKING_HEADERS: [&str; 9] = [
+    "change",
     "kind",
     "explained",
     "held-out",
+    "of the misfit",
     "significant",
     "χ² / threshold",
     "MAE after (N)",
@@ -693,10 +690,11 @@ fn ranking_rows(d: &Diagnosis) -> Vec<Vec<String>> {
             vec![
                 c.effect.clone(),
                 c.kind.to_string(),
-                format!("{:.2} %", 100.0 * c.explained_fraction),
-                format!("{:.2} %", 100.0 * c.held_out_fraction),
+                format!("{:.2} %", 100.0 * c.evidence.explained_fraction),
+                format!("{:.2} %", 100.0 * c.evidence.held_out_fraction),
+                format!("{:.0} %", 100.0 * c.evidence.excess_fraction),
                 if c.significant { "yes" } else { "no" }.into(),
-                format!("{:.1} / {:.1}", c.chi2, c.chi2_threshold),
+                format!("{:.1} / {:.1}", c.evidence.chi2, c.evidence.chi2_threshold),
                 format!("{:.3}", c.mae_force_after),
                 c.magnitude
                     .as_ref()
@@ -710,7 +708,6 @@ fn ranking_rows(d: &Diagnosis) -> Vec<Vec<String>> {
 pub fn diagnosis_section(d: &Diagnosis) -> String {
     let mut md = String::new();
     let _ = writeln!(md, "**{}**\n", d.summary);
-    let _ = writeln!(md, "{}\n", d.refit_finding.explanation);
     md.push_str(&markdown_table(&RANKING_HEADERS, &ranking_rows(d)));
     let _ = writeln!(md);
     for c in &d.ranking {

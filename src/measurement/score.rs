@@ -1,22 +1,21 @@
-//! Scoring a change to the model: a candidate effect (physical or `sensor.*`)
-//! switched on, or the present parameters refitted.
+//! Scoring a change to the model against a reference: a candidate effect
+//! (physical or `sensor.*`) switched on, or a parameter already in refitted.
 //!
-//! A candidate is scored by refitting the model with it switched on *jointly*
-//! with the parameters already in the model (docs/model.md §9: a signature
-//! regressed alone misses collinear effects), against the same refit without
-//! it. It is a finding only when it is both statistically significant and
-//! worth having (docs/model.md §14):
-//! - χ² of the cost drop, corrected for the residual's correlation time, above
-//!   its p = 0.001 threshold;
-//! - the magnitude more than two standard errors from "no effect";
-//! - it explains at least [`MIN_SHARE`] of the residual;
-//! - it lowers the error on held-out time blocks (blocked cross-validation).
+//! The reference is the model whose *free* parameters (those earlier rounds
+//! claimed, and a rig's core) are fitted to the record; every other
+//! parameter keeps its given value. A change adds parameters to the free
+//! ones and is scored by refitting all of them jointly (docs/model.md §9: a
+//! signature regressed alone misses collinear effects) against the
+//! reference, by the one rule of [`super::select`]. On top of it:
+//! - its own magnitudes stand more than two standard errors from "no change";
+//! - its main magnitude lies inside what such a rig plausibly has;
+//! - a sensor fault shows the evidence only a sensor fault leaves ([`super::specific`]).
 //!
-//! Before any fit the record must be able to tell: the effect is moved over
+//! Before any fit the record must be able to tell: the change is moved over
 //! its plausible range and must change the prediction beyond the noise. A
 //! one-step Gauss–Newton estimate of the joint refit (the reference's
-//! Jacobian plus the candidate's columns) screens the candidates; only those
-//! that may explain a share worth having are refitted in full.
+//! Jacobian beside the candidate's columns) screens the candidates; only
+//! those that may explain a share worth having are refitted in full.
 
 use nalgebra::{DMatrix, DVector};
 use serde::Serialize;
@@ -25,122 +24,66 @@ use super::data::Measurement;
 use super::diagnose::Options;
 use super::error::Result;
 use super::fit::{self, FitOutcome, FittedParam, Linearisation, Problem, Weights};
-use super::model::{EffectId, EffectKind, ModelUnderTest, ParamId, Prediction, RegimeFamily};
+use super::model::{
+    EffectId, EffectKind, ModelUnderTest, ParamId, Prediction, Reading, RegimeFamily, SensorShape,
+};
 use super::parallel;
 use super::regimes::ErrorStats;
+use super::select::{Evidence, Fitted, Setting};
+use super::specific;
 use super::warnings::Warning;
 
-/// The least share of the residual a change must explain to be worth having.
-pub const MIN_SHARE: f64 = 0.01;
+/// The least share of the cost the one-step estimate must promise for a
+/// candidate to be refitted in full.
+const WORTH_A_REFIT: f64 = 0.0025;
 
-/// A candidate alone wins over refitting everything when it explains at most
-/// this much less of the residual (it moves one or two parameters, not all).
-pub const CHEAPER_BY: f64 = 0.02;
-
-/// The least share the one-step estimate must reach for a candidate to be
-/// refitted in full: a quarter of [`MIN_SHARE`], the margin the estimate is
-/// given for what a full refit may add.
-const WORTH_A_REFIT: f64 = 0.25 * MIN_SHARE;
+/// How much more of the held-out cost a change with an untold main
+/// magnitude must remove to rank above one whose magnitude is told.
+const LOOK_ALIKE: f64 = 0.02;
 
 /// Iteration cap of a candidate's joint refit while screening: with the
 /// active-set LM a fit that matters converges in a handful; calibrate polishes
 /// the chosen one with the full cap.
 const SCREEN_ITERATIONS: usize = 10;
 
-/// χ² quantile at p = 0.001 for `q` degrees of freedom (Wilson–Hilferty).
-pub fn chi2_threshold(q: usize) -> f64 {
-    let q = q.max(1) as f64;
-    let z = 3.090_232; // one-sided normal quantile at 0.999
-    let a = 2.0 / (9.0 * q);
-    q * (1.0 - a + z * a.sqrt()).powi(3)
+pub use super::select::chi2_threshold;
+
+/// What a change does to the model.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum Change {
+    /// Effects (physical or sensor faults) switched on, their parameters freed.
+    Effects(Vec<EffectId>),
+    /// A parameter already in freed: its magnitude was wrong.
+    Refit(ParamId),
 }
 
-/// The statistics that decide whether a change to the model is a finding.
-#[derive(Clone, Copy, Debug, Default, Serialize)]
-pub struct Evidence {
-    /// Share of the weighted residual cost the change removes.
-    pub explained_fraction: f64,
-    /// Share of the cost on held-out time blocks it removes.
-    pub held_out_fraction: f64,
-    /// χ² of the cost drop, corrected for the residual's correlation time.
-    pub chi2: f64,
-    /// Threshold for the change's number of parameters (p < 0.001).
-    pub chi2_threshold: f64,
-}
-
-impl Evidence {
-    /// From the cost and held-out cost before and after (`q` new parameters,
-    /// `dof` residual degrees of freedom after, correlation time `tau`).
-    fn between(before: (f64, f64), after: (f64, f64), q: usize, dof: f64, tau: f64) -> Self {
-        let (c0, cv0) = before;
-        let c1 = after.0.min(c0);
-        let s2 = (2.0 * c1 / dof.max(1.0)).max(1e-300);
-        let share = |a: f64, b: f64| if a > 0.0 { (a - b) / a } else { 0.0 };
-        Self {
-            explained_fraction: share(c0, c1),
-            held_out_fraction: share(cv0, after.1),
-            chi2: 2.0 * (c0 - c1) / (s2 * tau.max(1.0)),
-            chi2_threshold: chi2_threshold(q),
-        }
-    }
-
-    /// Why the change is not a finding, if it is not (`magnitude_clear`: the
-    /// main parameter stands out of its standard error).
-    pub fn refusal(&self, magnitude_clear: bool) -> Option<String> {
-        let (chi2, threshold) = (self.chi2, self.chi2_threshold);
-        if chi2 <= threshold {
-            Some(format!("χ² {chi2:.1} ≤ {threshold:.1} at p = 0.001"))
-        } else if !magnitude_clear {
-            Some(format!(
-                "χ² {chi2:.1} > {threshold:.1}, but the fitted magnitude is within 2 standard errors of none"
-            ))
-        } else if self.explained_fraction < MIN_SHARE {
-            Some(format!(
-                "it explains less than the {:.0} % worth having",
-                100.0 * MIN_SHARE
-            ))
-        } else if self.held_out_fraction < 0.5 * MIN_SHARE {
-            Some(format!(
-                "it does not lower the error on held-out time blocks ({:+.2} %)",
-                100.0 * self.held_out_fraction
-            ))
-        } else {
-            None
-        }
-    }
-}
-
-/// The verdict on one switched-off effect (or several at once).
+/// The verdict on one change.
 #[derive(Clone, Debug, Serialize)]
 pub struct Candidate {
-    /// The effect's name (`a+b` for a pair).
+    /// The effect's name (`a+b` for a pair), or the refitted parameter's path.
     pub effect: String,
     #[serde(skip)]
-    pub effects: Vec<EffectId>,
-    /// `physical` or `sensor`.
+    pub change: Change,
+    /// `physical`, `sensor` or `refit`.
     pub kind: &'static str,
-    /// Share of the weighted residual cost (after refitting the existing
-    /// parameters) that switching this effect on removes.
-    pub explained_fraction: f64,
-    /// The same share on held-out time blocks.
-    pub held_out_fraction: f64,
+    #[serde(flatten)]
+    pub evidence: Evidence,
     pub significant: bool,
-    pub chi2: f64,
-    pub chi2_threshold: f64,
-    /// Whether the record can tell this effect at all.
+    /// Whether the record can tell this change at all.
     pub identifiable: bool,
     /// Judged on the one-step estimate alone (it cannot explain a share worth a full refit).
     pub screened: bool,
-    /// The effect's main parameter: fitted value ± standard error.
+    /// The change's main parameter: fitted value ± standard error.
     pub magnitude: Option<FittedParam>,
-    /// Whether that magnitude stands out of "no effect" (false: the effect
-    /// explains through its other parameters, a spring through its preload).
+    /// Whether that magnitude stands out of "no change" (false: the change
+    /// explains through its other parameters, an accumulator of stiffness 0 ± 2 N/m
+    /// through its pre-charge, which is a constant force as an offset is).
     pub magnitude_told: bool,
     /// All parameters of the joint refit.
     pub parameters: Vec<FittedParam>,
     pub mae_force_after: f64,
     /// Where the improvement comes from, e.g. `phase=pressing` with its share.
-    pub evidence: Vec<(String, f64)>,
+    pub regimes: Vec<(String, f64)>,
     pub explanation: String,
     pub warnings: Vec<Warning>,
     #[serde(skip)]
@@ -152,15 +95,29 @@ pub struct Candidate {
     columns: Option<Columns>,
 }
 
-/// What a fitted effect's main magnitude says.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-enum Magnitude {
-    /// More than two standard errors from "no effect".
-    Clear,
-    /// Not told, but the effect explains without it (a spring's preload).
-    Untold,
-    /// Not told, and without it the effect is nothing.
-    Nothing,
+impl Candidate {
+    /// The parameters the change frees.
+    pub fn params(&self, model: &dyn ModelUnderTest) -> Vec<ParamId> {
+        change_params(model, &self.change)
+    }
+
+    /// The effects it switches on (none for a refit).
+    pub fn effects(&self) -> &[EffectId] {
+        match &self.change {
+            Change::Effects(e) => e,
+            Change::Refit(_) => &[],
+        }
+    }
+}
+
+fn change_params(model: &dyn ModelUnderTest, change: &Change) -> Vec<ParamId> {
+    match change {
+        Change::Effects(effects) => effects
+            .iter()
+            .flat_map(|&e| model.effect_parameters(e))
+            .collect(),
+        Change::Refit(p) => vec![*p],
+    }
 }
 
 /// A candidate's parameters and their Jacobian columns (Debug shows the shape only).
@@ -181,7 +138,11 @@ impl std::fmt::Debug for Columns {
 
 /// Share of the cost drop per regime within each family (positive drops only,
 /// so a share never exceeds 100 %), the families whose evidence is concentrated.
-pub fn evidence(families: &[RegimeFamily], before: &[f64], after: &[f64]) -> Vec<(String, f64)> {
+pub fn regime_shares(
+    families: &[RegimeFamily],
+    before: &[f64],
+    after: &[f64],
+) -> Vec<(String, f64)> {
     let drop: Vec<f64> = before
         .iter()
         .zip(after)
@@ -213,30 +174,25 @@ pub fn evidence(families: &[RegimeFamily], before: &[f64], after: &[f64]) -> Vec
     out
 }
 
-/// The refit model a diagnosis starts from: what every candidate is scored against.
+/// The fitted model every candidate is scored against.
 pub struct Reference<'a> {
-    /// The model as given, before the refit.
-    pub given: &'a dyn ModelUnderTest,
-    /// Its refit.
     pub model: &'a dyn ModelUnderTest,
+    /// Its free parameters (fitted; the others keep their given values).
+    pub free: &'a [ParamId],
     pub outcome: &'a FitOutcome,
     pub data: &'a Measurement,
-    /// The record's regimes (they depend on the record alone: computed once).
+    /// The record's regimes and rests (they depend on the record alone: computed once).
     pub families: &'a [RegimeFamily],
+    pub rest: &'a [bool],
     pub options: &'a Options,
     pub weights: Weights,
     pub progress: Option<&'a (dyn Fn() + Sync)>,
-    /// Why no change is worth having, when the reference is already at the noise.
-    pub at_noise: Option<String>,
-    /// Fit a candidate's own parameters only (the others as the reference has
-    /// them): the cheapest explanation, against a refit of everything.
-    pub alone: bool,
 }
 
-/// What the one-step screening found for a candidate switched on.
+/// What the one-step screening found for a candidate.
 struct Screen {
-    /// The joint refit's start: the better of "on at its values" and the one-step point.
-    start: Box<dyn ModelUnderTest>,
+    /// The joint refit's fallback start: the one-step point, if it improves.
+    step: Option<Box<dyn ModelUnderTest>>,
     /// Share of the cost the one-step point really removes (a lower bound of the refit's).
     actual: f64,
     /// Share the linearisation predicts.
@@ -245,10 +201,6 @@ struct Screen {
 }
 
 impl Reference<'_> {
-    fn mae(&self) -> f64 {
-        ErrorStats::of(self.outcome.force_residual.iter().copied()).mae
-    }
-
     fn cost(&self) -> f64 {
         self.outcome.cost_after
     }
@@ -263,12 +215,54 @@ impl Reference<'_> {
         }
     }
 
+    /// Every change the reference can take: each switched-off effect, each
+    /// parameter in but not yet free.
+    pub fn changes(&self) -> Vec<Change> {
+        let mut out: Vec<Change> = self
+            .model
+            .disabled()
+            .into_iter()
+            .map(|e| Change::Effects(vec![e]))
+            .collect();
+        out.extend(
+            self.model
+                .fitted_parameters()
+                .into_iter()
+                .filter(|p| !self.free.contains(p))
+                .map(Change::Refit),
+        );
+        out
+    }
+
+    /// The figures the selection rule compares for a fit.
+    fn fitted(&self, outcome: &FitOutcome) -> Fitted {
+        let channels = self.model.channels();
+        let force = ErrorStats::of_used(&outcome.force_residual, self.data);
+        let current_mse = match (
+            &outcome.prediction.current,
+            self.data.channel(channels.command),
+        ) {
+            (Some(m), Some(y)) => {
+                let r: Vec<f64> = m.iter().zip(y).map(|(a, b)| a - b).collect();
+                Some(ErrorStats::of_used(&r, self.data).rmse.powi(2))
+            }
+            _ => None,
+        };
+        Fitted {
+            cost: outcome.cost_after,
+            blocks: outcome.block_costs.clone(),
+            held_out: outcome.cv_cost,
+            force_mse: force.rmse.powi(2),
+            current_mse,
+        }
+    }
+
     /// How far a prediction is from the reference's, N (force) and A (current).
-    fn change(&self, p: &Prediction) -> (f64, f64) {
+    fn change_of(&self, p: &Prediction) -> (f64, f64) {
         let largest = |a: &[f64], b: &[f64]| {
-            a.iter()
-                .zip(b)
-                .map(|(x, y)| (x - y).abs())
+            (a.iter().zip(b).enumerate())
+                .filter(|(k, _)| self.data.used(*k))
+                .map(|(_, (x, y))| (x - y).abs())
                 .fold(0.0, f64::max)
         };
         let reference = &self.outcome.prediction;
@@ -283,7 +277,7 @@ impl Reference<'_> {
         force > 0.5 * self.weights.force_sigma || current > 0.5 * self.weights.current_sigma
     }
 
-    /// Could the record tell the candidate? On at its values (`on`, its
+    /// Could the record tell the change? On at its values (`on`, its
     /// prediction), then each of its parameters at the ends of its plausible
     /// range: the largest force change and whether anything stood out of the noise.
     fn detectable(
@@ -292,7 +286,7 @@ impl Reference<'_> {
         on: &Prediction,
         params: &[ParamId],
     ) -> Result<(f64, bool)> {
-        let mut largest = self.change(on);
+        let mut largest = self.change_of(on);
         if self.told(largest) {
             return Ok((largest.0, true));
         }
@@ -305,7 +299,7 @@ impl Reference<'_> {
                 }
                 let mut moved = with.clone_box();
                 moved.set(p, end);
-                let c = self.change(&moved.simulate(self.data, self.options.drive)?);
+                let c = self.change_of(&moved.simulate(self.data, self.options.drive)?);
                 largest = (largest.0.max(c.0), largest.1.max(c.1));
                 if self.told(c) {
                     return Ok((largest.0, true));
@@ -315,19 +309,56 @@ impl Reference<'_> {
         Ok((largest.0, false))
     }
 
-    /// The verdict on an effect the record does not excite over its plausible range.
-    fn cannot_tell(
-        &self,
-        with: &dyn ModelUnderTest,
-        effects: &[EffectId],
-        params: &[ParamId],
-        visible: f64,
-    ) -> Candidate {
-        let name = names(with, effects);
+    fn name_of(&self, change: &Change) -> (String, &'static str) {
+        match change {
+            Change::Effects(effects) => {
+                let name = effects
+                    .iter()
+                    .map(|&e| self.model.effect_name(e))
+                    .collect::<Vec<_>>()
+                    .join("+");
+                let sensor = effects
+                    .iter()
+                    .all(|&e| self.model.effect_kind(e) == EffectKind::Sensor);
+                (name, if sensor { "sensor" } else { "physical" })
+            }
+            Change::Refit(p) => (self.model.param(*p).name.to_string(), "refit"),
+        }
+    }
+
+    fn blank(&self, change: &Change, q: usize) -> Candidate {
+        let (effect, kind) = self.name_of(change);
+        Candidate {
+            effect,
+            change: change.clone(),
+            kind,
+            evidence: Evidence {
+                chi2_threshold: chi2_threshold(q),
+                ..Evidence::default()
+            },
+            significant: false,
+            identifiable: true,
+            screened: false,
+            magnitude: None,
+            magnitude_told: false,
+            parameters: Vec::new(),
+            mae_force_after: ErrorStats::of_used(&self.outcome.force_residual, self.data).mae,
+            regimes: Vec::new(),
+            explanation: String::new(),
+            warnings: Vec::new(),
+            model: None,
+            fit: None,
+            columns: None,
+        }
+    }
+
+    /// The verdict on a change the record does not excite over its plausible range.
+    fn cannot_tell(&self, change: &Change, params: &[ParamId], visible: f64) -> Candidate {
+        let mut c = self.blank(change, params.len());
         let ranges: Vec<String> = params
             .iter()
             .map(|&p| {
-                let i = with.param(p);
+                let i = self.model.param(p);
                 format!(
                     "{} over {}..{} {}",
                     i.name,
@@ -337,73 +368,42 @@ impl Reference<'_> {
                 )
             })
             .collect();
-        let moved = if ranges.is_empty() {
-            String::new()
-        } else {
-            format!(" and moving {}", ranges.join(", "))
+        let what = match change {
+            Change::Effects(_) if ranges.is_empty() => "switching it on".to_string(),
+            Change::Effects(_) => format!("switching it on and moving {}", ranges.join(", ")),
+            Change::Refit(_) => format!("moving {}", ranges.join(", ")),
         };
-        let explanation = format!(
-            "{name}: the data cannot tell: switching it on{moved} changes the force by at most {visible:.3} N (noise {:.3} N); this record does not excite it",
-            self.weights.force_sigma
-        );
-        let mut c = self.blank(with, effects, params.len());
         c.identifiable = false;
-        c.explanation = explanation;
+        c.explanation = format!(
+            "{}: the data cannot tell: {what} changes the force by at most {visible:.3} N (noise {:.3} N); this record does not excite it",
+            c.effect, self.weights.force_sigma
+        );
         c
     }
 
-    fn blank(&self, with: &dyn ModelUnderTest, effects: &[EffectId], q: usize) -> Candidate {
-        Candidate {
-            effect: names(with, effects),
-            effects: effects.to_vec(),
-            kind: kind_name(with, effects),
-            explained_fraction: 0.0,
-            held_out_fraction: 0.0,
-            significant: false,
-            chi2: 0.0,
-            chi2_threshold: chi2_threshold(q),
-            identifiable: true,
-            screened: false,
-            magnitude: None,
-            magnitude_told: false,
-            parameters: Vec::new(),
-            mae_force_after: self.mae(),
-            evidence: Vec::new(),
-            explanation: String::new(),
-            warnings: Vec::new(),
-            model: None,
-            fit: None,
-            columns: None,
-        }
-    }
-
-    /// One Gauss–Newton step of the joint refit from "on at its values": the
-    /// reference's Jacobian (existing parameters) beside the candidate's columns.
+    /// One Gauss–Newton step of the joint refit from the reference with the
+    /// change: the reference's Jacobian (free parameters) beside the change's columns.
     fn screen(
         &self,
         with: &dyn ModelUnderTest,
-        on: Prediction,
+        on: &Prediction,
         params: &[ParamId],
         known: Option<Columns>,
     ) -> Result<Screen> {
         let (ids, lin) = match known {
-            // A pair reuses its members' columns.
             Some(Columns(ids, columns)) => {
-                let r =
-                    fit::weighted_residual(self.data, &on, 0.0, &self.weights, &with.channels());
+                let r = fit::weighted_residual(self.data, on, 0.0, &self.weights, &with.channels());
                 let held = vec![false; ids.len()];
-                (
-                    ids,
-                    Linearisation {
-                        residual: r,
-                        jacobian: columns,
-                        held,
-                    },
-                )
+                let lin = Linearisation {
+                    residual: r,
+                    jacobian: columns,
+                    held,
+                };
+                (ids, lin)
             }
             None => {
                 let problem = self.problem(params.to_vec(), 1);
-                let (_, lin) = fit::linearise(with, &problem, Some(on), self.progress)?;
+                let (_, lin) = fit::linearise(with, &problem, Some(on.clone()), self.progress)?;
                 (params.to_vec(), lin)
             }
         };
@@ -419,96 +419,87 @@ impl Reference<'_> {
         let c_step = fit::weighted_cost(&r_step);
         let c0 = self.cost();
         let share = |c: f64| if c0 > 0.0 { (c0 - c) / c0 } else { 0.0 };
-        // The step is a start only if it really improves on the reference: a
-        // linearisation far from home can land where LM stalls.
-        let start = if c_step < c_on.min(c0) {
-            stepped
-        } else {
-            with.clone_box()
-        };
         Ok(Screen {
-            start,
+            step: (c_step < c_on.min(c0)).then_some(stepped),
             actual: share(c_step.min(c_on)),
             predicted: share(predicted_cost),
             columns: Columns(ids, lin.jacobian),
         })
     }
 
-    /// Scores one candidate effect (or several at once) against the reference.
-    /// `columns`: known Jacobian columns of the candidate's parameters (pairs).
+    /// The reference with the change made (effects switched on at their values).
+    fn with(&self, change: &Change) -> Box<dyn ModelUnderTest> {
+        let mut with = self.model.clone_box();
+        if let Change::Effects(effects) = change {
+            for &e in effects {
+                with.set_enabled(e, true);
+            }
+        }
+        with
+    }
+
+    /// Scores one change against the reference. `columns`: known Jacobian
+    /// columns of its parameters (pairs, refits); `full`: which screened
+    /// shares earn a full refit.
     fn score(
         &self,
-        effects: &[EffectId],
+        change: &Change,
         columns: Option<Columns>,
         full: impl Fn(f64) -> bool,
     ) -> Result<Candidate> {
-        let mut with = self.model.clone_box();
-        for &e in effects {
-            with.set_enabled(e, true);
-        }
-        let params: Vec<ParamId> = effects
-            .iter()
-            .flat_map(|&e| with.effect_parameters(e))
-            .collect();
-        // A sensor fault switched on reads true until fitted: the reference's prediction.
-        let reads_true = effects
-            .iter()
-            .all(|&e| with.effect_kind(e) == EffectKind::Sensor && !self.model.is_enabled(e));
-        let on = if reads_true {
+        let with = self.with(change);
+        let params = change_params(self.model, change);
+        // A refit, or a sensor fault switched on (it reads true until fitted),
+        // predicts what the reference predicts.
+        let unchanged = match change {
+            Change::Refit(_) => true,
+            Change::Effects(effects) => effects
+                .iter()
+                .all(|&e| with.effect_kind(e) == EffectKind::Sensor && !self.model.is_enabled(e)),
+        };
+        let on = if unchanged {
             self.outcome.prediction.clone()
         } else {
             with.simulate(self.data, self.options.drive)?
         };
         let (visible, told) = self.detectable(with.as_ref(), &on, &params)?;
         if !told {
-            return Ok(self.cannot_tell(with.as_ref(), effects, &params, visible));
+            return Ok(self.cannot_tell(change, &params, visible));
+        }
+        let screen = self.screen(with.as_ref(), &on, &params, columns.clone())?;
+        if !full(screen.predicted.max(screen.actual)) {
+            return Ok(self.screened_out(change, &params, screen));
         }
         // A pair's columns were taken where its members were on alone, not here.
-        let at_with = columns.is_none().then(|| on.clone());
-        let screen = self.screen(with.as_ref(), on, &params, columns)?;
-        if !full(screen.predicted.max(screen.actual)) {
-            return Ok(self.screened_out(with.as_ref(), effects, &params, screen));
-        }
-        // From the model as given: the refit without the effect may have bent the
-        // existing parameters to mimic it (a missing spring's preload read as
-        // friction and viscosity); the screening's start is the fallback.
-        let mut given_with = self.given.clone_box();
-        for &e in effects {
-            given_with.set_enabled(e, true);
-        }
-        let known = at_with
-            .filter(|_| same_values(given_with.as_ref(), with.as_ref()))
-            .map(|on| self.known_at_with(on, &screen.columns, reads_true));
-        let (mut fitted, mut outcome) = self.joint_fit(given_with.as_ref(), &params, known)?;
-        // A fallback that starts where the first refit did would repeat it
-        // (the reference is the model as given, and the step did not help).
-        if outcome.cost_after > 0.999 * self.cost()
-            && !same_values(given_with.as_ref(), screen.start.as_ref())
+        let known =
+            (columns.is_none() || unchanged).then(|| self.known_at(on, &screen.columns, unchanged));
+        let (mut fitted, mut outcome) = self.joint_fit(with.as_ref(), &params, known)?;
+        if let Some(step) = screen
+            .step
+            .as_ref()
+            .filter(|_| outcome.cost_after > 0.999 * self.cost())
         {
-            let (f2, o2) = self.joint_fit(screen.start.as_ref(), &params, None)?;
+            let (f2, o2) = self.joint_fit(step.as_ref(), &params, None)?;
             if o2.cost_after < outcome.cost_after {
                 (fitted, outcome) = (f2, o2);
             }
         }
-        let content = self.magnitude_clear(fitted.as_ref(), &outcome, &params)?;
-        let mut c = self.judged(with.as_ref(), effects, &params, fitted, outcome, content);
+        let mut c = self.judged(change, &params, fitted, outcome);
         c.columns = Some(screen.columns);
         Ok(c)
     }
 
-    /// What the joint refit knows at its start when it starts where the
-    /// screening did (the model as given is the reference: calibrate's later
-    /// rounds, the look-alikes scored given the best): the prediction there
-    /// and the candidate's columns; for a sensor fault that reads true until
-    /// fitted the prediction is the reference's, and so are the other columns.
-    fn known_at_with(&self, on: Prediction, columns: &Columns, reads_true: bool) -> fit::Known {
+    /// What the joint refit knows at its start, the reference with the
+    /// change: the prediction there and the change's columns; when the
+    /// change predicts what the reference does, the free parameters' columns too.
+    fn known_at(&self, on: Prediction, columns: &Columns, unchanged: bool) -> fit::Known {
         let Columns(ids, jac) = columns;
         let mut known: Vec<(ParamId, DVector<f64>)> = ids
             .iter()
             .enumerate()
             .map(|(k, &id)| (id, jac.column(k).into_owned()))
             .collect();
-        if let Some(lin) = self.outcome.linearisation.as_deref().filter(|_| reads_true) {
+        if let Some(lin) = self.outcome.linearisation.as_deref().filter(|_| unchanged) {
             for (k, id) in fitted_columns(self.outcome).filter(|(_, id)| !ids.contains(id)) {
                 known.push((id, lin.jacobian.column(k).into_owned()));
             }
@@ -519,20 +510,15 @@ impl Reference<'_> {
         }
     }
 
-    /// The joint refit: every parameter of the model with the candidate on,
-    /// the candidate's first in the report.
+    /// The joint refit: the free parameters and the change's, the change's first.
     fn joint_fit(
         &self,
         start: &dyn ModelUnderTest,
         candidate: &[ParamId],
         known: Option<fit::Known>,
     ) -> Result<(Box<dyn ModelUnderTest>, FitOutcome)> {
-        let mut params = if self.alone {
-            candidate.to_vec()
-        } else {
-            start.fitted_parameters()
-        };
-        params.sort_by_key(|p| !candidate.contains(p));
+        let mut params = candidate.to_vec();
+        params.extend(self.free.iter().filter(|p| !candidate.contains(p)));
         let iterations = self.options.max_iterations.min(SCREEN_ITERATIONS);
         fit::fit_from(
             start,
@@ -542,147 +528,191 @@ impl Reference<'_> {
         )
     }
 
-    /// A candidate the one-step estimate already rules out.
-    fn screened_out(
-        &self,
-        with: &dyn ModelUnderTest,
-        effects: &[EffectId],
-        params: &[ParamId],
-        s: Screen,
-    ) -> Candidate {
-        let mut c = self.blank(with, effects, params.len());
+    /// A change the one-step estimate already rules out.
+    fn screened_out(&self, change: &Change, params: &[ParamId], s: Screen) -> Candidate {
+        let mut c = self.blank(change, params.len());
         c.screened = true;
-        c.explained_fraction = s.actual.max(0.0);
-        c.held_out_fraction = c.explained_fraction;
+        c.evidence.explained_fraction = s.actual.max(0.0);
+        c.evidence.held_out_fraction = c.evidence.explained_fraction;
         c.columns = Some(s.columns);
         c.explanation = format!(
-            "{}: not significant (a one-step joint refit explains {:.2} % of the residual, at most {:.2} % predicted: below the {:.0} % worth having)",
+            "{}: not significant (a one-step joint refit explains {:.2} % of the residual, at most {:.2} % predicted: not worth a full refit)",
             c.effect,
             100.0 * s.actual.max(0.0),
             100.0 * s.predicted.max(0.0),
-            100.0 * MIN_SHARE
         );
         c
     }
 
-    /// Whether the fitted effect is more than nothing: its main magnitude
-    /// stands out of its standard error from "no effect" (0, or a sensor
-    /// reading true), or, set there, the effect still explains significantly
-    /// (it has more than that magnitude: a spring's preload when its stiffness
-    /// is not told).
-    fn magnitude_clear(
-        &self,
-        fitted: &dyn ModelUnderTest,
-        outcome: &FitOutcome,
-        params: &[ParamId],
-    ) -> Result<Magnitude> {
-        let Some(&main) = params.first() else {
-            return Ok(Magnitude::Clear);
-        };
-        let Some(m) = outcome.params.iter().find(|p| p.param == Some(main)) else {
-            return Ok(Magnitude::Clear);
-        };
-        let info = fitted.param(main);
-        let null = match fitted.effect_kind(info.effect.unwrap_or(EffectId(usize::MAX))) {
-            EffectKind::Sensor => self.model.get(main),
-            EffectKind::Physical => 0.0,
-        };
-        if m.std_error.is_finite() && (m.value - null).abs() > 2.0 * m.std_error {
-            return Ok(Magnitude::Clear);
+    /// The value of a change's parameter that means "no change": 0 for a
+    /// physical magnitude, the reference's own for a refit or a sensor
+    /// fault (it then reads true).
+    fn null(&self, change: &Change, p: ParamId) -> f64 {
+        match change {
+            Change::Effects(e)
+                if e.iter()
+                    .all(|&e| self.model.effect_kind(e) == EffectKind::Physical) =>
+            {
+                0.0
+            }
+            _ => self.model.get(p),
         }
-        let mut without = fitted.clone_box();
-        without.set(main, null.clamp(info.lower, info.upper));
-        let p = without.simulate(self.data, self.options.drive)?;
-        let r = fit::weighted_residual(self.data, &p, 0.0, &self.weights, &fitted.channels());
-        let c_null = fit::weighted_cost(&r);
-        let dof = (outcome.residual_count as f64 - outcome.params.len() as f64).max(1.0);
-        let s2 = (2.0 * outcome.cost_after / dof).max(1e-300);
-        let tau = outcome
-            .correlation_time
-            .max(self.outcome.correlation_time)
-            .max(1.0);
-        let chi2 = 2.0 * (self.cost() - c_null) / (s2 * tau);
-        Ok(
-            if chi2 > chi2_threshold(params.len()) && c_null < (1.0 - MIN_SHARE) * self.cost() {
-                Magnitude::Untold
-            } else {
-                Magnitude::Nothing
-            },
-        )
     }
 
-    /// The full refit's statistics and the one line that says why.
+    /// The full refit's statistics, the checks beyond them, and the one line that says why.
     fn judged(
         &self,
-        with: &dyn ModelUnderTest,
-        effects: &[EffectId],
+        change: &Change,
         params: &[ParamId],
         fitted: Box<dyn ModelUnderTest>,
         outcome: FitOutcome,
-        magnitude: Magnitude,
     ) -> Candidate {
         let q = params.len();
-        let fitted_count = if self.alone {
-            q
-        } else {
-            with.fitted_parameters().len()
+        let setting = Setting {
+            added: q,
+            rows: outcome.residual_count,
+            fitted: self.free.len() + q,
+            correlation_time: outcome.correlation_time.max(self.outcome.correlation_time),
+            force: self.weights.floors().0,
+            current: self.weights.floors().1,
         };
-        let dof = outcome.residual_count as f64 - fitted_count as f64;
-        let tau = outcome.correlation_time.max(self.outcome.correlation_time);
-        let ev = Evidence::between(
-            (self.cost(), self.outcome.cv_cost),
-            (outcome.cost_after, outcome.cv_cost),
-            q,
-            dof,
-            tau,
-        );
-        let mut c = self.blank(with, effects, q);
-        c.magnitude = outcome
-            .params
-            .iter()
-            .find(|p| p.param.is_some() && p.param == params.first().copied())
-            .cloned();
-        c.evidence = evidence(
+        let ev = Evidence::between(&self.fitted(self.outcome), &self.fitted(&outcome), &setting);
+        let mut c = self.blank(change, q);
+        let own: Vec<&FittedParam> = (outcome.params.iter())
+            .filter(|p| p.param.is_some_and(|id| params.contains(&id)))
+            .collect();
+        c.magnitude = own.first().map(|p| (*p).clone());
+        c.regimes = regime_shares(
             self.families,
             &self.outcome.force_residual,
             &outcome.force_residual,
         );
-        c.explained_fraction = ev.explained_fraction;
-        c.held_out_fraction = ev.held_out_fraction;
-        c.chi2 = ev.chi2;
-        c.mae_force_after = ErrorStats::of(outcome.force_residual.iter().copied()).mae;
+        c.evidence = ev;
+        c.mae_force_after = ErrorStats::of_used(&outcome.force_residual, self.data).mae;
         c.parameters = outcome.params.clone();
         c.warnings = outcome.warnings.clone();
-        let magnitude_clear = magnitude != Magnitude::Nothing;
-        // A magnitude outside what such a rig has stands in for something the
-        // model lacks (not one the record does not tell).
-        let told = magnitude == Magnitude::Clear;
-        c.magnitude_told = told;
-        let implausible = c.magnitude.as_ref().filter(|_| told).and_then(|m| {
-            let info = with.param(m.param?);
-            info.implausible(m.value).then(|| {
-                format!(
-                    "{} is outside the plausible {}..{} {}: it stands in for something else",
-                    m.display(),
-                    fit::significant(info.plausible.0),
-                    fit::significant(info.plausible.1),
-                    info.unit
-                )
+        let stands_out = |p: &FittedParam| {
+            let null = p.param.map_or(0.0, |id| self.null(change, id));
+            p.std_error.is_finite() && (p.value - null).abs() > 2.0 * p.std_error
+        };
+        let clear = own.iter().any(|p| stands_out(p));
+        c.magnitude_told = own.first().is_some_and(|p| stands_out(p));
+        let refusal = ev
+            .refusal()
+            .or_else(|| {
+                (!clear).then(|| {
+                    "its fitted magnitudes are within 2 standard errors of no change".to_string()
+                })
             })
-        });
-        let refusal = self
-            .at_noise
-            .clone()
-            .or_else(|| ev.refusal(magnitude_clear))
-            .or(implausible);
+            .or_else(|| self.implausible(fitted.as_ref(), c.magnitude.as_ref()))
+            .or_else(|| self.unspecific(change, fitted.as_ref(), &outcome).err());
         c.significant = refusal.is_none();
-        c.explanation = self.explain(&c, &ev, refusal);
+        c.explanation = self.explain(&c, refusal);
         c.model = Some(fitted);
         c.fit = Some(outcome);
         c
     }
 
-    fn explain(&self, c: &Candidate, ev: &Evidence, refusal: Option<String>) -> String {
+    /// A main magnitude outside what such a rig has stands in for something the model lacks.
+    fn implausible(&self, fitted: &dyn ModelUnderTest, m: Option<&FittedParam>) -> Option<String> {
+        let m = m?;
+        let info = fitted.param(m.param?);
+        info.implausible(m.value).then(|| {
+            format!(
+                "{} is outside the plausible {}..{} {}: it stands in for something else",
+                m.display(),
+                fit::significant(info.plausible.0),
+                fit::significant(info.plausible.1),
+                info.unit
+            )
+        })
+    }
+
+    /// Whether a sensor fault shows what only such a fault leaves (Ok for other changes).
+    fn unspecific(
+        &self,
+        change: &Change,
+        fitted: &dyn ModelUnderTest,
+        outcome: &FitOutcome,
+    ) -> std::result::Result<(), String> {
+        let Change::Effects(effects) = change else {
+            return Ok(());
+        };
+        let channels = self.model.channels();
+        let used = |k: usize| self.data.used(k);
+        // A rig without a state of known outputs (a damper on a test
+        // machine) cannot show an offset's evidence; its offsets compete on
+        // the rule alone (and, ranked, against the look-alikes with untold magnitudes).
+        let has_rest = !self.rest.is_empty();
+        for &e in effects {
+            let Some(shape) = self.model.effects()[e.0].shape else {
+                continue;
+            };
+            let reference = &self.outcome.prediction;
+            let candidate = &outcome.prediction;
+            let measured = |r: Reading| self.data.channel(r.channel(&channels)).unwrap_or(&[]);
+            let main = self.model.effect_parameters(e).first().copied();
+            let value = |p: Option<ParamId>| p.map_or(0.0, |p| fitted.get(p) - self.model.get(p));
+            match shape {
+                SensorShape::Offset(_) if !has_rest => {}
+                SensorShape::Offset(Reading::Force) => specific::offset_at_rest(
+                    measured(Reading::Force),
+                    &reference.force,
+                    &candidate.force,
+                    self.rest,
+                    &used,
+                    self.weights.force_sigma,
+                    "N",
+                )?,
+                SensorShape::Offset(Reading::Command) => {
+                    match (&reference.current, &candidate.current) {
+                        (Some(a), Some(b)) => specific::offset_at_rest(
+                            measured(Reading::Command),
+                            a,
+                            b,
+                            self.rest,
+                            &used,
+                            self.weights.current_sigma,
+                            "A",
+                        )?,
+                        _ => specific::input_offset_at_rest(
+                            measured(Reading::Command),
+                            self.rest,
+                            &used,
+                            3.0 * self.weights.current_sigma,
+                            value(main),
+                            "A",
+                        )?,
+                    }
+                }
+                SensorShape::Offset(Reading::Displacement) => specific::input_offset_at_rest(
+                    measured(Reading::Displacement),
+                    self.rest,
+                    &used,
+                    1e-5,
+                    value(main),
+                    "m",
+                )?,
+                SensorShape::Gain(_) => {
+                    let before = main.map_or(1.0, |p| self.model.get(p));
+                    let after = main.map_or(1.0, |p| fitted.get(p));
+                    specific::gain_across_levels(
+                        measured(Reading::Force),
+                        &reference.force,
+                        &used,
+                        self.weights.force_sigma,
+                        self.outcome.correlation_time,
+                        after / before - 1.0,
+                        self.families,
+                    )?
+                }
+            }
+        }
+        Ok(())
+    }
+
+    fn explain(&self, c: &Candidate, refusal: Option<String>) -> String {
+        let ev = &c.evidence;
         let mag = c
             .magnitude
             .as_ref()
@@ -690,10 +720,10 @@ impl Reference<'_> {
             .unwrap_or_default();
         match refusal {
             None => {
-                let where_ = if c.evidence.is_empty() {
+                let where_ = if c.regimes.is_empty() {
                     "spread over the whole record".to_string()
                 } else {
-                    c.evidence
+                    c.regimes
                         .iter()
                         .take(3)
                         .map(|(r, s)| format!("{r} ({:.0} %)", 100.0 * s))
@@ -701,12 +731,12 @@ impl Reference<'_> {
                         .join(", ")
                 };
                 format!(
-                    "{}: significant, explains {:.1} % of the residual ({:.1} % on held-out blocks; force MAE {:.3} → {:.3} N), {mag}; evidence from {where_}",
+                    "{}: significant, explains {:.1} % of the residual ({:.1} % on held-out blocks, {:.0} % of the misfit beyond the noise; force RMS change {:.3} N), {mag}; evidence from {where_}",
                     c.effect,
                     100.0 * ev.explained_fraction,
                     100.0 * ev.held_out_fraction,
-                    self.mae(),
-                    c.mae_force_after
+                    100.0 * ev.excess_fraction,
+                    ev.effect_size
                 )
             }
             Some(reason) => format!(
@@ -717,70 +747,77 @@ impl Reference<'_> {
         }
     }
 
-    /// Each candidate scored alone, in parallel (each fit parallelises its
-    /// Jacobian too); `worth` says which screened shares earn a full refit.
-    fn score_each(
-        &self,
-        candidates: &[EffectId],
-        worth: impl Fn(f64) -> bool + Sync,
-    ) -> Vec<Result<Candidate>> {
-        parallel::map(candidates, "diagnosing", |e| {
-            self.score(std::slice::from_ref(e), None, &worth)
-        })
+    /// The columns of every refit candidate at the reference, in one
+    /// linearisation (refits predict what the reference predicts).
+    fn refit_columns(&self, changes: &[Change]) -> Result<Vec<Option<Columns>>> {
+        let refits: Vec<ParamId> = changes
+            .iter()
+            .filter_map(|c| match c {
+                Change::Refit(p) => Some(*p),
+                Change::Effects(_) => None,
+            })
+            .collect();
+        if refits.is_empty() {
+            return Ok(vec![None; changes.len()]);
+        }
+        let problem = self.problem(refits.clone(), 1);
+        let prediction = self.outcome.prediction.clone();
+        let (_, lin) = fit::linearise(self.model, &problem, Some(prediction), self.progress)?;
+        Ok(changes
+            .iter()
+            .map(|c| match c {
+                Change::Refit(p) => {
+                    let k = refits.iter().position(|q| q == p)?;
+                    let column = lin.jacobian.column(k).into_owned();
+                    Some(Columns(vec![*p], DMatrix::from_columns(&[column])))
+                }
+                Change::Effects(_) => None,
+            })
+            .collect())
     }
 
-    /// Every switched-off effect scored, in parallel (each fit parallelises
-    /// its Jacobian too), the significant first, then by what they explain.
-    pub fn rank(&self, candidates: &[EffectId]) -> Result<Vec<Candidate>> {
-        // Screened first, so that only the promising are refitted in full.
-        let worth = |share: f64| share >= WORTH_A_REFIT;
-        let mut ranking = self
-            .score_each(candidates, worth)
-            .into_iter()
-            .collect::<Result<Vec<_>>>()?;
-        // Ranked by the share explained on held-out blocks: between look-alikes
-        // (a force gain against the pedal's hysteresis) the in-sample share
-        // favours the more flexible one, the held-out share the one that predicts.
-        // A candidate whose main magnitude is not told explains through its
-        // other parameters only (an accumulator of stiffness 0 ± 2 N/m is a
-        // constant force, as a load cell's offset is): it must beat a told one
-        // by CHEAPER_BY to rank above it.
-        let claim =
-            |c: &Candidate| c.held_out_fraction - if c.magnitude_told { 0.0 } else { CHEAPER_BY };
+    /// Each change scored, in parallel; `worth` says which screened shares earn a full refit.
+    fn score_each(
+        &self,
+        changes: &[Change],
+        worth: impl Fn(f64) -> bool + Sync,
+    ) -> Result<Vec<Candidate>> {
+        let columns = self.refit_columns(changes)?;
+        let items: Vec<(&Change, Option<Columns>)> = changes.iter().zip(columns).collect();
+        parallel::map(&items, "diagnosing", |(change, columns)| {
+            self.score(change, columns.clone(), &worth)
+        })
+        .into_iter()
+        .collect()
+    }
+
+    /// Every change scored, the significant first, then by what they
+    /// explain on held-out blocks (between look-alikes the in-sample share
+    /// favours the more flexible one, the held-out share the one that predicts).
+    pub fn rank(&self, changes: &[Change]) -> Result<Vec<Candidate>> {
+        let mut ranking = self.score_each(changes, |share| share >= WORTH_A_REFIT)?;
+        // A change whose main magnitude is not told explains through its
+        // other parameters only: it must beat a told one by LOOK_ALIKE to rank above it.
+        let claim = |c: &Candidate| {
+            c.evidence.held_out_fraction - if c.magnitude_told { 0.0 } else { LOOK_ALIKE }
+        };
         ranking.sort_by(|a, b| {
             b.significant
                 .cmp(&a.significant)
                 .then(claim(b).total_cmp(&claim(a)))
-                .then(b.explained_fraction.total_cmp(&a.explained_fraction))
+                .then(
+                    b.evidence
+                        .explained_fraction
+                        .total_cmp(&a.evidence.explained_fraction),
+                )
         });
         Ok(ranking)
     }
 
-    /// The best candidate that, fitted alone on this reference (the model as
-    /// given), is significant and explains within [`CHEAPER_BY`] of what
-    /// refitting every present parameter explains (`refit_share`).
-    pub fn cheapest(&self, candidates: &[EffectId], refit_share: f64) -> Result<Option<Candidate>> {
-        let competes = |share: f64| share >= refit_share - CHEAPER_BY;
-        let results = self.score_each(candidates, competes);
-        let mut best: Option<Candidate> = None;
-        for c in results {
-            let c = c?;
-            if c.significant
-                && competes(c.explained_fraction)
-                && best
-                    .as_ref()
-                    .is_none_or(|b| c.explained_fraction > b.explained_fraction)
-            {
-                best = Some(c);
-            }
-        }
-        Ok(best)
-    }
-
-    /// Each significant candidate after the first scored again against the
-    /// first one switched on: look-alikes (a force gain mimics the pedal's
-    /// hysteresis while pressing; a current offset part of a missing coil lag)
-    /// are findings only if they explain more than the best one already does.
+    /// Each significant candidate after the first scored again with the
+    /// first made: look-alikes (a force gain mimics the pedal's hysteresis
+    /// while pressing) are findings only if they explain more than the best
+    /// one already does.
     pub fn given_the_best(&self, best: &Candidate, rest: &mut [Candidate]) -> Result<()> {
         if !best.significant || !rest.iter().any(|c| c.significant) {
             return Ok(());
@@ -788,27 +825,18 @@ impl Reference<'_> {
         let (Some(model), Some(outcome)) = (&best.model, &best.fit) else {
             return Ok(());
         };
-        let cmp = super::diagnose::comparison(
-            model.as_ref(),
-            self.data,
-            outcome.prediction.clone(),
-            self.options.drive,
-            0.0,
-        )?;
+        let mut free = self.free.to_vec();
+        free.extend(best.params(self.model));
         let reference = Reference {
-            given: model.as_ref(),
             model: model.as_ref(),
+            free: &free,
             outcome,
-            at_noise: super::adequacy::judge(model.as_ref(), self.data, &cmp).gate(),
             ..*self
         };
         let significant: Vec<&mut Candidate> = rest.iter_mut().filter(|c| c.significant).collect();
-        let effects: Vec<&[EffectId]> = significant.iter().map(|c| c.effects.as_slice()).collect();
-        let again = parallel::map(&effects, "diagnosing", |e| {
-            reference.score(e, None, |_| true)
-        });
+        let changes: Vec<Change> = significant.iter().map(|c| c.change.clone()).collect();
+        let again = reference.score_each(&changes, |_| true)?;
         for (c, again) in significant.into_iter().zip(again) {
-            let again = again?;
             if !again.significant {
                 c.significant = false;
                 c.explanation = format!(
@@ -820,8 +848,8 @@ impl Reference<'_> {
         Ok(())
     }
 
-    /// Non-additive effects: when no single one is significant, pairs of the
-    /// best three that explain significantly more together than alone.
+    /// Non-additive effects: when no single change is significant, pairs of
+    /// the best three effects that explain significantly more together than alone.
     pub fn pairs(&self, ranking: &[Candidate]) -> Result<Vec<PairFinding>> {
         let mut pairs = Vec::new();
         if ranking.iter().any(|c| c.significant) {
@@ -829,21 +857,22 @@ impl Reference<'_> {
         }
         let top: Vec<&Candidate> = ranking
             .iter()
-            .filter(|c| c.identifiable && c.columns.is_some())
+            .filter(|c| c.identifiable && c.columns.is_some() && c.effects().len() == 1)
             .take(3)
             .collect();
         for a in 0..top.len() {
             for b in a + 1..top.len() {
-                let single = top[a].explained_fraction + top[b].explained_fraction;
-                let ids = [top[a].effects[0], top[b].effects[0]];
+                let single =
+                    top[a].evidence.explained_fraction + top[b].evidence.explained_fraction;
+                let ids = [top[a].effects()[0], top[b].effects()[0]];
                 let columns = stacked(&top[a].columns, &top[b].columns);
-                let worth = |share: f64| share >= MIN_SHARE && share > 1.5 * single;
-                let c = self.score(&ids, columns, worth)?;
-                if c.significant && c.explained_fraction > 1.5 * single {
+                let worth = |share: f64| share > 1.5 * single;
+                let c = self.score(&Change::Effects(ids.to_vec()), columns, worth)?;
+                if c.significant && c.evidence.explained_fraction > 1.5 * single {
                     pairs.push(PairFinding {
                         effects: [top[a].effect.clone(), top[b].effect.clone()],
                         ids,
-                        explained_fraction: c.explained_fraction,
+                        explained_fraction: c.evidence.explained_fraction,
                         significant: true,
                     });
                 }
@@ -860,30 +889,6 @@ pub struct PairFinding {
     pub ids: [EffectId; 2],
     pub explained_fraction: f64,
     pub significant: bool,
-}
-
-/// Is refitting the present parameters itself a finding (a wrong magnitude)?
-/// Judged like a candidate: the model as given against its refit.
-#[derive(Clone, Debug, Serialize)]
-pub struct RefitFinding {
-    pub significant: bool,
-    #[serde(flatten)]
-    pub evidence: Evidence,
-    /// The parameters that moved beyond their uncertainty: `name from → to`.
-    pub moved: Vec<Moved>,
-    pub explanation: String,
-}
-
-impl RefitFinding {
-    /// The present parameters were fitted by the round that made the model.
-    pub fn already_fitted() -> Self {
-        Self {
-            significant: false,
-            evidence: Evidence::default(),
-            moved: Vec::new(),
-            explanation: "the parameters already in were fitted with the last change".into(),
-        }
-    }
 }
 
 /// A parameter a fit moved.
@@ -933,67 +938,6 @@ pub fn moved(params: &[FittedParam]) -> Vec<Moved> {
     out
 }
 
-/// The refit of `outcome` judged against the model as given (nothing fitted:
-/// its held-out cost is its cost).
-pub fn refit_finding(outcome: &FitOutcome, at_noise: Option<String>) -> RefitFinding {
-    let q = outcome.params.len();
-    let dof = outcome.residual_count as f64 - q as f64;
-    let ev = Evidence::between(
-        (outcome.cost_before, outcome.cost_before),
-        (outcome.cost_after, outcome.cv_cost),
-        q,
-        dof,
-        outcome.correlation_time,
-    );
-    let moved = moved(&outcome.params);
-    let refusal = if q == 0 {
-        Some("nothing to refit".to_string())
-    } else {
-        at_noise.or_else(|| ev.refusal(!moved.is_empty()))
-    };
-    let list = moved
-        .iter()
-        .map(Moved::display)
-        .collect::<Vec<_>>()
-        .join(", ");
-    let explanation = match &refusal {
-        None => format!(
-            "refitting the parameters already in explains {:.1} % of the residual ({:.1} % on held-out blocks): {list}",
-            100.0 * ev.explained_fraction,
-            100.0 * ev.held_out_fraction
-        ),
-        Some(reason) => format!(
-            "refitting the parameters already in is no finding (explains {:.2} %; {reason})",
-            100.0 * ev.explained_fraction
-        ),
-    };
-    RefitFinding {
-        significant: refusal.is_none(),
-        evidence: ev,
-        moved,
-        explanation,
-    }
-}
-
-fn names(model: &dyn ModelUnderTest, effects: &[EffectId]) -> String {
-    effects
-        .iter()
-        .map(|&e| model.effect_name(e))
-        .collect::<Vec<_>>()
-        .join("+")
-}
-
-fn kind_name(model: &dyn ModelUnderTest, effects: &[EffectId]) -> &'static str {
-    if effects
-        .iter()
-        .all(|&e| model.effect_kind(e) == EffectKind::Sensor)
-    {
-        "sensor"
-    } else {
-        "physical"
-    }
-}
-
 /// The reference's free Jacobian columns beside the candidate's: the
 /// parameters in order, and the joined matrix (rows of the same residual).
 fn joined(
@@ -1027,14 +971,6 @@ fn joined(
 /// A fit's parameters with the index of their column in its linearisation.
 fn fitted_columns(outcome: &FitOutcome) -> impl Iterator<Item = (usize, ParamId)> + '_ {
     (outcome.params.iter().enumerate()).filter_map(|(k, p)| p.param.map(|id| (k, id)))
-}
-
-/// Whether two models with the same effects on have the same fitted
-/// parameter values, bit for bit (a fit from either is the same fit).
-fn same_values(a: &dyn ModelUnderTest, b: &dyn ModelUnderTest) -> bool {
-    a.fitted_parameters()
-        .into_iter()
-        .all(|p| a.get(p).to_bits() == b.get(p).to_bits())
 }
 
 /// The Gauss–Newton step δ minimising ‖r + J·δ‖ (minimum norm where J is singular).

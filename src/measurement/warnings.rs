@@ -33,6 +33,10 @@ pub enum WarningKind {
     Gap,
     /// A column quantised in steps (an encoder), smoothed before it drives the model.
     Quantised,
+    /// The time axis read other than written: a start shifted to 0, a control phase estimated.
+    TimeBase,
+    /// Validation inputs outside the range the model was fitted on.
+    Extrapolation,
 }
 
 /// One warning, with the parameter or column it concerns when there is one.

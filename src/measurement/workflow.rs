@@ -16,6 +16,7 @@ use super::model::{Drive, EffectId, EffectKind, ModelUnderTest};
 use super::report;
 use super::rigs;
 use super::sanity;
+use super::screen::{self, Prepared, Screening};
 use super::warnings::Warning;
 
 /// Model options shared by compare, diagnose, fit and calibrate.
@@ -53,6 +54,10 @@ pub struct ModelOptions {
     /// Maximum Levenberg–Marquardt iterations per fit.
     #[arg(long, default_value_t = 25)]
     pub max_iterations: usize,
+    /// Where the controller's updates fall on the record's clock, s past each
+    /// PWM period (default: estimated from the record, closed loop).
+    #[arg(long, value_name = "SECONDS")]
+    pub control_phase: Option<f64>,
 }
 
 impl Default for ModelOptions {
@@ -68,6 +73,7 @@ impl Default for ModelOptions {
             units: Vec::new(),
             offset: false,
             max_iterations: 25,
+            control_phase: None,
         }
     }
 }
@@ -122,8 +128,10 @@ pub struct Study {
     pub model: Box<dyn ModelUnderTest>,
     pub data: Measurement,
     pub options: Options,
-    /// What a glance at the record shows (units, sampling), before any model runs.
+    /// What a glance at the record shows (units, sampling, its time base), before any model runs.
     pub warnings: Vec<Warning>,
+    /// Its noise, the samples set apart, whether it excites the model.
+    pub screening: Screening,
     read: ReadOptions,
 }
 
@@ -136,7 +144,7 @@ impl Study {
         let mut read = ReadOptions::new(probe.columns());
         read.rename = ReadOptions::parse_mapping(&options.columns, "column")?;
         read.units = ReadOptions::parse_mapping(&options.units, "unit")?;
-        let data = data::read_csv(record, &read)?;
+        let mut data = data::read_csv(record, &read)?;
         let mut model = (rig.build)(options, Some(&data))?;
         if let Some(list) = &options.effects {
             switch_exactly(model.as_mut(), list)?;
@@ -145,7 +153,6 @@ impl Study {
             let offset = model.effect("sensor.force_offset")?;
             model.set_enabled(offset, true);
         }
-        let warnings = sanity::check(&data, &read.columns, &read.units, model.input_smoothing());
         let drives = model.drives();
         let drive = if options.open_loop {
             Drive::OpenLoop
@@ -158,17 +165,45 @@ impl Study {
                 format!("the {} rig is not driven that way", model.rig()),
             ));
         }
+        let time_unit = read.units.get("time").map(String::as_str);
+        let Prepared {
+            screening,
+            weights,
+            notes,
+        } = screen::prepare(
+            model.as_mut(),
+            &mut data,
+            drive,
+            time_unit,
+            options.control_phase,
+        )?;
+        let mut warnings =
+            sanity::check(&data, &read.columns, &read.units, model.input_smoothing());
+        warnings.extend(notes);
         Ok(Self {
             model,
             data,
             options: Options {
                 drive,
                 max_iterations: options.max_iterations,
-                weights: None,
+                weights: Some(weights),
             },
             warnings,
+            screening,
             read,
         })
+    }
+
+    /// Another record read, its time base and samples set apart as this one's.
+    fn read_other(&self, path: &Path) -> Result<Measurement> {
+        let mut data = data::read_csv(path, &self.read)?;
+        screen::time_base(
+            &mut data,
+            self.model.as_ref(),
+            self.read.units.get("time").map(String::as_str),
+        )?;
+        screen::screen(&mut data, self.model.as_ref());
+        Ok(data)
     }
 
     /// The record to validate on; a held-out end is taken off the fitted data.
@@ -178,7 +213,7 @@ impl Study {
                 "--validate and --holdout",
                 "they exclude each other; pass one",
             )),
-            (Some(path), None) => Ok(Some(Validation::whole(data::read_csv(path, &self.read)?))),
+            (Some(path), None) => Ok(Some(Validation::whole(self.read_other(path)?))),
             (None, Some(fraction)) => {
                 let cut = hold_out(&self.data, fraction)?;
                 let whole = std::mem::take(&mut self.data);
@@ -342,16 +377,10 @@ impl DiagnoseOutcome {
         json!({
             "rig": self.subject.rig,
             "baseline": {"mae_force": d.baseline.mae_force, "rmse_force": d.baseline.rmse_force},
-            "refit_existing": {
-                "mae_force": d.refit.mae_force, "rmse_force": d.refit.rmse_force,
-                "significant": d.refit_finding.significant,
-                "explained_fraction": d.refit_finding.evidence.explained_fraction,
-                "held_out_fraction": d.refit_finding.evidence.held_out_fraction,
-                "moved": d.refit_finding.moved,
-                "parameters": params_json(&d.refit_parameters),
-            },
+            "reference": {"parameters": params_json(&d.reference_parameters)},
             "ranking": d.ranking,
             "pairs": d.pairs,
+            "decision": d.decision,
             "summary": d.summary,
             "adequacy": adequacy_json(&d.adequacy),
             "warnings": self.warnings,
@@ -495,7 +524,7 @@ impl CalibrateOutcome {
             .iter()
             .map(|r| {
                 json!({
-                    "round": r.round, "action": r.action, "added": r.added, "why": r.why,
+                    "round": r.round, "action": r.action, "added": r.added, "refitted": r.refitted, "why": r.why,
                     "moved": r.moved,
                     "mae_force": r.mae_force, "rmse_force": r.rmse_force,
                     "validation_mae_force": r.validation_mae_force,
@@ -527,7 +556,7 @@ impl CalibrateOutcome {
 /// One line: what calibrate did and what the residual is now.
 pub fn summary(c: &Calibration) -> String {
     let d = &c.final_diagnosis;
-    if d.ranking.iter().any(|r| r.significant) || !d.pairs.is_empty() {
+    if d.decision.is_some() {
         // Stopped by --max-rounds with something left.
         return d.summary.clone();
     }
@@ -539,6 +568,7 @@ pub fn summary(c: &Calibration) -> String {
             "{}; no effect of the catalogue explains it",
             c.adequacy.message
         ),
+        adequacy::Verdict::NotExcited => c.adequacy.message.clone(),
     }
 }
 

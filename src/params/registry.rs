@@ -704,7 +704,7 @@ fn pedal_return_and_contact() -> Vec<Param> {
         // with a margin for the rig's friction fluctuation.
         real(field!(plant.spring.preload), "spring_preload", "N", 8.0, (0.0, 1.0e4),
             "installed preload (pre-twist) of the return spring at the force point, carried by the end stop at rest (spring effect)")
-            .tunable().of(Spring),
+            .tunable().of(Spring).fitted(Transform::Linear, 8.0, (0.0, 200.0)).plausible_within(0.0, 60.0),
         // A rubber bumper of about 160 N/mm under the 8 N preload.
         real(field!(plant.kinematics.stop_travel), "stop_travel", "m", 0.05e-3, (0.0, 0.01),
             "travel over which the elastic end stop at 0 m hands the pedal's load over to the foot (0 N at rest on the stop)"),

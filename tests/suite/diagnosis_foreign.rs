@@ -283,7 +283,13 @@ fn a_wrong_friction_is_a_refit_round() {
     let f = value(&v, "plant.friction.force");
     assert!((36.0..44.0).contains(&f), "{f}");
     assert!(physical_added(&v).is_empty(), "{}", v["added"]);
-    assert_eq!(verdict(&v).0, "at-noise", "{}", v["adequacy"]["message"]);
+    // The rig's friction fluctuates by 5 % (2 N on 40 N, correlated over
+    // 50 ms): twice the sensor's noise, and no model predicts it. The
+    // verdict says so; a floor that counted the spread over the holds called
+    // it "at the noise" (issue 19).
+    let (word, ratio) = verdict(&v);
+    assert_eq!(word, "unexplained", "{}", v["adequacy"]["message"]);
+    assert!(ratio < 2.5, "{}", v["adequacy"]["message"]);
 }
 
 #[test]

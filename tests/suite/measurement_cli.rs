@@ -140,7 +140,8 @@ fn workflow_json_shapes_and_no_overwrite_without_force() {
     }
     assert!(["at-noise", "unexplained"].contains(&v["adequacy"]["verdict"].as_str().unwrap()));
     assert!(v["warnings"].is_array());
-    assert!(v["refit_existing"]["parameters"].is_object());
+    // The reference the changes are scored against: the model as given, its free parameters fitted.
+    assert!(v["reference"]["parameters"].is_object());
     // Sensor faults are candidates next to the physical effects.
     let ranked: Vec<&str> = v["ranking"]
         .as_array()

@@ -9,10 +9,12 @@
 //! thermal (ΔR < 1 % within a record of seconds).
 
 use mrpedal::effects::Effect;
+use mrpedal::measurement::adequacy::Verdict;
 use mrpedal::measurement::calibrate::calibrate;
 use mrpedal::measurement::diagnose::{self, Options};
 use mrpedal::measurement::fit::{self, Problem, Weights};
 use mrpedal::measurement::rigs::pedal::PedalModel;
+use mrpedal::measurement::screen;
 use mrpedal::measurement::synth::{SynthSpec, synthesize, synthesize_scenario};
 use mrpedal::measurement::{Drive, Measurement, ModelUnderTest};
 use mrpedal::params::{EffectSwitches, RigNoise, SystemParams};
@@ -46,6 +48,16 @@ fn data(scenario: &str, hidden: &[Effect], truth: &[(&str, f64)], seed: u64) -> 
     (m, floor)
 }
 
+/// The record readied for the model as every command readies it
+/// (`screen::prepare`: samples set apart, the noise, the controller's timing), and the options that gives.
+fn prepared(model: &mut PedalModel, m: &mut Measurement) -> Options {
+    let p = screen::prepare(model, m, Drive::ClosedLoop, None, None).unwrap();
+    Options {
+        weights: Some(p.weights),
+        ..Options::default()
+    }
+}
+
 /// `fit` of every parameter the model has on, as `mrpedal fit` sets it up.
 fn fit_everything<'a>(m: &'a Measurement, model: &PedalModel) -> Problem<'a> {
     Problem {
@@ -58,9 +70,9 @@ fn fit_everything<'a>(m: &'a Measurement, model: &PedalModel) -> Problem<'a> {
 }
 
 fn check_detectable(hidden: Effect, truth: &[(&str, f64)]) {
-    let (m, floor) = data("intermittent", &[hidden], truth, 7);
-    let model = model_with(&as_built_without(&[hidden]));
-    let o = Options::default();
+    let (mut m, floor) = data("intermittent", &[hidden], truth, 7);
+    let mut model = model_with(&as_built_without(&[hidden]));
+    let o = prepared(&mut model, &mut m);
     let d = diagnose::diagnose(&model, &m, &o, None).unwrap();
     let top = &d.ranking[0];
     assert_eq!(top.effect, hidden.name(), "{:#?}", d.ranking);
@@ -152,22 +164,29 @@ fn a_fit_from_known_columns_is_the_same_fit() {
 }
 
 #[test]
-fn weak_effects_are_not_claimed() {
-    // Viscous and inertia at their defaults are below the noise: the data cannot
-    // tell, and the diagnosis must not claim them.
+fn weak_effects_are_not_claimed_wrongly() {
+    // Viscous and inertia at their defaults are near the noise: the diagnosis
+    // may miss them, and may find them only as themselves, at their value
+    // (the inertia's 0.22 kg pedal mass is found at 0.23 ± 0.04 kg since issue 19).
     for hidden in [Effect::Viscous, Effect::Inertia] {
-        let (m, _) = data("intermittent", &[hidden], &[], 3);
-        let model = model_with(&as_built_without(&[hidden]));
-        let d = diagnose::diagnose(&model, &m, &Options::default(), None).unwrap();
+        let (mut m, _) = data("intermittent", &[hidden], &[], 3);
+        let mut model = model_with(&as_built_without(&[hidden]));
+        let o = prepared(&mut model, &mut m);
+        let d = diagnose::diagnose(&model, &m, &o, None).unwrap();
         println!("{hidden}: {}", d.summary);
         for c in &d.ranking {
             println!("   {}", c.explanation);
         }
-        assert!(
-            d.ranking.iter().all(|c| !c.significant),
-            "{hidden}: {}",
-            d.summary
-        );
+        for c in d.ranking.iter().filter(|c| c.significant) {
+            assert_eq!(c.effect, hidden.name(), "{}", d.summary);
+            let m = c.magnitude.as_ref().unwrap();
+            let truth = SystemParams::default();
+            let default = mrpedal::params::registry::find(m.name)
+                .unwrap()
+                .get(&truth)
+                .unwrap();
+            assert!((m.value / default - 1.0).abs() < 0.3, "{}", m.display());
+        }
     }
 }
 
@@ -181,8 +200,10 @@ fn clean_data_nothing_significant() {
     ];
     let mut spec = SynthSpec::new("intermittent", effects.to_vec(), vec![]);
     spec.noise.seed = 11;
-    let m = synthesize(&spec).unwrap();
-    let d = diagnose::diagnose(&model_with(&effects), &m, &Options::default(), None).unwrap();
+    let mut m = synthesize(&spec).unwrap();
+    let mut model = model_with(&effects);
+    let o = prepared(&mut model, &mut m);
+    let d = diagnose::diagnose(&model, &m, &o, None).unwrap();
     for c in &d.ranking {
         println!("clean: {}", c.explanation);
     }
@@ -194,6 +215,8 @@ fn clean_data_nothing_significant() {
     );
 }
 
+/// A pedal that never moves cannot show a missing spring, nor anything else:
+/// its own verdict, "not excited", and no change claimed (issue 19: it was "at the noise").
 #[test]
 fn spring_on_a_pedal_that_never_moves_cannot_be_told() {
     let sc = mrpedal::scenario::ScenarioBuilder::new("rest", "pedal at rest")
@@ -201,24 +224,17 @@ fn spring_on_a_pedal_that_never_moves_cannot_be_told() {
         .build();
     let hidden = [Effect::Spring];
     let spec = SynthSpec::new("rest", as_built_without(&hidden), hidden.to_vec());
-    let m = synthesize_scenario(&spec, &sc).unwrap();
-    let d = diagnose::diagnose(
-        &model_with(&as_built_without(&hidden)),
-        &m,
-        &Options::default(),
-        None,
-    )
-    .unwrap();
-    let spring = d.ranking.iter().find(|c| c.effect == "spring").unwrap();
+    let mut m = synthesize_scenario(&spec, &sc).unwrap();
+    let mut model = model_with(&as_built_without(&hidden));
+    let o = prepared(&mut model, &mut m);
+    let d = diagnose::diagnose(&model, &m, &o, None).unwrap();
+    assert_eq!(d.adequacy.verdict, Verdict::NotExcited, "{}", d.summary);
+    assert!(d.ranking.iter().all(|c| !c.significant), "{}", d.summary);
+    assert!(d.decision.is_none());
     assert!(
-        !spring.significant && !spring.identifiable,
+        d.summary.contains("does not excite the model"),
         "{}",
-        spring.explanation
-    );
-    assert!(
-        spring.explanation.contains("cannot tell"),
-        "{}",
-        spring.explanation
+        d.summary
     );
 }
 
@@ -234,9 +250,10 @@ fn two_hidden_effects_found_in_two_rounds() {
             [("friction.force", 20.0), ("coil.inductance", 1.1)],
         ),
     ] {
-        let (m, floor) = data("intermittent", &hidden, &truth, 5);
-        let model = model_with(&as_built_without(&hidden));
-        let cal = calibrate(&model, &m, None, &Options::default(), 4, None, |_| {}).unwrap();
+        let (mut m, floor) = data("intermittent", &hidden, &truth, 5);
+        let mut model = model_with(&as_built_without(&hidden));
+        let o = prepared(&mut model, &mut m);
+        let cal = calibrate(&model, &m, None, &o, 4, None, |_| {}).unwrap();
         let mut found = cal.added.clone();
         found.sort();
         let mut want: Vec<String> = hidden.iter().map(|e| e.name().to_string()).collect();

@@ -30,7 +30,7 @@ use crate::measurement::data::Measurement;
 use crate::measurement::error::{MeasurementError, Result};
 use crate::measurement::model::{
     Channels, ColumnDef, Drive, EffectId, EffectInfo, ModelUnderTest, ParamId, ParamInfo,
-    Prediction, Quantity, RegimeFamily, Transform,
+    Prediction, Quantity, Reading, RegimeFamily, SensorShape, Transform,
 };
 use crate::measurement::regimes::{classify, local_slope};
 use crate::measurement::workflow::ModelOptions;
@@ -281,10 +281,10 @@ static EFFECTS: [EffectInfo; DamperEffect::ALL.len() + SENSORS] = [
     ),
     EffectInfo::physical("accumulator", "gas accumulator: stiffness and pre-charge force"),
     EffectInfo::physical("inertia", "moving mass of rod and piston"),
-    EffectInfo::sensor("sensor.force_offset", "load cell zero offset"),
-    EffectInfo::sensor("sensor.force_gain", "load cell gain (calibration) error"),
-    EffectInfo::sensor("sensor.displacement_offset", "displacement transducer zero offset"),
-    EffectInfo::sensor("sensor.command_offset", "command reading zero offset"),
+    EffectInfo::sensor("sensor.force_offset", "load cell zero offset", SensorShape::Offset(Reading::Force)),
+    EffectInfo::sensor("sensor.force_gain", "load cell gain (calibration) error", SensorShape::Gain(Reading::Force)),
+    EffectInfo::sensor("sensor.displacement_offset", "displacement transducer zero offset", SensorShape::Offset(Reading::Displacement)),
+    EffectInfo::sensor("sensor.command_offset", "command reading zero offset", SensorShape::Offset(Reading::Command)),
 ];
 
 /// The fitted parameters, in catalogue order: the Bingham core, then the effects'.

@@ -11,9 +11,11 @@ use crate::measurement::data::Measurement;
 use crate::measurement::error::{MeasurementError, Result};
 use crate::measurement::model::{
     Channels, ColumnDef, Drive, EffectId, EffectInfo, ModelUnderTest, ParamId, ParamInfo,
-    Prediction, Quantity, RegimeFamily,
+    Prediction, Quantity, Reading, RegimeFamily, SensorShape,
 };
-use crate::measurement::regimes::{classify, local_line, local_slope};
+use crate::measurement::regimes::{classify, local_slope};
+use crate::measurement::noise;
+use crate::measurement::screen::Event;
 use crate::measurement::sanity::quantum;
 use crate::measurement::workflow::ModelOptions;
 use crate::params::registry::{self, Fit, Param};
@@ -65,6 +67,12 @@ pub struct PedalModel {
     /// Which sensor faults ([`SensorFault::ALL`] order) the model has; off, the
     /// fault's parameter is taken at its default whatever `params` holds.
     pub sensors: [bool; SensorFault::ALL.len()],
+    /// Where the controller's updates fall on the record's clock: at
+    /// `control_phase + n·pwm_period` (a logger that did not start on the grid), s.
+    pub control_phase: f64,
+    /// Closed loop: the controller reads the record's current at the updates
+    /// that fall on a sample (the record logged the controller's own sensor).
+    pub feedback_from_record: bool,
 }
 
 /// The columns of a pedal record (docs/model.md §10).
@@ -86,9 +94,25 @@ fn fit_specs(effect: Effect) -> impl Iterator<Item = (&'static Param, Fit)> {
     registry::effect_parameters(effect).filter_map(|p| Some((p, p.fit()?)))
 }
 
-/// Half width of the local line that smooths the measured current in open loop, s
-/// (short against the 20 ms control period, so the steps stay sharp).
-const OPEN_LOOP_SMOOTHING: f64 = 0.003;
+/// Over how long a stretch the open-loop replay flattens the measured
+/// current's noise, s: about a PWM period.
+const OPEN_LOOP_FLATTENING: f64 = 0.016;
+
+/// The measured current as the open-loop replay imposes it: total-variation
+/// denoised, so that sensor noise leaves no reversals to stir the
+/// rate-independent hysteresis state (each one moves it by κ·|ΔI|) while
+/// the steps at control updates stay sharp. The weight λ = 2σ·√(samples in
+/// 16 ms) flattens the noise's running sum over that stretch. On the
+/// model's own records with 1–3 mA of current noise it keeps the force RMSE
+/// within 1–20 % of the noise-free replay's (a local line over ±3 ms, the
+/// earlier filter, let it grow 2–9 times).
+fn denoised_current(data: &Measurement, current: &[f64]) -> Vec<f64> {
+    let sigma = noise::white(current, &|k| data.used(k)).sigma;
+    let n = data.len().max(2);
+    let step = data.duration() / (n - 1) as f64;
+    let lambda = 2.0 * sigma * (OPEN_LOOP_FLATTENING / step.max(1e-9)).sqrt();
+    noise::total_variation(current, lambda)
+}
 
 
 /// The record's sensor readings as the plant's inputs: the true displacement
@@ -99,20 +123,11 @@ const OPEN_LOOP_SMOOTHING: f64 = 0.003;
 fn drive_inputs(data: &Measurement, drive: Drive, params: &SystemParams) -> Result<(Vec<f64>, Vec<f64>)> {
     let d0 = params.controller.displacement_offset;
     let i0 = params.noise.current_offset;
-    let raw = data.require("pedal_displacement")?;
-    let smooth = |y: &[f64], half_width: f64| -> Vec<f64> {
-        local_line(&data.time, y, half_width)
-            .into_iter()
-            .map(|(v, _)| v)
-            .collect()
-    };
-    let s = match quantum(raw) {
-        Some(q) => reconstructed(&data.time, raw, q),
-        None => raw.to_vec(),
-    };
+    data.require("pedal_displacement")?;
+    let (s, _) = PedalModel::motion(data);
     let current = data.require("coil_current")?;
     let current = if drive == Drive::OpenLoop {
-        smooth(current, OPEN_LOOP_SMOOTHING)
+        denoised_current(data, current)
     } else {
         current.to_vec()
     };
@@ -219,6 +234,16 @@ impl SensorFault {
         }
     }
 
+    /// What the fault does to which reading.
+    const fn shape(self) -> SensorShape {
+        match self {
+            Self::ForceOffset => SensorShape::Offset(Reading::Force),
+            Self::ForceGain => SensorShape::Gain(Reading::Force),
+            Self::DisplacementOffset => SensorShape::Offset(Reading::Displacement),
+            Self::CurrentOffset => SensorShape::Offset(Reading::Command),
+        }
+    }
+
     const fn description(self) -> &'static str {
         match self {
             Self::ForceOffset => "force sensor zero offset",
@@ -295,7 +320,7 @@ static CATALOGUE: LazyLock<Catalogue> = LazyLock::new(|| {
         .map(|e| EffectInfo::physical(e.name(), e.description()));
     let sensors = SensorFault::ALL
         .iter()
-        .map(|f| EffectInfo::sensor(f.name(), f.description()));
+        .map(|f| EffectInfo::sensor(f.name(), f.description(), f.shape()));
     Catalogue {
         effects: physical.chain(sensors).collect(),
         parameters,
@@ -307,7 +332,12 @@ impl PedalModel {
     /// The model of `params`; a sensor fault away from its default is switched on.
     pub fn new(params: SystemParams) -> Self {
         let sensors = SensorFault::ALL.map(|f| f.get(&params) != f.default_value());
-        Self { params, sensors }
+        Self {
+            params,
+            sensors,
+            control_phase: 0.0,
+            feedback_from_record: false,
+        }
     }
 
     /// The handle of one of the pedal's effects.
@@ -359,10 +389,112 @@ impl PedalModel {
                     .join(", "),
             })?;
         param.set(&mut self.params, value);
-        *self = Self::new(self.params);
+        *self = Self {
+            control_phase: self.control_phase,
+            feedback_from_record: self.feedback_from_record,
+            ..Self::new(self.params)
+        };
         Ok(())
     }
+
+    /// The displacement that drives the plant (the encoder's crossings
+    /// reconstructed), and the encoder's step if the record has one.
+    fn motion(data: &Measurement) -> (Vec<f64>, f64) {
+        let raw = data.channel("pedal_displacement").unwrap_or(&[]);
+        match quantum(raw) {
+            Some(q) => (reconstructed(&data.time, raw, q), q),
+            None => (raw.to_vec(), 0.0),
+        }
+    }
 }
+
+/// The pedal's release onsets: where the displacement starts falling after
+/// a press or a hold and falls by at least a millimetre. The clutch lets the
+/// damper go at once, so the force drops by hundreds of newtons within a
+/// sample, at an instant the record knows only to a sample and to the time
+/// the pedal takes to leave its last encoder step: a foot easing off from a
+/// hold crosses the first half step late. Where the measured force drops
+/// clearly (six noise levels and a fifth of its level) between the last
+/// step before the visible onset (at most 0.1 s back) and 20 ms after it,
+/// that drop marks the true onset; the samples between the two are set apart.
+fn release_onsets(time: &[f64], s: &[f64], quantum: f64, force: &[f64], sigma: f64) -> Vec<Event> {
+    let n = s.len();
+    let mut out = Vec::new();
+    let mut k = 1;
+    while k < n {
+        if !(s[k] < s[k - 1] && (k < 2 || s[k - 1] >= s[k - 2])) {
+            k += 1;
+            continue;
+        }
+        let onset = k;
+        while k < n && s[k] <= s[k - 1] {
+            k += 1;
+        }
+        if s[onset - 1] - s[k - 1] < RELEASE_DROP {
+            continue;
+        }
+        // The last change of the displacement before the onset: the hold it ends.
+        let mut plateau = onset - 1;
+        while plateau > 0 && s[plateau - 1] == s[onset - 1] && time[onset] - time[plateau - 1] <= RELEASE_LOOK_BACK {
+            plateau -= 1;
+        }
+        let ahead = time.partition_point(|&t| t <= time[onset] + RELEASE_LOOK_AHEAD).min(n);
+        let drop = (plateau.max(1)..ahead)
+            .map(|j| (j, force.get(j - 1).zip(force.get(j)).map_or(0.0, |(a, b)| a - b)))
+            .filter(|&(j, d)| d > 6.0 * sigma && d > 0.2 * force[j - 1].abs())
+            .max_by(|a, b| a.1.total_cmp(&b.1))
+            .map(|(j, _)| j);
+        // Without a clear drop: a sample either side and the time one encoder step takes.
+        let after = (onset + 5).min(k - 1);
+        let speed = (s[onset - 1] - s[after]) / (time[after] - time[onset - 1]).max(1e-12);
+        let early = time[onset] - (time[onset] - time[onset - 1]) - quantum / speed.max(1e-9);
+        let from = match drop {
+            Some(j) => j.min(onset).saturating_sub(1),
+            None => time.partition_point(|&t| t < early).min(onset - 1),
+        };
+        let to = (drop.unwrap_or(onset).max(onset) + 2).min(n);
+        out.push(Event {
+            kind: "release onset",
+            from,
+            to,
+        });
+    }
+    out
+}
+
+/// The record's times with those within a hundredth of a sample of the
+/// controller's grid (at `n·period − shift`) put on it, and which those are:
+/// a logger's rounded clock (an epoch's 0.1 µs) must not move an update to
+/// the other side of the sample it reads.
+fn on_the_grid(time: &[f64], period: f64, shift: f64) -> (Vec<f64>, Vec<bool>) {
+    let n = time.len();
+    let step = if n > 1 { (time[n - 1] - time[0]) / (n - 1) as f64 } else { period };
+    let tolerance = 0.01 * step.min(period);
+    let mut on = vec![false; n];
+    let snapped = (time.iter().enumerate())
+        .map(|(k, &t)| {
+            let grid = ((t + shift) / period).round() * period - shift;
+            let off = (t - grid).abs();
+            on[k] = off <= tolerance;
+            // Within the system's own epsilon it is on the grid already: left as it is.
+            if on[k] && off > 1e-9 * period { grid } else { t }
+        })
+        .collect();
+    (snapped, on)
+}
+
+/// How far back and ahead of a visible release onset the force's drop is looked for, s.
+const RELEASE_LOOK_BACK: f64 = 0.1;
+const RELEASE_LOOK_AHEAD: f64 = 0.02;
+
+/// A release that drops the pedal by less than this is the encoder's jitter, m.
+const RELEASE_DROP: f64 = 1e-3;
+
+/// Rest on the stop lasting this long counts (the coil and the contact settle first), s.
+const REST_RUN: f64 = 0.3;
+const REST_SETTLE: f64 = 0.2;
+/// The stop's position may read this far from 0 (an encoder offset), m.
+const REST_OFFSET: f64 = 3e-3;
 
 impl ModelUnderTest for PedalModel {
     fn rig(&self) -> &'static str {
@@ -417,9 +549,15 @@ impl ModelUnderTest for PedalModel {
     fn simulate(&self, data: &Measurement, drive: Drive) -> Result<Prediction> {
         let params = self.effective();
         let (s, measured_current) = drive_inputs(data, drive, &params)?;
-        let t = &data.time;
-        let mut system = PedalSystem::new(params, t[0])?;
+        // The system's updates fall on n·T of its own clock: start it where
+        // the record's first sample lies against the controller's grid.
+        let period = params.controller.pwm_period;
+        let shift = (period - self.control_phase.rem_euclid(period)).rem_euclid(period);
+        let (t, on_grid) = on_the_grid(&data.time, period, shift);
+        let mut system = PedalSystem::new(params, t[0] + shift)?;
         let n = t.len();
+        let recorded = data.require("coil_current")?;
+        let feedback = self.feedback_from_record && drive == Drive::ClosedLoop;
         let mut force = Vec::with_capacity(n);
         let mut current = Vec::with_capacity(n);
         let i0 = params.noise.current_offset;
@@ -428,6 +566,9 @@ impl ModelUnderTest for PedalModel {
         }
         for k in 0..n {
             system.set_pedal_displacement(s[k]);
+            if feedback && on_grid[k] {
+                system.set_current_reading(recorded[k]);
+            }
             let out = system.outputs();
             // Noise off, the force reading is the sensor's gain and offset on the true force.
             force.push(out.pedal_force);
@@ -449,6 +590,71 @@ impl ModelUnderTest for PedalModel {
 
     fn input_smoothing(&self) -> Option<&'static str> {
         Some("pedal_displacement")
+    }
+
+    fn events(&self, data: &Measurement) -> Vec<Event> {
+        let (s, q) = Self::motion(data);
+        let force = data.channel("pedal_force").unwrap_or(&[]);
+        let sigma = noise::white(force, &|k| data.used(k)).sigma;
+        release_onsets(&data.time, &s, q, force, sigma)
+    }
+
+    /// On the stop: at the record's lowest displacement (within an encoder
+    /// step and the stop's travel), near 0, still for 0.3 s; the first
+    /// 0.2 s of each rest left out while current and contact settle.
+    fn at_rest(&self, data: &Measurement) -> Vec<bool> {
+        let (s, q) = Self::motion(data);
+        let n = s.len();
+        let lowest = s.iter().copied().fold(f64::INFINITY, f64::min);
+        let mut rest = vec![false; n];
+        if lowest.is_nan() || lowest.abs() > REST_OFFSET {
+            return rest;
+        }
+        let near = lowest + q + self.params.plant.kinematics.stop_travel + 1e-6;
+        let mut k = 0;
+        while k < n {
+            if s[k] > near {
+                k += 1;
+                continue;
+            }
+            let start = k;
+            while k < n && s[k] <= near {
+                k += 1;
+            }
+            let (t0, t1) = (data.time[start], data.time[k - 1]);
+            if t1 - t0 >= REST_RUN {
+                for (j, r) in rest.iter_mut().enumerate().take(k).skip(start) {
+                    *r = data.time[j] >= t0 + REST_SETTLE;
+                }
+            }
+        }
+        rest
+    }
+
+    /// A foot presses at 1 mm/s to 5 m/s.
+    fn plausible_speed(&self) -> (f64, f64) {
+        (1e-3, 5.0)
+    }
+
+    /// Every mode updates on the PWM grid (open-loop too: Eq. 14 on the encoder).
+    fn control_period(&self) -> Option<f64> {
+        Some(self.params.controller.pwm_period)
+    }
+
+    fn set_control_phase(&mut self, phase: f64) {
+        self.control_phase = phase;
+    }
+
+    fn control_phase(&self) -> f64 {
+        self.control_phase
+    }
+
+    fn set_feedback_from_record(&mut self, on: bool) {
+        self.feedback_from_record = on;
+    }
+
+    fn feedback_from_record(&self) -> bool {
+        self.feedback_from_record
     }
 
     fn velocity(&self, data: &Measurement) -> Vec<f64> {
