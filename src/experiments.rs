@@ -648,7 +648,7 @@ pub fn breakdown_run(
             let s = plant.state.displacement;
             score.add(s, force - bpcc.force(s));
         }
-        let end = time + step;
+        let end = crate::system::step_end(time, step, period);
         plant.friction_scale = rig.friction_scale(end - time);
         plant.drive_duty(duty, end - time);
         time = end;

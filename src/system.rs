@@ -91,16 +91,36 @@ pub struct PedalSystem {
     /// Transient: never part of a saved state.
     #[serde(skip)]
     given_current_reading: Option<f64>,
+    #[serde(skip)]
+    given_force_reading: Option<f64>,
 }
 
 /// Times closer than this fraction of a PWM period count as the same instant,
 /// so accumulated floating-point steps (20 × 1 ms) land on the control grid.
 const TIME_EPSILON: f64 = 1e-9;
 
+/// A step ending this close to a control instant (as a fraction of the
+/// period, 20 ns by default) ends exactly on it: a master's time summed over
+/// 10⁵ steps drifts by more than [`TIME_EPSILON`], and the update due there
+/// would otherwise run inside the step, before the sample set for that instant.
+const GRID_SNAP: f64 = 1e-6;
+
 /// The latest time the model represents, s (about 31 years): control
 /// instants `n·T` keep `n` far below 2^53 for any PWM period of at least
 /// 0.1 ms, and a microsecond is still resolved.
 pub const MAX_TIME: f64 = 1.0e9;
+
+/// Where a step of `step` from `time` ends: on the control grid (period
+/// `period`) when within [`GRID_SNAP`] of it, s.
+pub fn step_end(time: f64, step: f64, period: f64) -> f64 {
+    let end = time + step;
+    let grid = (end / period).round() * period;
+    if (end - grid).abs() <= GRID_SNAP * period {
+        grid
+    } else {
+        end
+    }
+}
 
 /// At most this many control updates inside one [`PedalSystem::do_step`]
 /// (about 0.1 s of work): a longer step is refused, so one call's work is bounded.
@@ -141,6 +161,7 @@ impl PedalSystem {
             measured_force: 0.0,
             measured_current: 0.0,
             given_current_reading: None,
+            given_force_reading: None,
         };
         system.reset();
         Ok(system)
@@ -163,6 +184,7 @@ impl PedalSystem {
         self.measured_force = 0.0;
         self.measured_current = 0.0;
         self.given_current_reading = None;
+        self.given_force_reading = None;
     }
 
     pub fn params(&self) -> &SystemParams {
@@ -276,6 +298,14 @@ impl PedalSystem {
         self.settled = false;
     }
 
+    /// The force sensor's reading at the present instant, as a record holds
+    /// it: a mode that reads the force sensor uses it if it updates now. The
+    /// outputs keep the model's own reading.
+    pub fn set_force_reading(&mut self, reading: f64) {
+        self.given_force_reading = Some(reading);
+        self.settled = false;
+    }
+
     /// The pedal displacement from now on, m. Applied when the state settles.
     pub fn set_pedal_displacement(&mut self, displacement: f64) {
         self.pending_input = Some(displacement);
@@ -316,8 +346,12 @@ impl PedalSystem {
         // read first: a mode that uses the force sensor sees this reading.
         self.force = self.plant.force_breakdown();
         self.measured_force = self.rig.force_reading(self.force.total());
+        let read = self
+            .given_force_reading
+            .take()
+            .unwrap_or(self.measured_force);
         if self.control_due() {
-            self.run_control(Some(self.measured_force));
+            self.run_control(Some(read));
         }
         self.settled = true;
     }
@@ -376,8 +410,8 @@ impl PedalSystem {
             return;
         }
         self.settle();
-        let end = self.time + step;
         let period = self.params.controller.pwm_period;
+        let end = step_end(self.time, step, period);
         loop {
             let next = self.control_time(self.next_control);
             if next >= end - TIME_EPSILON * period {
