@@ -13,9 +13,11 @@ use criterion::{Criterion, criterion_group, criterion_main};
 use mrpedal::effects::Effect;
 use mrpedal::measurement::calibrate::calibrate;
 use mrpedal::measurement::data::{ReadOptions, read_csv};
-use mrpedal::measurement::diagnose::{self, Options};
+use mrpedal::measurement::diagnose;
+use mrpedal::measurement::fit::Options;
 use mrpedal::measurement::rigs::damper::{CommandUnit, DamperRigModel};
 use mrpedal::measurement::rigs::pedal::PedalModel;
+use mrpedal::measurement::screen::{self, Timing};
 use mrpedal::measurement::synth::{self, SynthSpec};
 use mrpedal::measurement::{Drive, Measurement, ModelUnderTest};
 use mrpedal::params::{EffectSwitches, SystemParams};
@@ -24,6 +26,23 @@ fn record(effects: &[Effect], hidden: &[Effect], truth: &[(&str, f64)]) -> Measu
     let mut spec = SynthSpec::new("long-intermittent", effects.to_vec(), hidden.to_vec());
     spec.effect_params = truth.iter().map(|(k, v)| (k.to_string(), *v)).collect();
     synth::synthesize_scenario(&spec, &synth::long_scenario(60.0)).unwrap()
+}
+
+/// What every command does first (`screen::prepare`): the record's time
+/// base, samples set apart, noise, the controller's timing; the options it gives.
+fn prepared(
+    model: &dyn ModelUnderTest,
+    data: &Measurement,
+    drive: Drive,
+) -> (Box<dyn ModelUnderTest>, Measurement, Options) {
+    let (mut model, mut data) = (model.clone_box(), data.clone());
+    let p = screen::prepare(model.as_mut(), &mut data, drive, None, Timing::default()).unwrap();
+    let options = Options {
+        drive,
+        weights: Some(p.weights),
+        ..Options::default()
+    };
+    (model, data, options)
 }
 
 fn model(effects: &[Effect]) -> PedalModel {
@@ -98,7 +117,10 @@ fn benches(c: &mut Criterion) {
     let data = record(&[], &as_built, &[("friction.force", 18.0)]);
     let bare = model(&[]);
     eprintln!("60 s record: {} samples", data.len());
-    let run = || diagnose::diagnose(&bare, &data, &Options::default(), None).unwrap();
+    let run = || {
+        let (model, data, options) = prepared(&bare, &data, Drive::ClosedLoop);
+        diagnose::diagnose(model.as_ref(), &data, &options, None).unwrap()
+    };
     once("diagnose_60s_all_effects", run);
     g.bench_function("diagnose_60s_all_effects", |b| b.iter(run));
 
@@ -116,7 +138,8 @@ fn benches(c: &mut Criterion) {
     );
     let start = model(&rest);
     let run = || {
-        let cal = calibrate(&start, &data2, None, &Options::default(), 4, None, |_| {}).unwrap();
+        let (model, data, options) = prepared(&start, &data2, Drive::ClosedLoop);
+        let cal = calibrate(model.as_ref(), &data, None, &options, 4, None, |_| {}).unwrap();
         assert_eq!(cal.added.len(), 2, "{:?}", cal.added);
         cal
     };
@@ -126,11 +149,10 @@ fn benches(c: &mut Criterion) {
     if let Some((damper, record)) = dyke() {
         let split = record.len() * 4 / 5;
         let fitted = record.slice(0..split);
-        let options = Options {
-            drive: Drive::OpenLoop,
-            ..Options::default()
+        let run = || {
+            let (model, data, options) = prepared(&damper, &fitted, Drive::OpenLoop);
+            calibrate(model.as_ref(), &data, None, &options, 7, None, |_| {}).unwrap()
         };
-        let run = || calibrate(&damper, &fitted, None, &options, 7, None, |_| {}).unwrap();
         once("calibrate_dyke", run);
         g.bench_function("calibrate_dyke", |b| b.iter(run));
     }

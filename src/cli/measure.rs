@@ -10,15 +10,16 @@ use crate::controller::ControllerMode;
 use crate::effects::Effect;
 use crate::measurement::calibrate::{Action, Round};
 use crate::measurement::data;
-use crate::measurement::fit;
+use crate::measurement::options::{Outputs, ValidationOptions};
 use crate::measurement::report;
+use crate::measurement::study;
 use crate::measurement::synth::{self, SynthSpec};
 use crate::measurement::warnings::Warning;
-use crate::measurement::workflow::{self, Outputs, ValidationOptions};
+use crate::measurement::workflow;
 use crate::params::{EffectSwitches, RigNoise};
 
 /// Model options shared by compare, diagnose, fit and calibrate.
-pub use crate::measurement::workflow::ModelOptions as ModelArgs;
+pub use crate::measurement::options::ModelOptions as ModelArgs;
 
 #[derive(clap::Args)]
 pub struct SynthArgs {
@@ -245,7 +246,7 @@ pub fn diagnose(args: DiagnoseArgs) -> Result<()> {
         println!(
             "    fitted: {} (was {})",
             p.display(),
-            fit::significant(p.start)
+            crate::params::significant(p.start)
         );
     }
     for (k, c) in diagnosis.ranking.iter().enumerate() {
@@ -345,7 +346,7 @@ pub fn calibrate(args: CalibrateArgs) -> Result<()> {
         c.calibration.added.join(", "),
         c.before.force.mae,
         c.after.force.mae,
-        workflow::summary(&c.calibration)
+        study::summary(&c.calibration)
     );
     print_warnings(&c.warnings);
     if let Some(v) = &c.validation {

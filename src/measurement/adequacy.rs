@@ -7,8 +7,8 @@
 use rayon::prelude::*;
 use serde::Serialize;
 
+use super::compare::Comparison;
 use super::data::Measurement;
-use super::diagnose::Comparison;
 use super::fit;
 use super::model::ModelUnderTest;
 use super::noise::{self, NoiseEstimate};
@@ -301,24 +301,7 @@ pub fn judge(model: &dyn ModelUnderTest, data: &Measurement, cmp: &Comparison) -
     };
     let analysis = analyse(model, data, &cmp.force_residual);
     let lives = lives_in(cmp);
-    let mut message = if verdict == Verdict::NotExcited {
-        excitation.message
-    } else {
-        message(verdict, rmse, sigma, ratio, &lives, &analysis)
-    };
-    if let Some((f, r, q)) = current {
-        message.push_str(&format!(
-            "; current RMSE {:.2} mA against {:.2} mA ({q:.2})",
-            1e3 * r,
-            1e3 * f
-        ));
-        if ratio <= AT_NOISE_RATIO && q > AT_NOISE_RATIO {
-            message.push_str(
-                "; the force is at the noise but the current is not: the rig's controller may have acted on a noisy current sensor at instants the record does not sample (its updates fall between the samples)",
-            );
-        }
-    }
-    Adequacy {
+    let mut adequacy = Adequacy {
         noise_floor_rmse: sigma,
         residual_rmse: rmse,
         ratio,
@@ -331,14 +314,64 @@ pub fn judge(model: &dyn ModelUnderTest, data: &Measurement, cmp: &Comparison) -
         residual_analysis: analysis,
         signatures: Vec::new(),
         signature: None,
-        message,
+        message: excitation.message,
+    };
+    if verdict != Verdict::NotExcited {
+        adequacy.message = adequacy.describe();
     }
+    adequacy
 }
 
 impl Adequacy {
+    /// The verdict in words, with the figures behind it.
+    fn describe(&self) -> String {
+        let (rmse, sigma, ratio) = (self.residual_rmse, self.noise_floor_rmse, self.ratio);
+        let mut m = message(
+            self.verdict,
+            rmse,
+            sigma,
+            ratio,
+            &self.lives_in,
+            &self.residual_analysis,
+        );
+        if let (Some(f), Some(r), Some(q)) = (
+            self.current_noise_floor_rmse,
+            self.current_residual_rmse,
+            self.current_ratio,
+        ) {
+            m.push_str(&format!(
+                "; current RMSE {:.2} mA against {:.2} mA ({q:.2})",
+                1e3 * r,
+                1e3 * f
+            ));
+            if ratio <= AT_NOISE_RATIO && q > AT_NOISE_RATIO {
+                m.push_str(
+                    "; the force is at the noise but the current is not: the rig's controller may have acted on a noisy current sensor at instants the record does not sample (its updates fall between the samples)",
+                );
+            }
+        }
+        m
+    }
+
     /// With the residual's signatures, the named one said in the message:
     /// "unexplained …; it looks like a delay of the force reading of 8 ± 1 ms".
-    pub fn with_signatures(mut self, found: Signatures) -> Self {
+    /// A residual within [`AT_NOISE_RATIO`] of the noise that a signature
+    /// tells (see [`super::signature::Signature::told`]) has a shape, not
+    /// noise: it is unexplained.
+    pub fn with_signatures(mut self, mut found: Signatures) -> Self {
+        if self.verdict == Verdict::AtNoise && found.named.as_ref().is_some_and(|s| s.told) {
+            self.verdict = Verdict::Unexplained;
+            self.message = self.describe();
+        }
+        // At the noise, a shape the record does not tell is not named.
+        if self.verdict == Verdict::AtNoise
+            && found
+                .named
+                .as_ref()
+                .is_some_and(|s| !s.told && !s.is_set_apart())
+        {
+            found.named = found.all.iter().find(|s| s.is_set_apart()).cloned();
+        }
         if let Some(s) = &found.named {
             let said = match self.verdict {
                 Verdict::Unexplained if s.explained > 0.0 => format!(

@@ -10,14 +10,14 @@
 use serde::Serialize;
 
 use super::adequacy::Adequacy;
+use super::compare::{Validation, compare};
 use super::data::Measurement;
-use super::diagnose::{
-    Candidate, Change, Diagnosis, Options, Validation, compare, diagnose_from, refit,
-};
+use super::diagnose::{Candidate, Change, Diagnosis, diagnose_from, refit};
 use super::error::Result;
-use super::fit::{FitOutcome, FittedParam};
-use super::model::{EffectId, ModelUnderTest, ParamId};
+use super::fit::{FitOutcome, FittedParam, Options};
+use super::model::{Drive, EffectId, ModelUnderTest, ParamId};
 use super::score::{self, Moved};
+use super::screen;
 use super::warnings::Warning;
 
 /// What a round did.
@@ -135,6 +135,40 @@ struct Loop<'a> {
 }
 
 impl Loop<'_> {
+    /// The pick with the controller's feedback read again with its model: a
+    /// model far off (a coil lag missing) cannot tell whether the rig's
+    /// controller read the recorded current (screen::feedback_from_record);
+    /// the round's model can, and is refitted with it when it does.
+    fn reread_feedback(&self, mut pick: Pick, free: &[ParamId]) -> Result<Pick> {
+        if !self.options.reread_feedback
+            || self.options.drive != Drive::ClosedLoop
+            || pick.model.feedback_from_record()
+        {
+            return Ok(pick);
+        }
+        let mut retimed = pick.model.clone_box();
+        let weights = self.options.weights(self.data, retimed.as_ref());
+        let Some(note) = screen::feedback_from_record(retimed.as_mut(), self.data, &weights)?
+        else {
+            return Ok(pick);
+        };
+        let mut params = pick.params.clone();
+        for &p in free.iter().filter(|p| !pick.params.contains(p)) {
+            params.push(p);
+        }
+        let (model, fit) = refit(
+            retimed.as_ref(),
+            params,
+            self.data,
+            self.options,
+            self.progress,
+        )?;
+        pick.why
+            .push_str(&format!("; then, with this model, {note}: fitted again so"));
+        (pick.model, pick.fit) = (model, fit);
+        Ok(pick)
+    }
+
     /// Round 0: the model as given, its core parameters fitted if the rig has
     /// any (the simplest model a user writes first, such as Bingham's, fitted).
     fn start(&self, model: &dyn ModelUnderTest) -> Result<(Round, FitOutcome)> {
@@ -316,6 +350,7 @@ pub fn calibrate(
             Some(polished) => polished,
             None => work.polish(pick, &free, start.as_ref())?,
         };
+        let pick = work.reread_feedback(pick, &free)?;
         let effects = pick.effects();
         added.extend(
             effects

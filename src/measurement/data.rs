@@ -10,10 +10,73 @@ use std::collections::BTreeMap;
 use std::io::Write;
 use std::path::Path;
 
+pub use super::error::DataError;
 use super::error::{MeasurementError, Result};
-use super::model::{ColumnDef, Quantity};
 use crate::scenario::Phase;
 use crate::sim::{Recording, Sample};
+
+/// Physical quantity of a column, for unit conversion on reading.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Quantity {
+    /// s
+    Time,
+    /// m
+    Length,
+    /// m/s
+    Velocity,
+    /// m/s² (or uncalibrated)
+    Acceleration,
+    /// N
+    Force,
+    /// A
+    Current,
+    /// V
+    Voltage,
+    /// 1 (a fraction; `%` accepted)
+    Ratio,
+    /// N·m
+    Torque,
+}
+
+/// One column a rig reads from a measurement file (besides `time`).
+#[derive(Clone, Copy, Debug)]
+pub struct ColumnDef {
+    /// Canonical name in files and on the command line, e.g. `pedal_force`.
+    pub name: &'static str,
+    pub quantity: Quantity,
+    pub required: bool,
+    /// The spread (max − min) a record of this rig plausibly has, SI:
+    /// `(least, typical, most)`; outside it the unit is likely wrong.
+    pub span: Option<(f64, f64, f64)>,
+}
+
+impl ColumnDef {
+    /// A column every record of the rig has.
+    pub const fn required(name: &'static str, quantity: Quantity) -> Self {
+        Self {
+            name,
+            quantity,
+            required: true,
+            span: None,
+        }
+    }
+
+    /// A column a record may lack.
+    pub const fn optional(name: &'static str, quantity: Quantity) -> Self {
+        Self {
+            name,
+            quantity,
+            required: false,
+            span: None,
+        }
+    }
+
+    /// With the spread a record plausibly has: `(least, typical, most)`, SI.
+    pub const fn spanning(mut self, least: f64, typical: f64, most: f64) -> Self {
+        self.span = Some((least, typical, most));
+        self
+    }
+}
 
 /// A record: time and named channels, all SI, all the same length.
 #[derive(Clone, Debug, Default)]
@@ -29,6 +92,9 @@ pub struct Measurement {
     /// Per sample, whether it is scored or set apart and why (empty: every
     /// sample is used); `screen` fills it before any fit.
     pub apart: Vec<Apart>,
+    /// Per sample, whether the command's reading alone is set apart (an
+    /// event whose timing moves the command for longer than the force).
+    pub command_apart: Vec<bool>,
 }
 
 /// Why a sample is left out of fits, costs and error statistics.
@@ -57,6 +123,41 @@ impl Measurement {
     /// Whether sample `k` is scored (not set apart).
     pub fn used(&self, k: usize) -> bool {
         self.apart.get(k).is_none_or(|a| *a == Apart::Used)
+    }
+
+    /// Whether sample `k` of the command is scored.
+    pub fn command_used(&self, k: usize) -> bool {
+        self.used(k) && !self.command_apart.get(k).copied().unwrap_or(false)
+    }
+
+    /// The stretches set apart, `(from, to, why)` with `to` exclusive.
+    pub fn apart_ranges(&self) -> Vec<(usize, usize, Apart)> {
+        let mut out: Vec<(usize, usize, Apart)> = Vec::new();
+        for (k, &a) in self.apart.iter().enumerate() {
+            if a == Apart::Used {
+                continue;
+            }
+            match out.last_mut() {
+                Some(last) if last.1 == k && last.2 == a => last.1 = k + 1,
+                _ => out.push((k, k + 1, a)),
+            }
+        }
+        out
+    }
+
+    /// The stretches where only the command is set apart, `(from, to)`.
+    pub fn command_apart_ranges(&self) -> Vec<(usize, usize)> {
+        let mut out: Vec<(usize, usize)> = Vec::new();
+        for (k, &a) in self.command_apart.iter().enumerate() {
+            if !a {
+                continue;
+            }
+            match out.last_mut() {
+                Some(last) if last.1 == k => last.1 = k + 1,
+                _ => out.push((k, k + 1)),
+            }
+        }
+        out
     }
 
     /// The samples that are scored.
@@ -104,10 +205,11 @@ impl Measurement {
                 .iter()
                 .map(|(k, v)| (k.clone(), v[range.clone()].to_vec()))
                 .collect(),
-            apart: self
-                .apart
-                .get(range)
+            apart: (self.apart.get(range.clone()))
                 .map(<[Apart]>::to_vec)
+                .unwrap_or_default(),
+            command_apart: (self.command_apart.get(range))
+                .map(<[bool]>::to_vec)
                 .unwrap_or_default(),
         }
     }
@@ -183,32 +285,8 @@ impl Measurement {
             time: recording.samples.iter().map(|s| s.outputs.time).collect(),
             channels,
             apart: Vec::new(),
+            command_apart: Vec::new(),
         }
-    }
-}
-
-/// A problem with a measurement file, located as precisely as known.
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
-#[error("{}", self.render())]
-pub struct DataError {
-    pub file: String,
-    pub line: Option<u64>,
-    pub column: Option<String>,
-    pub message: String,
-}
-
-impl DataError {
-    fn render(&self) -> String {
-        let mut s = self.file.clone();
-        if let Some(line) = self.line {
-            s.push_str(&format!(":{line}"));
-        }
-        if let Some(col) = &self.column {
-            s.push_str(&format!(": column `{col}`"));
-        }
-        s.push_str(": ");
-        s.push_str(&self.message);
-        s
     }
 }
 
@@ -348,6 +426,7 @@ pub fn read_csv_bytes(
         time,
         channels,
         apart: Vec::new(),
+        command_apart: Vec::new(),
     })
 }
 

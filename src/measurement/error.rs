@@ -1,8 +1,6 @@
 //! What can go wrong in the measurement workflow, each with what it concerns
 //! and, where there is one, the fix.
 
-use super::data::DataError;
-
 /// An error of the measurement workflow.
 #[derive(Debug, thiserror::Error)]
 pub enum MeasurementError {
@@ -62,5 +60,30 @@ impl MeasurementError {
             path: path.display().to_string(),
             source,
         }
+    }
+}
+
+/// A problem with a measurement file, located as precisely as known.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("{}", self.render())]
+pub struct DataError {
+    pub file: String,
+    pub line: Option<u64>,
+    pub column: Option<String>,
+    pub message: String,
+}
+
+impl DataError {
+    fn render(&self) -> String {
+        let mut s = self.file.clone();
+        if let Some(line) = self.line {
+            s.push_str(&format!(":{line}"));
+        }
+        if let Some(col) = &self.column {
+            s.push_str(&format!(": column `{col}`"));
+        }
+        s.push_str(": ");
+        s.push_str(&self.message);
+        s
     }
 }

@@ -8,6 +8,8 @@
 use std::sync::Arc;
 
 use nalgebra::{DMatrix, DVector, DVectorView};
+
+use crate::params::significant;
 use serde::Serialize;
 
 use super::data::Measurement;
@@ -27,6 +29,9 @@ pub struct Weights {
     /// Their standard errors (how well the record tells them).
     pub force_error: f64,
     pub current_error: f64,
+    /// What the drive's own inputs leave uncertain in the force, N RMS: in
+    /// open loop, what the measured current's noise costs (0 closed loop).
+    pub force_replay: f64,
 }
 
 impl Weights {
@@ -48,6 +53,7 @@ impl Weights {
             current_sigma,
             force_error,
             current_error,
+            force_replay: 0.0,
         }
     }
 
@@ -57,10 +63,12 @@ impl Weights {
             super::select::Floor {
                 sigma: self.force_sigma,
                 std_error: self.force_error,
+                replay: self.force_replay,
             },
             super::select::Floor {
                 sigma: self.current_sigma,
                 std_error: self.current_error,
+                replay: 0.0,
             },
         )
     }
@@ -70,6 +78,36 @@ impl Weights {
     pub fn at_least(y: &[f64], sigma: f64) -> f64 {
         let rms = (y.iter().map(|v| v * v).sum::<f64>() / y.len().max(1) as f64).sqrt();
         sigma.max(1e-4 * rms).max(1e-9)
+    }
+}
+
+/// Options shared by compare, diagnose, fit and calibrate.
+#[derive(Clone, Debug)]
+pub struct Options {
+    pub drive: Drive,
+    pub max_iterations: usize,
+    /// Noise levels for the weights; estimated from the record if `None`.
+    pub weights: Option<Weights>,
+    /// Whether a calibrate round may read again, with its model, whether the
+    /// rig's controller read the recorded current (not when the user said).
+    pub reread_feedback: bool,
+}
+
+impl Default for Options {
+    fn default() -> Self {
+        Self {
+            drive: Drive::ClosedLoop,
+            max_iterations: 25,
+            weights: None,
+            reread_feedback: true,
+        }
+    }
+}
+
+impl Options {
+    pub fn weights(&self, data: &Measurement, model: &dyn ModelUnderTest) -> Weights {
+        self.weights
+            .unwrap_or_else(|| Weights::estimate(data, model))
     }
 }
 
@@ -106,19 +144,6 @@ impl FittedParam {
             significant(self.std_error),
             self.unit
         )
-    }
-}
-
-/// Four significant digits: plain notation from 0.01 to 1e6, scientific outside.
-pub fn significant(x: f64) -> String {
-    let a = x.abs();
-    if a == 0.0 || !a.is_finite() {
-        format!("{x}")
-    } else if (0.01..1e6).contains(&a) {
-        let decimals = (3 - a.log10().floor() as i32).max(0) as usize;
-        format!("{x:.decimals$}")
-    } else {
-        format!("{x:.3e}")
     }
 }
 
@@ -220,10 +245,13 @@ pub fn weighted_residual(
         .map(|(k, (m, y))| scored(k, (m + offset - y) / weights.force_sigma))
         .collect();
     if let (Some(ic), Some(im)) = (&prediction.current, data.channel(channels.command)) {
-        r.extend(
-            (ic.iter().zip(im).enumerate())
-                .map(|(k, (m, y))| scored(k, (m - y) / weights.current_sigma)),
-        );
+        r.extend((ic.iter().zip(im).enumerate()).map(|(k, (m, y))| {
+            if data.command_used(k) {
+                (m - y) / weights.current_sigma
+            } else {
+                0.0
+            }
+        }));
     }
     r
 }

@@ -26,6 +26,7 @@
 
 pub mod adequacy;
 pub mod calibrate;
+pub mod compare;
 pub mod data;
 pub mod diagnose;
 pub mod error;
@@ -33,6 +34,7 @@ pub mod fit;
 pub mod html;
 pub mod model;
 pub mod noise;
+pub mod options;
 pub mod parallel;
 pub mod regimes;
 pub mod report;
@@ -43,6 +45,7 @@ pub mod screen;
 pub mod select;
 pub mod signature;
 pub mod specific;
+pub mod study;
 pub mod synth;
 pub mod warnings;
 pub mod workflow;

@@ -11,70 +11,8 @@
 //! the calibrate loop, reports) is generic and lives next to this file.
 
 use super::data::Measurement;
+pub use super::data::{ColumnDef, Quantity};
 use super::error::{MeasurementError, Result};
-
-/// Physical quantity of a column, for unit conversion on reading.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Quantity {
-    /// s
-    Time,
-    /// m
-    Length,
-    /// m/s
-    Velocity,
-    /// m/s² (or uncalibrated)
-    Acceleration,
-    /// N
-    Force,
-    /// A
-    Current,
-    /// V
-    Voltage,
-    /// 1 (a fraction; `%` accepted)
-    Ratio,
-    /// N·m
-    Torque,
-}
-
-/// One column a rig reads from a measurement file (besides `time`).
-#[derive(Clone, Copy, Debug)]
-pub struct ColumnDef {
-    /// Canonical name in files and on the command line, e.g. `pedal_force`.
-    pub name: &'static str,
-    pub quantity: Quantity,
-    pub required: bool,
-    /// The spread (max − min) a record of this rig plausibly has, SI:
-    /// `(least, typical, most)`; outside it the unit is likely wrong.
-    pub span: Option<(f64, f64, f64)>,
-}
-
-impl ColumnDef {
-    /// A column every record of the rig has.
-    pub const fn required(name: &'static str, quantity: Quantity) -> Self {
-        Self {
-            name,
-            quantity,
-            required: true,
-            span: None,
-        }
-    }
-
-    /// A column a record may lack.
-    pub const fn optional(name: &'static str, quantity: Quantity) -> Self {
-        Self {
-            name,
-            quantity,
-            required: false,
-            span: None,
-        }
-    }
-
-    /// With the spread a record plausibly has: `(least, typical, most)`, SI.
-    pub const fn spanning(mut self, least: f64, typical: f64, most: f64) -> Self {
-        self.span = Some((least, typical, most));
-        self
-    }
-}
 
 /// The columns the generic machinery compares and plots.
 #[derive(Clone, Copy, Debug)]
@@ -204,6 +142,17 @@ impl ParamInfo {
     }
 }
 
+/// An event of the rig: samples `from..to` are within its timing uncertainty.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Event {
+    pub kind: &'static str,
+    pub from: usize,
+    pub to: usize,
+    /// Only the command's samples are set apart (its timing follows the
+    /// event's), not the force's.
+    pub command_only: bool,
+}
+
 /// How the model is driven by the record.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Drive {
@@ -300,7 +249,7 @@ pub trait ModelUnderTest: Send + Sync {
     /// Events whose instants the record resolves only to a sample or a
     /// quantum of its motion (a pedal's release onset: its clutch lets the
     /// damper go at once), with the samples within that uncertainty.
-    fn events(&self, _data: &Measurement) -> Vec<super::screen::Event> {
+    fn events(&self, _data: &Measurement) -> Vec<Event> {
         Vec::new()
     }
 

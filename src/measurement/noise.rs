@@ -244,6 +244,13 @@ pub fn total_variation(y: &[f64], lambda: f64) -> Vec<f64> {
     }
 }
 
+/// A sampled signal (step `step` s, white noise `sigma`) with its noise
+/// flattened over stretches of `over` seconds by [`total_variation`]:
+/// λ = 2σ·√(samples in `over`) bounds the noise's running sum over them.
+pub fn flattened(y: &[f64], step: f64, sigma: f64, over: f64) -> Vec<f64> {
+    total_variation(y, 2.0 * sigma * (over / step.max(1e-12)).sqrt())
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -9,14 +9,16 @@ use std::path::Path;
 
 use super::adequacy::Adequacy;
 use super::calibrate::Round;
+use super::compare::{Comparison, Validation};
 use super::data::{self, Measurement};
-use super::diagnose::{Comparison, Diagnosis, Validation};
+use super::diagnose::Diagnosis;
 use super::error::{MeasurementError, Result};
-use super::fit::{FittedParam, significant};
+use super::fit::FittedParam;
 use super::html;
 use super::model::{Drive, ModelUnderTest, RegimeFamily};
+use super::study::{CalibrateOutcome, CompareOutcome, DiagnoseOutcome, FitReport, Study};
 use super::warnings::Warning;
-use super::workflow::{CalibrateOutcome, CompareOutcome, DiagnoseOutcome, FitReport, Study};
+use crate::params::significant;
 use crate::plot::{Panel, Series, write_svg};
 
 /// At most this many points per plotted series (SVGs stay small and fast).
@@ -500,7 +502,7 @@ pub fn calibrate_page(
     force: bool,
 ) -> Result<()> {
     let c = &outcome.calibration;
-    let headline = super::workflow::summary(c);
+    let headline = super::study::summary(c);
     let mut page = opening(&c.adequacy, &headline, &outcome.warnings);
     page.push(Part::headed("Rounds", rounds_part(dir, &c.rounds)?));
     let last = c

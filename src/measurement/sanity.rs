@@ -7,7 +7,7 @@
 use std::collections::BTreeMap;
 
 use super::data::{Measurement, unit_factor, units_of};
-use super::model::ColumnDef;
+use super::model::{ColumnDef, ModelUnderTest};
 use super::warnings::{Warning, WarningKind};
 
 /// A sampling interval this far from the median counts as irregular.
@@ -52,9 +52,73 @@ pub fn check(
     out
 }
 
+/// The checked record's inputs outside the range the model was fitted on
+/// (by more than a fifth of that range): the motion, its speed and the
+/// command. A calibrated model checked there is extrapolating.
+pub fn extrapolation(
+    model: &dyn ModelUnderTest,
+    fitted: &Measurement,
+    checked: &Measurement,
+) -> Vec<Warning> {
+    let channels = model.channels();
+    let range = |y: &[f64]| {
+        y.iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
+                (a.min(*v), b.max(*v))
+            })
+    };
+    let speed = |d: &Measurement| {
+        model
+            .velocity(d)
+            .iter()
+            .map(|v| v.abs())
+            .collect::<Vec<f64>>()
+    };
+    let inputs: [(&str, &str, Vec<f64>, Vec<f64>); 3] = [
+        (
+            channels.displacement,
+            "m",
+            fitted
+                .channel(channels.displacement)
+                .unwrap_or(&[])
+                .to_vec(),
+            checked
+                .channel(channels.displacement)
+                .unwrap_or(&[])
+                .to_vec(),
+        ),
+        ("speed", "m/s", speed(fitted), speed(checked)),
+        (
+            channels.command,
+            "",
+            fitted.channel(channels.command).unwrap_or(&[]).to_vec(),
+            checked.channel(channels.command).unwrap_or(&[]).to_vec(),
+        ),
+    ];
+    let mut out = Vec::new();
+    for (name, unit, a, b) in inputs {
+        if a.is_empty() || b.is_empty() {
+            continue;
+        }
+        let ((lo, hi), (clo, chi)) = (range(&a), range(&b));
+        let margin = 0.2 * (hi - lo).abs().max(1e-12);
+        if chi > hi + margin || clo < lo - margin {
+            let message = format!(
+                "extrapolation: the validation's {name} spans {} to {} {unit}, the fitted part only {} to {} {unit}: the calibrated model is checked where it was not fitted",
+                crate::params::significant(clo),
+                crate::params::significant(chi),
+                crate::params::significant(lo),
+                crate::params::significant(hi)
+            );
+            out.push(Warning::new(WarningKind::Extrapolation, message).column(name));
+        }
+    }
+    out
+}
+
 /// Value with its SI unit, four significant digits.
 fn shown(v: f64, unit: &str) -> String {
-    format!("{} {unit}", super::fit::significant(v))
+    format!("{} {unit}", crate::params::significant(v))
 }
 
 fn si_unit(def: &ColumnDef) -> &'static str {
@@ -157,7 +221,7 @@ fn sampling(time: &[f64]) -> Vec<Warning> {
             GAP,
             shown(1e3 * median, "ms"),
             shown(1e3 * largest, "ms"),
-            super::fit::significant(time[k])
+            crate::params::significant(time[k])
         );
         out.push(
             Warning::new(WarningKind::Gap, message)

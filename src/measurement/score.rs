@@ -21,11 +21,11 @@ use nalgebra::{DMatrix, DVector};
 use serde::Serialize;
 
 use super::data::Measurement;
-use super::diagnose::Options;
 use super::error::Result;
-use super::fit::{self, FitOutcome, FittedParam, Linearisation, Problem, Weights};
+use super::fit::{self, FitOutcome, FittedParam, Linearisation, Options, Problem, Weights};
 use super::model::{
-    EffectId, EffectKind, ModelUnderTest, ParamId, Prediction, Reading, RegimeFamily, SensorShape,
+    Drive, EffectId, EffectKind, ModelUnderTest, ParamId, Prediction, Reading, RegimeFamily,
+    SensorShape,
 };
 use super::parallel;
 use super::regimes::ErrorStats;
@@ -362,8 +362,8 @@ impl Reference<'_> {
                 format!(
                     "{} over {}..{} {}",
                     i.name,
-                    fit::significant(i.plausible.0),
-                    fit::significant(i.plausible.1),
+                    crate::params::significant(i.plausible.0),
+                    crate::params::significant(i.plausible.1),
                     i.unit
                 )
             })
@@ -605,7 +605,8 @@ impl Reference<'_> {
                 })
             })
             .or_else(|| self.implausible(fitted.as_ref(), c.magnitude.as_ref()))
-            .or_else(|| self.unspecific(change, fitted.as_ref(), &outcome).err());
+            .or_else(|| self.unspecific(change, fitted.as_ref(), &outcome).err())
+            .or_else(|| self.uneven(&outcome).err());
         c.significant = refusal.is_none();
         c.explanation = self.explain(&c, refusal);
         c.model = Some(fitted);
@@ -621,11 +622,29 @@ impl Reference<'_> {
             format!(
                 "{} is outside the plausible {}..{} {}: it stands in for something else",
                 m.display(),
-                fit::significant(info.plausible.0),
-                fit::significant(info.plausible.1),
+                crate::params::significant(info.plausible.0),
+                crate::params::significant(info.plausible.1),
                 info.unit
             )
         })
+    }
+
+    /// Whether the record wants the change's effect on the force alike in
+    /// every regime ([`specific::consistent_across_regimes`]).
+    fn uneven(&self, outcome: &FitOutcome) -> std::result::Result<(), String> {
+        let misfit: Vec<f64> = self.outcome.force_residual.iter().map(|r| -r).collect();
+        let change: Vec<f64> = (outcome.prediction.force.iter())
+            .zip(&self.outcome.prediction.force)
+            .map(|(a, b)| a - b)
+            .collect();
+        specific::consistent_across_regimes(
+            &misfit,
+            &change,
+            &|k| self.data.used(k),
+            self.weights.force_sigma,
+            self.outcome.correlation_time,
+            self.families,
+        )
     }
 
     /// Whether a sensor fault shows what only such a fault leaves (Ok for other changes).
@@ -665,11 +684,22 @@ impl Reference<'_> {
                     "N",
                 )?,
                 SensorShape::Offset(Reading::Command) => {
-                    match (&reference.current, &candidate.current) {
+                    // At rest the rig's controller acts on the offset reading
+                    // (a negative one makes it drive a current): the closed
+                    // loop predicts what the sensor reads there, open loop too.
+                    let closed = |m: &dyn ModelUnderTest| -> Option<Vec<f64>> {
+                        let loop_ = m.drives().contains(&Drive::ClosedLoop);
+                        loop_.then(|| m.simulate(self.data, Drive::ClosedLoop).ok()?.current)?
+                    };
+                    let (a, b) = match (&reference.current, &candidate.current) {
+                        (Some(a), Some(b)) => (Some(a.clone()), Some(b.clone())),
+                        _ => (closed(self.model), closed(fitted)),
+                    };
+                    match (a, b) {
                         (Some(a), Some(b)) => specific::offset_at_rest(
                             measured(Reading::Command),
-                            a,
-                            b,
+                            &a,
+                            &b,
                             self.rest,
                             &used,
                             self.weights.current_sigma,
@@ -906,9 +936,9 @@ impl Moved {
         format!(
             "{} {} → {} ± {} {}",
             self.name,
-            fit::significant(self.from),
-            fit::significant(self.to),
-            fit::significant(self.std_error),
+            crate::params::significant(self.from),
+            crate::params::significant(self.to),
+            crate::params::significant(self.std_error),
             self.unit
         )
     }

@@ -14,7 +14,7 @@ use serde::Serialize;
 use super::data::{Apart, Measurement, unit_factor, units_of};
 use super::error::{MeasurementError, Result};
 use super::fit::Weights;
-use super::model::{Channels, Drive, ModelUnderTest, Quantity};
+use super::model::{Channels, Drive, Event, ModelUnderTest, Quantity};
 use super::noise::{self, Clipping, NoiseEstimate};
 use super::regimes::local_slope;
 use super::warnings::{Warning, WarningKind};
@@ -41,6 +41,8 @@ pub struct Screening {
     pub excitation: Excitation,
     /// Shifted time, notes.
     pub notes: Vec<Warning>,
+    /// Open loop: what the measured command's noise costs in force, N RMS.
+    pub replay_cost: Option<f64>,
 }
 
 /// One spike: when, and how far it stands out, in the channel's unit.
@@ -64,6 +66,8 @@ pub struct EventSummary {
     pub kind: &'static str,
     pub count: usize,
     pub samples: usize,
+    /// Only the command's samples were set apart.
+    pub command_only: bool,
 }
 
 /// Whether the motion can show what the model says.
@@ -75,14 +79,6 @@ pub struct Excitation {
     /// The least spread a record of this rig shows to tell anything, SI.
     pub least: f64,
     pub message: String,
-}
-
-/// An event of the rig: samples `from..to` are within its timing uncertainty.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub struct Event {
-    pub kind: &'static str,
-    pub from: usize,
-    pub to: usize,
 }
 
 impl Screening {
@@ -118,18 +114,33 @@ impl Screening {
                 "clipping: {} readings of {} stuck at {} from t = {:.3} s, set apart",
                 c.count,
                 c.channel,
-                super::fit::significant(c.level),
+                crate::params::significant(c.level),
                 c.first
             ));
         }
         for e in &self.events {
+            let which = if e.command_only {
+                "of the command "
+            } else {
+                ""
+            };
             out.push(format!(
-                "event timing: {} {}s, {} sample(s) set apart within their timing uncertainty",
+                "event timing: {} × {}, {} sample(s) {which}set apart within their timing uncertainty",
                 e.count, e.kind, e.samples
             ));
         }
         out
     }
+}
+
+/// What the user says of the controller's timing; what is not said is
+/// estimated from the record.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct Timing {
+    /// Where its updates fall on the record's clock, s past each period.
+    pub control_phase: Option<f64>,
+    /// Whether it read the current the record logged.
+    pub feedback_from_record: Option<bool>,
 }
 
 /// A record made ready for a model: what screening found, the noise that
@@ -151,19 +162,59 @@ pub fn prepare(
     data: &mut Measurement,
     drive: Drive,
     time_unit: Option<&str>,
-    control_phase: Option<f64>,
+    given: Timing,
 ) -> Result<Prepared> {
     let mut notes = time_base(data, model, time_unit)?;
     let mut screening = screen(data, model);
     // The residuals are weighted by the noise the screening measured, once.
-    let weights = Weights::estimate(data, model);
-    notes.extend(timing(model, data, drive, &weights, control_phase)?);
+    let mut weights = Weights::estimate(data, model);
+    notes.extend(timing(model, data, drive, &weights, given)?);
+    if drive == Drive::OpenLoop && excitation(data, model).excited {
+        weights.force_replay = replay_cost(model, data, weights.current_sigma)?;
+        notes.push(Warning::new(
+            WarningKind::TimeBase,
+            format!(
+                "open-loop replay: the measured command's noise ({}) costs {:.3} N RMS of force, the least change a fit can claim",
+                crate::params::significant(weights.current_sigma),
+                weights.force_replay
+            ),
+        ));
+        screening.replay_cost = Some(weights.force_replay);
+    }
     screening.notes = notes.clone();
     Ok(Prepared {
         screening,
         weights,
         notes,
     })
+}
+
+/// What the measured command's noise costs an open-loop replay: the RMS
+/// force change when the command gets another draw of noise of its level
+/// (the replay denoises both alike), N.
+fn replay_cost(model: &dyn ModelUnderTest, data: &Measurement, sigma: f64) -> Result<f64> {
+    use rand_chacha::ChaCha8Rng;
+    use rand_chacha::rand_core::SeedableRng;
+    use rand_distr::{Distribution, StandardNormal};
+    let command = model.channels().command;
+    let Some(u) = data.channel(command) else {
+        return Ok(0.0);
+    };
+    let mut rng = ChaCha8Rng::seed_from_u64(19);
+    let mut other = data.clone();
+    let noisier: Vec<f64> = (u.iter())
+        .map(|v| {
+            let z: f64 = StandardNormal.sample(&mut rng);
+            v + sigma * z
+        })
+        .collect();
+    other.channels.insert(command.to_string(), noisier);
+    let (a, b) = (
+        model.simulate(data, Drive::OpenLoop)?,
+        model.simulate(&other, Drive::OpenLoop)?,
+    );
+    let diffs: Vec<f64> = a.force.iter().zip(&b.force).map(|(x, y)| x - y).collect();
+    Ok(super::regimes::ErrorStats::of_used(&diffs, data).rmse)
 }
 
 /// The record's time axis made usable: a start away from 0 (an epoch
@@ -189,7 +240,7 @@ pub fn time_base(
                     WarningKind::TimeBase,
                     format!(
                         "time starts at {} s (an epoch or a running clock): the record is read from 0 on; the control updates' phase is estimated from it",
-                        super::fit::significant(t0)
+                        crate::params::significant(t0)
                     ),
                 )
                 .column("time")
@@ -252,7 +303,7 @@ fn check_speed(data: &Measurement, model: &dyn ModelUnderTest, given: Option<&st
     let hint = match fix {
         Some((u, s)) => format!(
             "; if the time column is in {u}, pass --unit time={u} (the fastest motion would then be {} m/s)",
-            super::fit::significant(s)
+            crate::params::significant(s)
         ),
         None => "; check the time column and its unit (--unit time=UNIT)".to_string(),
     };
@@ -261,11 +312,11 @@ fn check_speed(data: &Measurement, model: &dyn ModelUnderTest, given: Option<&st
         format!(
             "the {} would move at most {} m/s, {} than any record of the {} rig ({}–{} m/s){hint}",
             channels.displacement,
-            super::fit::significant(speed),
+            crate::params::significant(speed),
             if speed < least { "slower" } else { "faster" },
             model.rig(),
-            super::fit::significant(least),
-            super::fit::significant(most)
+            crate::params::significant(least),
+            crate::params::significant(most)
         ),
     ))
 }
@@ -309,9 +360,12 @@ pub fn screen(data: &mut Measurement, model: &dyn ModelUnderTest) -> Screening {
     } else {
         Vec::new()
     };
+    data.command_apart = vec![false; data.len()];
     for e in &events {
         for k in e.from..e.to.min(data.len()) {
-            if data.apart[k] == Apart::Used {
+            if e.command_only {
+                data.command_apart[k] = true;
+            } else if data.apart[k] == Apart::Used {
                 data.apart[k] = Apart::Event;
             }
         }
@@ -360,6 +414,7 @@ fn summarise(events: &[Event]) -> Vec<EventSummary> {
                 kind: e.kind,
                 count: 1,
                 samples,
+                command_only: e.command_only,
             }),
         }
     }
@@ -378,8 +433,8 @@ pub fn excitation(data: &Measurement, model: &dyn ModelUnderTest) -> Excitation 
         format!(
             "the record does not excite the model: the {} spans {} mm, less than the {} mm a {} record needs to show its physics; nothing can be learned from it",
             channels.displacement,
-            super::fit::significant(1e3 * span),
-            super::fit::significant(1e3 * least),
+            crate::params::significant(1e3 * span),
+            crate::params::significant(1e3 * least),
             model.rig()
         )
     };
@@ -399,8 +454,9 @@ fn timing(
     data: &Measurement,
     drive: Drive,
     weights: &Weights,
-    given: Option<f64>,
+    given_timing: Timing,
 ) -> Result<Option<Warning>> {
+    let given = given_timing.control_phase;
     let Some(period) = model.control_period() else {
         return match given {
             Some(_) => Err(MeasurementError::option(
@@ -429,14 +485,15 @@ fn timing(
         model.set_control_phase(found.phase);
         notes.push(format!(
             "the controller's updates fall {} ms past each {} ms of the record's clock (estimated from the record: {:.1} % less cost than on the grid at 0; --control-phase {} sets it)",
-            super::fit::significant(1e3 * found.phase),
-            super::fit::significant(1e3 * found.period),
+            crate::params::significant(1e3 * found.phase),
+            crate::params::significant(1e3 * found.period),
             100.0 * (1.0 - found.cost / found.cost_at_zero.max(1e-300)),
-            super::fit::significant(found.phase)
+            crate::params::significant(found.phase)
         ));
     }
-    if let Some(note) = feedback_from_record(model, data, weights)? {
-        notes.push(note);
+    match given_timing.feedback_from_record {
+        Some(on) => model.set_feedback_from_record(on),
+        None => notes.extend(feedback_from_record(model, data, weights)?),
     }
     Ok((!notes.is_empty()).then(|| {
         Warning::new(WarningKind::TimeBase, notes.join("; "))
@@ -446,9 +503,15 @@ fn timing(
 }
 
 /// Where the controller's updates fall on the record's clock, when the
-/// record does not start on its grid: the phase (in `[0, period)`, s) that
-/// fits the record best, scanned over the period and refined, kept if it
-/// beats the grid at 0 by a χ² of 10.8 (p = 0.001 for one number).
+/// record does not start on its grid. First without any model: the
+/// measured command kinks where the controller changes the duty, so its
+/// second differences, folded over the period, peak at the updates' sample
+/// (a kink on one sample: the updates fall on it; shared by two: between
+/// them). Then the model places it within that sample: the phase that fits
+/// best (scanned, refined, a grid through the samples preferred within 0.1 %),
+/// kept if it beats the grid at 0 by a χ² of 10.8 (p = 0.001 for one number).
+/// A model that is still wrong (a coil lag off by 20 %) moves a phase found
+/// by fit alone; the kinks do not move.
 #[derive(Clone, Copy, Debug, Serialize)]
 pub struct ControlPhase {
     pub phase: f64,
@@ -456,6 +519,48 @@ pub struct ControlPhase {
     /// Weighted cost at phase 0 and at the phase found.
     pub cost_at_zero: f64,
     pub cost: f64,
+}
+
+/// Where the measured command kinks within the controller's period, s past
+/// the record's start, and the neighbouring sample's time when the kinks are
+/// shared with it (the updates fall between the two); `None` when the
+/// record's sampling does not divide the period or no phase stands out.
+fn command_kinks(data: &Measurement, command: &[f64], period: f64) -> Option<(f64, Option<f64>)> {
+    let n = command.len();
+    let step = data.duration() / (n.max(2) - 1) as f64;
+    let per = period / step;
+    let m = per.round() as usize;
+    if n < 10 * m.max(1) || m < 2 || (per - m as f64).abs() > 0.01 {
+        return None;
+    }
+    // Kinks beyond what the noise makes (3·√6 σ for a second difference), counted per phase.
+    let sigma = super::noise::white(command, &|k| data.used(k)).sigma;
+    let threshold = 3.0 * 6f64.sqrt() * sigma;
+    let mut count = vec![0usize; m];
+    for k in 1..n - 1 {
+        let kink = (command[k + 1] - 2.0 * command[k] + command[k - 1]).abs();
+        if kink > threshold && (k - 1..=k + 1).all(|j| data.used(j)) {
+            count[((data.time[k] / step).round() as usize) % m] += 1;
+        }
+    }
+    let best = (0..m).max_by_key(|&b| count[b])?;
+    // The typical phase: the median of the others.
+    let mut others: Vec<usize> = (0..m).filter(|&b| b != best).map(|b| count[b]).collect();
+    others.sort_unstable();
+    let typical = others[others.len() / 2];
+    if count[best] < 5 || count[best] < 3 * (typical + 1) {
+        return None;
+    }
+    // Shared with a neighbour (half as many kinks or more): between the two.
+    let (after, before) = (count[(best + 1) % m], count[(best + m - 1) % m]);
+    let side = if after >= before { 1.0 } else { -1.0 };
+    let shared = 2 * after.max(before) >= count[best];
+    let at = best as f64 * step;
+    Some(if shared {
+        (at, Some(at + side * step))
+    } else {
+        (at, None)
+    })
 }
 
 /// Estimates the control phase of `model` on `data` (closed loop only).
@@ -469,11 +574,45 @@ pub fn control_phase(
     };
     let cost = |phase: f64| -> Result<f64> {
         let mut m = model.clone_box();
-        m.set_control_phase(phase);
+        m.set_control_phase(phase.rem_euclid(period));
         let p = m.simulate(data, Drive::ClosedLoop)?;
         let r = super::fit::weighted_residual(data, &p, 0.0, weights, &model.channels());
         Ok(super::fit::weighted_cost(&r))
     };
+    let step = data.duration() / (data.len().max(2) - 1) as f64;
+    let kinks = data
+        .channel(model.channels().command)
+        .and_then(|u| command_kinks(data, u, period));
+    let at_zero = cost(0.0)?;
+    let (phase, found) = match kinks {
+        // On a sample: the updates fall there.
+        Some((at, None)) => (at, if at == 0.0 { at_zero } else { cost(at)? }),
+        // Between two samples: the model places it there; no kinks to go by:
+        // anywhere in the period.
+        Some((at, Some(other))) => refine(&cost, at.min(other), at.max(other), step)?,
+        None => scan(&cost, period, step)?,
+    };
+    if phase.rem_euclid(period) < 1e-9 * period || found >= at_zero {
+        return Ok(None);
+    }
+    // χ² of the gain, the residual's correlation time taken into account.
+    let mut m = model.clone_box();
+    m.set_control_phase(phase.rem_euclid(period));
+    let p = m.simulate(data, Drive::ClosedLoop)?;
+    let r = super::fit::weighted_residual(data, &p, 0.0, weights, &model.channels());
+    let s2 = (2.0 * found / data.used_count().max(1) as f64).max(1e-300);
+    let tau = super::fit::correlation_time(&r[..data.len().min(r.len())]);
+    let better = 2.0 * (at_zero - found) / (s2 * tau) > 10.83;
+    Ok(better.then_some(ControlPhase {
+        phase: phase.rem_euclid(period),
+        period,
+        cost_at_zero: at_zero,
+        cost: found,
+    }))
+}
+
+/// The whole period scanned (20 points), then refined around the best.
+fn scan(cost: &(dyn Fn(f64) -> Result<f64> + Sync), period: f64, step: f64) -> Result<(f64, f64)> {
     const STEPS: usize = 20;
     let grid: Vec<f64> = (0..STEPS)
         .map(|j| j as f64 * period / STEPS as f64)
@@ -484,9 +623,23 @@ pub fn control_phase(
     let best = (0..STEPS)
         .min_by(|&a, &b| costs[a].total_cmp(&costs[b]))
         .unwrap_or(0);
-    // Golden section inside the two neighbouring grid cells.
     let h = period / STEPS as f64;
-    let (mut a, mut b) = (grid[best] - h, grid[best] + h);
+    let refined = refine(cost, grid[best] - h, grid[best] + h, step)?;
+    Ok(if refined.1 < costs[best] {
+        refined
+    } else {
+        (grid[best], costs[best])
+    })
+}
+
+/// Golden section on [a, b]; a grid through the samples is taken when it
+/// fits within 0.1 % as well.
+fn refine(
+    cost: &dyn Fn(f64) -> Result<f64>,
+    mut a: f64,
+    mut b: f64,
+    step: f64,
+) -> Result<(f64, f64)> {
     let g = 0.5 * (5f64.sqrt() - 1.0);
     let (mut c, mut d) = (b - g * (b - a), a + g * (b - a));
     let (mut fc, mut fd) = (cost(c)?, cost(d)?);
@@ -501,63 +654,82 @@ pub fn control_phase(
             fd = cost(d)?;
         }
     }
-    let (mut phase, mut found) = [(c, fc), (d, fd), (grid[best], costs[best])]
-        .into_iter()
-        .min_by(|x, y| x.1.total_cmp(&y.1))
-        .unwrap_or((0.0, costs[0]));
-    // A grid through the samples (a logger clocked by the controller) is
-    // taken when it fits within 0.1 % as well.
-    let step = data.duration() / (data.len().max(2) - 1) as f64;
+    let (phase, found) = if fc < fd { (c, fc) } else { (d, fd) };
     let aligned = (phase / step).round() * step;
-    if aligned != phase {
-        let at = cost(aligned)?;
-        if at <= found * 1.001 {
-            (phase, found) = (aligned, at.min(found));
-        }
-    }
-    // χ² of the gain, the residual's correlation time taken into account.
-    let mut m = model.clone_box();
-    m.set_control_phase(phase);
-    let p = m.simulate(data, Drive::ClosedLoop)?;
-    let r = super::fit::weighted_residual(data, &p, 0.0, weights, &model.channels());
-    let s2 = (2.0 * found / data.used_count().max(1) as f64).max(1e-300);
-    let tau = super::fit::correlation_time(&r[..data.len().min(r.len())]);
-    let better = 2.0 * (costs[0] - found) / (s2 * tau) > 10.83;
-    Ok(better.then_some(ControlPhase {
-        phase: phase.rem_euclid(period),
-        period,
-        cost_at_zero: costs[0],
-        cost: found,
-    }))
+    let at = cost(aligned)?;
+    Ok(if at <= found * 1.001 {
+        (aligned, at.min(found))
+    } else {
+        (phase, found)
+    })
 }
 
-/// Whether the record logged the sensor the rig's controller read: the
-/// model's controller reading the record's current at its updates fits it
-/// better than reading its own, by the same χ² as a phase. Set on the
-/// model when it does; the note says so.
+/// Whether the record logged the sensors the rig's controller read. The
+/// model's controller reads the record's current (and force, in a mode that
+/// reads it) twice: as logged, and with their noise flattened; the two currents it then makes differ by what a
+/// controller makes of that noise alone. If the rig's controller read the
+/// same sensor, the measured current shows the same response: its departure
+/// from the flattened run is regressed on that difference, and a slope near 1
+/// (above ½, three standard errors clear) says it did. Errors of the model
+/// (an effect still missing) are alike in both runs and do not correlate
+/// with one draw of noise, so the answer does not depend on the model being
+/// right. Set on the model when it did; the note says so.
 pub fn feedback_from_record(
     model: &mut dyn ModelUnderTest,
     data: &Measurement,
-    weights: &Weights,
+    _weights: &Weights,
 ) -> Result<Option<String>> {
-    let cost_of = |m: &dyn ModelUnderTest| -> Result<(f64, f64)> {
-        let p = m.simulate(data, Drive::ClosedLoop)?;
-        let r = super::fit::weighted_residual(data, &p, 0.0, weights, &m.channels());
-        let tau = super::fit::correlation_time(&r[..data.len().min(r.len())]);
-        Ok((super::fit::weighted_cost(&r), tau))
+    let command = model.channels().command;
+    let Some(measured) = data.channel(command) else {
+        return Ok(None);
     };
     let mut replayed = model.clone_box();
     replayed.set_feedback_from_record(true);
-    let (own, _) = cost_of(model)?;
-    let (with, tau) = cost_of(replayed.as_ref())?;
-    let s2 = (2.0 * with / data.used_count().max(1) as f64).max(1e-300);
-    let chi2 = 2.0 * (own - with) / (s2 * tau);
-    if chi2.is_nan() || chi2 <= 10.83 {
+    let mut quiet = data.clone();
+    let step = data.duration() / (data.len().max(2) - 1) as f64;
+    let sigma = super::noise::white(measured, &|k| data.used(k)).sigma;
+    let over = model.control_period().unwrap_or(20.0 * step);
+    quiet.channels.insert(
+        command.to_string(),
+        super::noise::flattened(measured, step, sigma, over),
+    );
+    // A controller that reads the force sensor read its noise too.
+    let force = model.channels().force;
+    if let Some(f) = data.channel(force) {
+        let sigma = super::noise::white(f, &|k| data.used(k)).sigma;
+        quiet.channels.insert(
+            force.to_string(),
+            super::noise::flattened(f, step, sigma, over),
+        );
+    }
+    let (own, with) = (
+        replayed.simulate(&quiet, Drive::ClosedLoop)?.current,
+        replayed.simulate(data, Drive::ClosedLoop)?.current,
+    );
+    let (Some(own), Some(with)) = (own, with) else {
+        return Ok(None);
+    };
+    let used = |k: usize| data.used(k);
+    let pairs: Vec<(f64, f64)> = (0..own.len())
+        .filter(|&k| used(k))
+        .map(|k| (measured[k] - own[k], with[k] - own[k]))
+        .collect();
+    let den: f64 = pairs.iter().map(|(_, r)| r * r).sum();
+    if den.is_nan() || den <= 0.0 {
+        return Ok(None);
+    }
+    let slope = pairs.iter().map(|(d, r)| d * r).sum::<f64>() / den;
+    // The standard error of the slope, from what is left about it (correlated).
+    let rest: Vec<f64> = pairs.iter().map(|(d, r)| d - slope * r).collect();
+    let spread = (rest.iter().map(|d| d * d).sum::<f64>() / rest.len().max(1) as f64).sqrt();
+    let tau = super::fit::correlation_time(&rest);
+    let se = spread * tau.sqrt() / den.sqrt();
+    if slope.is_nan() || slope <= 0.5 || slope <= 3.0 * se {
         return Ok(None);
     }
     model.set_feedback_from_record(true);
     Ok(Some(format!(
-        "the rig's controller read the current the record logged: the model's controller reads it too at its updates ({:.1} % less cost), so what that sensor's noise did through the loop is replayed",
-        100.0 * (1.0 - with / own.max(1e-300))
+        "the rig's controller read the current the record logged: the measured current responds to that sensor's noise as the controller would ({:.2} ± {:.2} of the response), so the model's controller reads it too at its updates",
+        slope, se
     )))
 }

@@ -43,13 +43,19 @@ pub fn chi2_threshold(q: usize) -> f64 {
 pub struct Floor {
     pub sigma: f64,
     pub std_error: f64,
+    /// What the drive's own inputs leave uncertain in the prediction (a
+    /// replayed measured current's noise), RMS.
+    pub replay: f64,
 }
 
 impl Floor {
-    /// The least RMS change of a prediction the floor can tell, `√(4·σ·se)`:
-    /// the MSE it adds is twice the uncertainty of σ² (2·σ·se).
+    /// The least RMS change of a prediction the floor can tell: `√(4·σ·se)`,
+    /// whose MSE is twice the uncertainty of σ² (2·σ·se), and no less than
+    /// what the drive's inputs leave uncertain.
     pub fn least_change(&self) -> f64 {
-        (4.0 * self.sigma * self.std_error.min(self.sigma)).sqrt()
+        (4.0 * self.sigma * self.std_error.min(self.sigma))
+            .sqrt()
+            .max(self.replay)
     }
 }
 
@@ -202,6 +208,7 @@ mod tests {
             force: Floor {
                 sigma: 1.0,
                 std_error: 0.01,
+                replay: 0.0,
             },
             current: Floor::default(),
         }

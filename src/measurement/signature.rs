@@ -19,6 +19,7 @@ use super::data::{Apart, Measurement};
 use super::error::Result;
 use super::model::{Drive, ModelUnderTest, Prediction};
 use super::parallel;
+use super::select::{Floor, chi2_threshold};
 
 /// A signature is named when it removes at least this share of the force
 /// misfit beyond the noise.
@@ -31,12 +32,27 @@ pub struct Signature {
     pub name: &'static str,
     /// Share of the force misfit beyond the noise (MSE − σ²) it removes.
     pub explained: f64,
+    /// The force MSE it removes, N², and that as a χ² with one degree of
+    /// freedom (the residual's correlation time counted).
+    pub removed: f64,
+    pub chi2: f64,
+    /// Whether the record tells it: named by its share, significant at
+    /// p = 0.001 and an RMS change the noise floor resolves (the selection
+    /// rule's effect size, [`Floor::least_change`]).
+    pub told: bool,
     /// Its one number and standard error, in `unit`.
     pub value: f64,
     pub std_error: f64,
     pub unit: &'static str,
     /// "a delay of the force sensor of 8 ± 1 ms".
     pub description: String,
+}
+
+impl Signature {
+    /// Readings the screening set apart (outliers, clipping), not a shape fitted to the residual.
+    pub fn is_set_apart(&self) -> bool {
+        matches!(self.name, "outliers" | "clipping")
+    }
 }
 
 /// The signatures of a residual and the one it is named by, if any.
@@ -70,15 +86,17 @@ impl Target<'_> {
     }
 }
 
-/// The signatures of `prediction`'s force residual on `data`.
+/// The signatures of `prediction`'s force residual on `data`, against the
+/// force's noise `floor`.
 pub fn examine(
     model: &dyn ModelUnderTest,
     data: &Measurement,
     drive: Drive,
     prediction: &Prediction,
-    sigma: f64,
+    floor: &Floor,
     correlation_time: f64,
 ) -> Result<Signatures> {
+    let sigma = floor.sigma;
     let channels = model.channels();
     let Some(measured) = data.channel(channels.force) else {
         return Ok(Signatures::default());
@@ -90,8 +108,15 @@ pub fn examine(
         sigma,
     };
     let base = target.mse(&prediction.force);
-    let excess = (base - sigma * sigma).max(1e-12 * base.max(1e-300));
-    let share = |mse: f64| ((base - mse) / excess).max(0.0);
+    // Within the noise there is nothing beyond it to explain.
+    let excess = base - sigma * sigma;
+    let share = |mse: f64| {
+        if excess > 0.0 {
+            ((base - mse) / excess).clamp(0.0, 1.0)
+        } else {
+            0.0
+        }
+    };
     let tau = correlation_time.max(1.0);
     let mut all = vec![
         delay(&target, &prediction.force, tau, &share),
@@ -99,6 +124,14 @@ pub fn examine(
         drift(&target, &prediction.force, &share),
         play(model, data, drive, &target, &share)?,
     ];
+    let scored = target.scored() as f64;
+    for s in &mut all {
+        s.removed = s.explained * excess.max(0.0);
+        s.chi2 = s.removed * scored / (sigma * sigma * tau);
+        s.told = s.explained >= NAMED_SHARE
+            && s.chi2 > chi2_threshold(1)
+            && s.removed.sqrt() >= floor.least_change();
+    }
     all.extend(set_apart(data));
     all.sort_by(|a, b| b.explained.total_cmp(&a.explained));
     let named = all
@@ -184,6 +217,9 @@ fn delay(target: &Target, model: &[f64], tau: f64, share: &dyn Fn(f64) -> f64) -
     Signature {
         name: "delay",
         explained: share(mse),
+        removed: 0.0,
+        chi2: 0.0,
+        told: false,
         value: 1e3 * d,
         std_error: 1e3 * se.max(0.1 * dt),
         unit: "ms",
@@ -227,6 +263,9 @@ fn low_pass(target: &Target, model: &[f64], share: &dyn Fn(f64) -> f64) -> Signa
     Signature {
         name: "low-pass",
         explained: share(mse),
+        removed: 0.0,
+        chi2: 0.0,
+        told: false,
         value: fc,
         std_error: f64::NAN,
         unit: "Hz",
@@ -275,6 +314,9 @@ fn drift(target: &Target, model: &[f64], share: &dyn Fn(f64) -> f64) -> Signatur
         // A constant is an offset, in the catalogue: a trend counts as a drift
         // when its slope does a fifth of what it removes (a ramp from 0 does a quarter).
         explained: if own >= 0.2 { share(with_trend) } else { 0.0 },
+        removed: 0.0,
+        chi2: 0.0,
+        told: false,
         value: span,
         std_error: f64::NAN,
         unit: "N",
@@ -328,6 +370,9 @@ fn play(
     Ok(Signature {
         name: "play",
         explained: share(values[k]),
+        removed: 0.0,
+        chi2: 0.0,
+        told: false,
         value: 1e3 * width,
         std_error: f64::NAN,
         unit: "mm",
@@ -342,6 +387,9 @@ fn none(name: &'static str) -> Signature {
     Signature {
         name,
         explained: 0.0,
+        removed: 0.0,
+        chi2: 0.0,
+        told: false,
         value: f64::NAN,
         std_error: f64::NAN,
         unit: "",
@@ -370,6 +418,9 @@ fn set_apart(data: &Measurement) -> Vec<Signature> {
             out.push(Signature {
                 name,
                 explained: 0.0,
+                removed: 0.0,
+                chi2: 0.0,
+                told: false,
                 value: n as f64,
                 std_error: 0.0,
                 unit: "samples",

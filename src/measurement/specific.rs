@@ -61,7 +61,7 @@ pub fn offset_at_rest(
     };
     let se = sigma / (count as f64).sqrt();
     let (without, with) = (pooled(reference), pooled(candidate));
-    let shown = super::fit::significant;
+    let shown = crate::params::significant;
     if without.abs() <= 3.0 * se {
         return Err(format!(
             "at rest, where the true value is known, the reading agrees with the model without it ({} ± {} {unit}): no offset shows there",
@@ -114,7 +114,7 @@ pub fn input_offset_at_rest(
         .map(|&(a, b)| measured[a..b].iter().sum::<f64>())
         .sum::<f64>()
         / count as f64;
-    let shown = super::fit::significant;
+    let shown = crate::params::significant;
     let tolerance = resolution + 0.2 * level.abs();
     if level.abs() <= resolution {
         return Err(format!(
@@ -204,6 +204,59 @@ pub fn gain_across_levels(
     ))
 }
 
+/// Whether a change explains the residual alike in every regime: within each
+/// regime of `families` where it changes the prediction noticeably (a tenth
+/// of its effect, 50 samples), the residual must want about that change —
+/// the regression of the misfit on the change, β = Σ(y − p₀)·Δ / ΣΔ², within
+/// half of 1 and three standard errors. A Coulomb friction refitted to a
+/// friction that weakens with speed fits at low speed and not at high.
+pub fn consistent_across_regimes(
+    misfit: &[f64],
+    change: &[f64],
+    used: &dyn Fn(usize) -> bool,
+    sigma: f64,
+    correlation_time: f64,
+    families: &[RegimeFamily],
+) -> Result<(), String> {
+    let total: f64 = (0..change.len())
+        .filter(|&k| used(k))
+        .map(|k| change[k].powi(2))
+        .sum();
+    if total.is_nan() || total <= 0.0 {
+        return Ok(());
+    }
+    let mut off = Vec::new();
+    for f in families {
+        for (j, label) in f.labels.iter().enumerate() {
+            let (mut num, mut den, mut n) = (0.0, 0.0, 0usize);
+            for k in
+                (0..change.len()).filter(|&k| used(k) && f.index.get(k) == Some(&Some(j as u8)))
+            {
+                num += misfit[k] * change[k];
+                den += change[k] * change[k];
+                n += 1;
+            }
+            if n < 50 || den < 0.1 * total {
+                continue;
+            }
+            let (beta, se) = (
+                num / den,
+                sigma * correlation_time.max(1.0).sqrt() / den.sqrt(),
+            );
+            if (beta - 1.0).abs() > 0.5 + 3.0 * se {
+                off.push(format!("{:.0} % of it at {}={label}", 100.0 * beta, f.name));
+            }
+        }
+    }
+    if off.is_empty() {
+        return Ok(());
+    }
+    Err(format!(
+        "the record does not want this change alike in every regime: it asks for {}",
+        off.join(", ")
+    ))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -223,6 +276,30 @@ mod tests {
         assert!(e.contains("drifts"), "{e}");
         let none = vec![false; n];
         assert!(offset_at_rest(&offset, &model, &with, &none, &|_| true, 0.1, "N").is_err());
+    }
+
+    #[test]
+    fn a_change_the_record_wants_only_at_low_speed_is_no_explanation() {
+        let speed = crate::measurement::regimes::classify(
+            "velocity",
+            &["low", "high"],
+            (0..1000).map(|k| Some(u8::from(k >= 500))),
+        );
+        let change = vec![1.0; 1000];
+        let uniform = vec![1.0; 1000];
+        let ok = consistent_across_regimes(
+            &uniform,
+            &change,
+            &|_| true,
+            0.1,
+            1.0,
+            std::slice::from_ref(&speed),
+        );
+        assert!(ok.is_ok());
+        let stribeck: Vec<f64> = (0..1000).map(|k| if k < 500 { 2.0 } else { 0.0 }).collect();
+        let e = consistent_across_regimes(&stribeck, &change, &|_| true, 0.1, 1.0, &[speed])
+            .unwrap_err();
+        assert!(e.contains("velocity=high"), "{e}");
     }
 
     #[test]

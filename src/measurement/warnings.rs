@@ -95,7 +95,7 @@ impl std::fmt::Display for Warning {
 
 /// `value unit`, four significant digits.
 fn shown(value: f64, unit: &str) -> String {
-    let v = super::fit::significant(value);
+    let v = crate::params::significant(value);
     if unit.is_empty() || unit == "1" {
         v
     } else {
@@ -148,7 +148,7 @@ pub fn of_fitted(p: &ParamInfo, value: f64) -> Vec<Warning> {
                     "{} = {} is outside the plausible {}..{}: check it, or what else it may stand in for",
                     p.name,
                     shown(value, p.unit),
-                    super::fit::significant(p.plausible.0),
+                    crate::params::significant(p.plausible.0),
                     shown(p.plausible.1, p.unit)
                 ),
             )

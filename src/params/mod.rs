@@ -413,6 +413,20 @@ pub struct ParamError {
 
 /// A number as a person reads it: plain in the usual range, else in
 /// exponent form (5e-324 would otherwise print as 330 characters).
+/// Four significant digits: plain notation from 0.01 to 1e6, scientific outside.
+pub fn significant(x: f64) -> String {
+    let a = x.abs();
+    if a == 0.0 || !a.is_finite() {
+        format!("{x}")
+    } else if (0.01..1e6).contains(&a) {
+        let decimals = (3 - a.log10().floor() as i32).max(0) as usize;
+        format!("{x:.decimals$}")
+    } else {
+        format!("{x:.3e}")
+    }
+}
+
+/// Every digit, for a message about a value that was refused.
 pub fn shown(x: f64) -> String {
     if x == 0.0 || !x.is_finite() || (1e-4..1e15).contains(&x.abs()) {
         format!("{x}")

@@ -1,6 +1,8 @@
 """A parameter file calibrated by `mrpedal fit` and loaded into the FMU
 (through its `parameter_file` variable) reproduces the CLI's force error on
-the same record."""
+the same record: on the samples the CLI scores (its JSON lists those it sets
+apart, such as release onsets), with the model's controller reading its own
+current as the FMU's does (`--feedback own`)."""
 
 import json
 import os
@@ -27,7 +29,8 @@ def test_calibrated_file_in_the_fmu_reproduces_the_cli_error(model, unzipped, tm
                     '--effect-param', 'friction.force=20', '--out', str(data)], check=True)
     out = subprocess.run([MRPEDAL, 'fit', str(data), '--effects',
                           'spring,viscous,coil_lag,hysteresis,inertia', '--add', 'friction',
-                          '--out', str(params), '--json'], check=True, capture_output=True)
+                          '--feedback', 'own', '--out', str(params), '--json'],
+                         check=True, capture_output=True)
     cli = json.loads(out.stdout)
     rec = read_record(data)
     t, s, f = rec['time'], rec['pedal_displacement'], rec['pedal_force']
@@ -39,6 +42,11 @@ def test_calibrated_file_in_the_fmu_reproduces_the_cli_error(model, unzipped, tm
         if k + 1 < len(t):
             pedal.step(t[k + 1] - t[k])
     pedal.free()
-    mae = float(np.mean(np.abs(force - f)))
+    scored = np.ones(len(t), dtype=bool)
+    for start, end, _ in cli['screening']['set_apart']:
+        scored[start:end] = False
+    assert cli['screening']['control_phase'] == 0.0
+    assert not cli['screening']['feedback_from_record']
+    mae = float(np.mean(np.abs(force - f)[scored]))
     assert abs(mae - cli['after']['mae_force']) < 1e-6, (mae, cli['after']['mae_force'])
     assert mae < 0.5 * cli['before']['mae_force']

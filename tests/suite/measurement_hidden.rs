@@ -11,7 +11,9 @@
 use mrpedal::effects::Effect;
 use mrpedal::measurement::adequacy::Verdict;
 use mrpedal::measurement::calibrate::calibrate;
-use mrpedal::measurement::diagnose::{self, Options};
+use mrpedal::measurement::compare;
+use mrpedal::measurement::diagnose;
+use mrpedal::measurement::fit::Options;
 use mrpedal::measurement::fit::{self, Problem, Weights};
 use mrpedal::measurement::rigs::pedal::PedalModel;
 use mrpedal::measurement::screen;
@@ -41,7 +43,7 @@ fn data(scenario: &str, hidden: &[Effect], truth: &[(&str, f64)], seed: u64) -> 
     let m = synthesize(&spec).unwrap();
     let mut truth_model = PedalModel::new(spec.truth().unwrap());
     truth_model.params.noise = RigNoise::off();
-    let floor = diagnose::compare(&truth_model, &m, Drive::ClosedLoop, 0.0)
+    let floor = compare::compare(&truth_model, &m, Drive::ClosedLoop, 0.0)
         .unwrap()
         .force
         .mae;
@@ -51,7 +53,7 @@ fn data(scenario: &str, hidden: &[Effect], truth: &[(&str, f64)], seed: u64) -> 
 /// The record readied for the model as every command readies it
 /// (`screen::prepare`: samples set apart, the noise, the controller's timing), and the options that gives.
 fn prepared(model: &mut PedalModel, m: &mut Measurement) -> Options {
-    let p = screen::prepare(model, m, Drive::ClosedLoop, None, None).unwrap();
+    let p = screen::prepare(model, m, Drive::ClosedLoop, None, screen::Timing::default()).unwrap();
     Options {
         weights: Some(p.weights),
         ..Options::default()
@@ -91,11 +93,11 @@ fn check_detectable(hidden: Effect, truth: &[(&str, f64)]) {
     );
     let problem = fit_everything(&m, &m2);
     let (fitted, _) = fit::fit(&m2, &problem, None).unwrap();
-    let before = diagnose::compare(&model, &m, Drive::ClosedLoop, 0.0)
+    let before = compare::compare(&model, &m, Drive::ClosedLoop, 0.0)
         .unwrap()
         .force
         .mae;
-    let after = diagnose::compare(fitted.as_ref(), &m, Drive::ClosedLoop, 0.0)
+    let after = compare::compare(fitted.as_ref(), &m, Drive::ClosedLoop, 0.0)
         .unwrap()
         .force
         .mae;

@@ -25,7 +25,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::RigEntry;
+use super::{RigEntry, RigOptions};
 use crate::measurement::data::Measurement;
 use crate::measurement::error::{MeasurementError, Result};
 use crate::measurement::model::{
@@ -33,7 +33,6 @@ use crate::measurement::model::{
     Prediction, Quantity, Reading, RegimeFamily, SensorShape, Transform,
 };
 use crate::measurement::regimes::{classify, local_slope};
-use crate::measurement::workflow::ModelOptions;
 use crate::plant::approach;
 use crate::versioned::{FileFormat, VersionedFile};
 
@@ -45,19 +44,15 @@ pub const RIG: RigEntry = RigEntry {
 };
 
 /// Bingham's model with the command in `--command-unit`, or a saved damper file.
-fn build(options: &ModelOptions, _record: Option<&Measurement>) -> Result<Box<dyn ModelUnderTest>> {
+fn build(options: &RigOptions, _record: Option<&Measurement>) -> Result<Box<dyn ModelUnderTest>> {
     if options.controller.is_some() {
         return Err(MeasurementError::option(
             "--controller",
             "an option of the pedal rig; a test machine imposes motion and command",
         ));
     }
-    let unit = options
-        .command_unit
-        .as_deref()
-        .map(CommandUnit::parse)
-        .transpose()?;
-    let model = match &options.params {
+    let unit = options.command_unit.map(CommandUnit::parse).transpose()?;
+    let model = match options.params {
         Some(path) => {
             let model = DamperRigModel::from_file(VersionedFile::load(path)?);
             if let Some(u) = unit

@@ -4,14 +4,27 @@
 //! A new rig is one file here that defines `pub const RIG: RigEntry` and
 //! implements [`ModelUnderTest`], plus its module name in the list below.
 
+use std::path::Path;
+
 use super::data::Measurement;
 use super::error::{MeasurementError, Result};
 use super::model::ModelUnderTest;
-use super::workflow::ModelOptions;
 
-/// Makes a rig's model from the options (refusing the options of other rigs);
-/// `record`, once read, may complete it from its metadata.
-pub type Build = fn(&ModelOptions, Option<&Measurement>) -> Result<Box<dyn ModelUnderTest>>;
+/// The options a rig's model is built from, as the command line gives them
+/// (each rig refuses the ones of other rigs).
+#[derive(Clone, Copy, Debug, Default)]
+pub struct RigOptions<'a> {
+    /// A parameter file to start from (`--params`).
+    pub params: Option<&'a Path>,
+    /// Pedal: the controller mode the rig ran (`--controller`).
+    pub controller: Option<&'a str>,
+    /// Damper: the command's unit (`--command-unit`).
+    pub command_unit: Option<&'a str>,
+}
+
+/// Makes a rig's model from the options; `record`, once read, may complete
+/// it from its metadata.
+pub type Build = fn(&RigOptions, Option<&Measurement>) -> Result<Box<dyn ModelUnderTest>>;
 
 /// A rig of this build: its name, and how the model options make its model.
 pub struct RigEntry {

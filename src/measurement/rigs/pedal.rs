@@ -4,23 +4,21 @@
 
 use std::sync::LazyLock;
 
-use super::RigEntry;
+use super::{RigEntry, RigOptions};
 use crate::controller::ControllerMode;
 use crate::effects::Effect;
 use crate::measurement::data::Measurement;
 use crate::measurement::error::{MeasurementError, Result};
 use crate::measurement::model::{
-    Channels, ColumnDef, Drive, EffectId, EffectInfo, ModelUnderTest, ParamId, ParamInfo,
+    Channels, ColumnDef, Drive, EffectId, Event, EffectInfo, ModelUnderTest, ParamId, ParamInfo,
     Prediction, Quantity, Reading, RegimeFamily, SensorShape,
 };
 use crate::measurement::regimes::{classify, local_slope};
 use crate::measurement::noise;
-use crate::measurement::screen::Event;
 use crate::measurement::sanity::quantum;
-use crate::measurement::workflow::ModelOptions;
 use crate::params::registry::{self, Fit, Param};
 use crate::params::{PlantParams, RigNoise, SystemParams, load_parameter_file, parameter_file_json};
-use crate::system::{CoilDrive, PedalSystem};
+use crate::system::{CoilDrive, Outputs, PedalSystem};
 
 /// The pedal in the rig list.
 pub const RIG: RigEntry = RigEntry {
@@ -30,20 +28,20 @@ pub const RIG: RigEntry = RigEntry {
 };
 
 /// The model `--params`, `--controller` and the record's `controller` metadata describe.
-fn build(options: &ModelOptions, record: Option<&Measurement>) -> Result<Box<dyn ModelUnderTest>> {
+fn build(options: &RigOptions, record: Option<&Measurement>) -> Result<Box<dyn ModelUnderTest>> {
     if options.command_unit.is_some() {
         return Err(MeasurementError::option(
             "--command-unit",
             "an option of the damper rig; the pedal's command is its coil current",
         ));
     }
-    let mut params = match &options.params {
+    let mut params = match options.params {
         Some(path) => load_parameter_file(path)?,
         None => SystemParams::default(),
     };
     // The controller the rig ran: from the options, else from the record's metadata.
     let (option, mode) = match (&options.controller, record.and_then(|d| d.meta("controller"))) {
-        (Some(name), _) => ("--controller".to_string(), Some(name.as_str())),
+        (Some(name), _) => ("--controller".to_string(), Some(*name)),
         (None, Some(name)) => (format!("{}: `# controller:`", record.map(|d| d.source.as_str()).unwrap_or("")), Some(name)),
         (None, None) => (String::new(), None),
     };
@@ -70,8 +68,9 @@ pub struct PedalModel {
     /// Where the controller's updates fall on the record's clock: at
     /// `control_phase + n·pwm_period` (a logger that did not start on the grid), s.
     pub control_phase: f64,
-    /// Closed loop: the controller reads the record's current at the updates
-    /// that fall on a sample (the record logged the controller's own sensor).
+    /// Closed loop: the controller reads the record's current (and force, in
+    /// a mode that reads the force sensor) at the updates that fall on a
+    /// sample (the record logged the controller's own sensors).
     pub feedback_from_record: bool,
 }
 
@@ -108,10 +107,8 @@ const OPEN_LOOP_FLATTENING: f64 = 0.016;
 /// earlier filter, let it grow 2–9 times).
 fn denoised_current(data: &Measurement, current: &[f64]) -> Vec<f64> {
     let sigma = noise::white(current, &|k| data.used(k)).sigma;
-    let n = data.len().max(2);
-    let step = data.duration() / (n - 1) as f64;
-    let lambda = 2.0 * sigma * (OPEN_LOOP_FLATTENING / step.max(1e-9)).sqrt();
-    noise::total_variation(current, lambda)
+    let step = data.duration() / (data.len().max(2) - 1) as f64;
+    noise::flattened(current, step, sigma, OPEN_LOOP_FLATTENING)
 }
 
 
@@ -157,7 +154,16 @@ fn reconstructed(time: &[f64], raw: &[f64], q: f64) -> Vec<f64> {
     // Knots: each crossing, and between two crossings whose plateau lasts
     // longer than travelling it at the speeds around it, the plateau's ends.
     let speed = |a: (f64, f64), b: (f64, f64)| ((b.1 - a.1) / (b.0 - a.0).max(1e-12)).abs().max(1e-12);
-    let mut knots = vec![(time[0], raw[0])];
+    // The record's first and last plateaus too: a rest before the first
+    // press stays a rest until the motion that leaves it.
+    let (first, last) = (crossings[0], crossings[crossings.len() - 1]);
+    let (start, end) = ((time[0], raw[0]), (time[time.len() - 1], raw[raw.len() - 1]));
+    let leave = first.0 - (first.1 - start.1).abs() / speed(first, crossings[1]);
+    let reach = last.0 + (end.1 - last.1).abs() / speed(crossings[crossings.len() - 2], last);
+    let mut knots = vec![start];
+    if leave > start.0 {
+        knots.push((leave, start.1));
+    }
     for w in 0..crossings.len() {
         let here = crossings[w];
         knots.push(here);
@@ -171,7 +177,10 @@ fn reconstructed(time: &[f64], raw: &[f64], q: f64) -> Vec<f64> {
             knots.push((depart, level));
         }
     }
-    knots.push((time[time.len() - 1], raw[raw.len() - 1]));
+    if reach < end.0 {
+        knots.push((reach, end.1));
+    }
+    knots.push(end);
     interpolate(&knots, time)
 }
 
@@ -397,6 +406,64 @@ impl PedalModel {
         Ok(())
     }
 
+    /// How far the system's clock runs ahead of the record's: its updates
+    /// fall on n·T of its own clock, the record's at the control phase.
+    fn clock_shift(&self) -> f64 {
+        let period = self.params.controller.pwm_period;
+        (period - self.control_phase.rem_euclid(period)).rem_euclid(period)
+    }
+
+    /// Simulates the record, letting `watch` see every sample's outputs.
+    fn run(&self, data: &Measurement, drive: Drive, mut watch: impl FnMut(&Outputs)) -> Result<Prediction> {
+        let params = self.effective();
+        let (s, measured_current) = drive_inputs(data, drive, &params)?;
+        // The system's updates fall on n·T of its own clock: start it where
+        // the record's first sample lies against the controller's grid.
+        let period = params.controller.pwm_period;
+        let shift = self.clock_shift();
+        let (t, on_grid) = on_the_grid(&data.time, period, shift);
+        let mut system = PedalSystem::new(params, t[0] + shift)?;
+        let n = t.len();
+        let recorded = data.require("coil_current")?;
+        let feedback = self.feedback_from_record && drive == Drive::ClosedLoop;
+        // A mode that reads the force sensor read the record's force too.
+        let recorded_force = (params.controller.mode.uses_force_sensor())
+            .then(|| data.require("pedal_force"))
+            .transpose()?;
+        let mut force = Vec::with_capacity(n);
+        let mut current = Vec::with_capacity(n);
+        let i0 = params.noise.current_offset;
+        if drive == Drive::OpenLoop {
+            system.set_coil_drive(CoilDrive::Current(measured_current[0]));
+        }
+        for k in 0..n {
+            system.set_pedal_displacement(s[k]);
+            if feedback && on_grid[k] {
+                system.set_current_reading(recorded[k]);
+                if let Some(f) = recorded_force {
+                    system.set_force_reading(f[k]);
+                }
+            }
+            let out = system.outputs();
+            watch(&out);
+            // Noise off, the force reading is the sensor's gain and offset on the true force.
+            force.push(out.pedal_force);
+            current.push(out.true_coil_current + i0);
+            if k + 1 < n {
+                if drive == Drive::OpenLoop {
+                    // The measured current at the end of the step holds over it:
+                    // the plant reaches the sample's current at the sample's time.
+                    system.set_coil_drive(CoilDrive::Current(measured_current[k + 1]));
+                }
+                system.do_step(t[k + 1] - t[k]);
+            }
+        }
+        Ok(Prediction {
+            force,
+            current: (drive == Drive::ClosedLoop).then_some(current),
+        })
+    }
+
     /// The displacement that drives the plant (the encoder's crossings
     /// reconstructed), and the encoder's step if the record has one.
     fn motion(data: &Measurement) -> (Vec<f64>, f64) {
@@ -417,7 +484,13 @@ impl PedalModel {
 /// clearly (six noise levels and a fifth of its level) between the last
 /// step before the visible onset (at most 0.1 s back) and 20 ms after it,
 /// that drop marks the true onset; the samples between the two are set apart.
-fn release_onsets(time: &[f64], s: &[f64], quantum: f64, force: &[f64], sigma: f64) -> Vec<Event> {
+fn release_onsets(
+    time: &[f64],
+    s: &[f64],
+    quantum: f64,
+    force: &[f64],
+    sigma: f64,
+) -> Vec<Event> {
     let n = s.len();
     let mut out = Vec::new();
     let mut k = 1;
@@ -457,6 +530,7 @@ fn release_onsets(time: &[f64], s: &[f64], quantum: f64, force: &[f64], sigma: f
             kind: "release onset",
             from,
             to,
+            command_only: false,
         });
     }
     out
@@ -547,45 +621,7 @@ impl ModelUnderTest for PedalModel {
     }
 
     fn simulate(&self, data: &Measurement, drive: Drive) -> Result<Prediction> {
-        let params = self.effective();
-        let (s, measured_current) = drive_inputs(data, drive, &params)?;
-        // The system's updates fall on n·T of its own clock: start it where
-        // the record's first sample lies against the controller's grid.
-        let period = params.controller.pwm_period;
-        let shift = (period - self.control_phase.rem_euclid(period)).rem_euclid(period);
-        let (t, on_grid) = on_the_grid(&data.time, period, shift);
-        let mut system = PedalSystem::new(params, t[0] + shift)?;
-        let n = t.len();
-        let recorded = data.require("coil_current")?;
-        let feedback = self.feedback_from_record && drive == Drive::ClosedLoop;
-        let mut force = Vec::with_capacity(n);
-        let mut current = Vec::with_capacity(n);
-        let i0 = params.noise.current_offset;
-        if drive == Drive::OpenLoop {
-            system.set_coil_drive(CoilDrive::Current(measured_current[0]));
-        }
-        for k in 0..n {
-            system.set_pedal_displacement(s[k]);
-            if feedback && on_grid[k] {
-                system.set_current_reading(recorded[k]);
-            }
-            let out = system.outputs();
-            // Noise off, the force reading is the sensor's gain and offset on the true force.
-            force.push(out.pedal_force);
-            current.push(out.true_coil_current + i0);
-            if k + 1 < n {
-                if drive == Drive::OpenLoop {
-                    // The measured current at the end of the step holds over it:
-                    // the plant reaches the sample's current at the sample's time.
-                    system.set_coil_drive(CoilDrive::Current(measured_current[k + 1]));
-                }
-                system.do_step(t[k + 1] - t[k]);
-            }
-        }
-        Ok(Prediction {
-            force,
-            current: (drive == Drive::ClosedLoop).then_some(current),
-        })
+        self.run(data, drive, |_| {})
     }
 
     fn input_smoothing(&self) -> Option<&'static str> {
@@ -596,7 +632,36 @@ impl ModelUnderTest for PedalModel {
         let (s, q) = Self::motion(data);
         let force = data.channel("pedal_force").unwrap_or(&[]);
         let sigma = noise::white(force, &|k| data.used(k)).sigma;
-        release_onsets(&data.time, &s, q, force, sigma)
+        let mut events = release_onsets(&data.time, &s, q, force, sigma);
+        // The controller's return to zero starts at the first update that
+        // sees a release and ends at the first that sees it over, both known
+        // from the record only to an update: the current may leave or come
+        // back a period apart from the model's, and the two settle apart
+        // over about four coil time constants. Where the model's RTZ changes
+        // is where its controller, run on the record, changes it.
+        let c = &self.params.controller;
+        let tau = c.nominal_coil.inductance / c.nominal_coil.resistance;
+        let mut changes = Vec::new();
+        let mut before: Option<bool> = None;
+        let watched = self.run(data, Drive::ClosedLoop, |out: &Outputs| {
+            if before.is_some_and(|b| b != out.rtz_active) {
+                changes.push(out.time);
+            }
+            before = Some(out.rtz_active);
+        });
+        if watched.is_ok() {
+            for at in changes {
+                let at = at - self.clock_shift();
+                let (back, ahead) = (at - c.pwm_period, at + c.pwm_period + 4.0 * tau);
+                events.push(Event {
+                    kind: "return to zero",
+                    from: data.time.partition_point(|&t| t < back),
+                    to: data.time.partition_point(|&t| t <= ahead).min(data.len()),
+                    command_only: true,
+                });
+            }
+        }
+        events
     }
 
     /// On the stop: at the record's lowest displacement (within an encoder
@@ -748,5 +813,33 @@ pub fn plant_with(effects: &[Effect]) -> PlantParams {
     PlantParams {
         effects: crate::params::EffectSwitches::only(effects),
         ..Default::default()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A rest, a press at 10 mm/s, a hold and a release: the reconstruction
+    /// stays on each plateau until the motion that leaves it, and lies within
+    /// a step of the true motion everywhere.
+    #[test]
+    fn reconstruction_keeps_the_first_and_last_rests() {
+        let q = 3.77e-4;
+        let time: Vec<f64> = (0..1500).map(|k| k as f64 * 2e-3).collect();
+        let truth = |t: f64| match t {
+            t if t < 0.3 => 0.0,
+            t if t < 1.3 => 0.01 * (t - 0.3),
+            t if t < 2.0 => 0.01,
+            t if t < 2.5 => 0.01 - 0.02 * (t - 2.0),
+            _ => 0.0,
+        };
+        let raw: Vec<f64> = time.iter().map(|&t| (truth(t) / q).floor() * q).collect();
+        let s = reconstructed(&time, &raw, q);
+        for (k, &t) in time.iter().enumerate() {
+            let rest = !(0.3..2.5).contains(&t);
+            let tolerance = if rest { 1e-12 } else { q };
+            assert!((s[k] - truth(t)).abs() <= tolerance, "t = {t}: {} vs {}", s[k], truth(t));
+        }
     }
 }
