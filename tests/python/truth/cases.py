@@ -373,14 +373,33 @@ def _quiet(logger):
     return replace(logger, force_noise=0.0, current_noise=0.0, spikes=0.0, seed=0)
 
 
+# Around a release onset the clutch drops the force within a sample, at an
+# instant a record knows only roughly: what differs there is event timing,
+# which the honest answer may set apart (issue 19), not a signal.
+RELEASE_WINDOW = 0.025
+
+
+def _scored(case, record):
+    """The logged samples away from the drive's release onsets."""
+    t = record['time'] + case.logger.phase
+    _, v, _ = case.drive.evaluate(t)
+    onsets = t[1:][(v[1:] < 0) & (v[:-1] >= 0)]
+    keep = np.ones(len(t), dtype=bool)
+    for onset in onsets:
+        keep &= np.abs(t - onset) > RELEASE_WINDOW
+    return keep
+
+
 def _signal(case, base, other):
-    """How far two noise-free logged versions of the truth are, in noise units:
-    (χ², RMS share of σ), the current counted when the tool predicts it."""
-    df = base['pedal_force'] - other['pedal_force']
+    """How far two noise-free logged versions of the truth are, in noise units,
+    away from release onsets: (χ², RMS share of σ), the current counted when
+    the tool predicts it."""
+    keep = _scored(case, base)
+    df = (base['pedal_force'] - other['pedal_force'])[keep]
     chi2 = np.sum((df / case.force_noise) ** 2)
     rms = np.sqrt(np.mean(df ** 2)) / case.force_noise
     if case.replay == 'closed-loop':
-        di = base['coil_current'] - other['coil_current']
+        di = (base['coil_current'] - other['coil_current'])[keep]
         sigma = max(case.current_noise, 1e-4)
         chi2 += np.sum((di / sigma) ** 2)
         rms = max(rms, np.sqrt(np.mean(di ** 2)) / sigma)
@@ -405,7 +424,9 @@ def _label(case, truth):
         chi2, rms = _signal(case, base, other)
         told = chi2 >= DETECTABLE_CHI2 and rms >= DETECTABLE_RMS
         case.expect.detectability[name] = {'chi2': chi2, 'rms': rms, 'detectable': told}
-        if told and name != 'foreign':
+        # Out of the catalogue (a coil warming within the record), what the
+        # catalogue has of it is allowed, not required.
+        if told and name != 'foreign' and case.family != 'physics-foreign':
             case.expect.required.add(name)
     if 'foreign' in case.expect.detectability and not case.expect.detectability['foreign']['detectable']:
         # An out-of-catalogue effect too small to show: the honest answer is that of a clean record.
@@ -418,8 +439,13 @@ def _without(case, kind, what):
     if kind == 'add' and what.startswith('sensor.'):
         fault = what.split('.', 1)[1]
         params = {k: v for k, v in case.truth_params.items() if k != f'sensor_{fault}'}
-        logger = _quiet(replace(case.logger, displacement_offset=0.0)) if fault == 'displacement_offset' else None
-        return {'truth_params': params}, logger
+        if fault == 'displacement_offset':
+            # A model without the fault takes the reading for the truth: it is
+            # driven by the displacement the record logged.
+            offset = case.truth_params[f'sensor_{fault}']
+            logger = _quiet(replace(case.logger, displacement_offset=0.0))
+            return {'truth_params': params, 'drive': drives.Shifted(case.drive, offset)}, logger
+        return {'truth_params': params}, None
     if kind == 'add':
         if what == 'thermal':
             return {'truth_effects': tuple(e for e in case.truth_effects if e != 'thermal')}, None
@@ -430,6 +456,9 @@ def _without(case, kind, what):
 
 
 def _without_foreign(case):
+    if case.family == 'physics-foreign' and 'heat_capacity' in case.truth_params:
+        params = {k: v for k, v in case.truth_params.items() if k != 'heat_capacity'}
+        return {'truth_params': params}, None
     if case.backlash > 0:
         return {'backlash': 0.0}, None
     if 'stribeck_static_force' in case.truth_params:

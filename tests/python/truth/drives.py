@@ -124,6 +124,22 @@ def still(rng, seconds):
     return drive
 
 
+@dataclass
+class Shifted:
+    """A drive read by a displacement sensor with an offset: what a model
+    that takes the reading for the truth is driven by."""
+    drive: Drive
+    offset: float
+
+    @property
+    def duration(self):
+        return self.drive.duration
+
+    def evaluate(self, t):
+        s, v, a = self.drive.evaluate(t)
+        return s + self.offset, v, a
+
+
 def _shape(rng):
     return 'cosine' if rng.random() < 0.5 else 'trapezoid'
 

@@ -60,12 +60,19 @@ def _value(result, path):
     return None if p is None else p['value']
 
 
-def _close(path, fitted, truth):
+def _std_error(result, path):
+    p = result.get('parameters', {}).get(path)
+    return 0.0 if p is None or p.get('std_error') is None else p['std_error']
+
+
+def _close(path, fitted, truth, std_error=0.0):
+    """Within 10 % of the truth (a gain's departure from 1), or within three
+    of the answer's own standard errors: an answer that says its value is
+    uncertain is not wrong to be off by it."""
     if fitted is None:
         return False
-    if path.endswith('force_gain'):
-        return abs(fitted - truth) <= 0.1 * abs(truth - 1.0)
-    return abs(fitted - truth) <= 0.1 * abs(truth)
+    scale = abs(truth - 1.0) if path.endswith('force_gain') else abs(truth)
+    return abs(fitted - truth) <= max(0.1 * scale, 3.0 * std_error)
 
 
 def score(case, result):
@@ -84,7 +91,7 @@ def score(case, result):
     false = sorted(made - e.allowed)
     found = {c for c in e.required if _found(c, made, result, e)}
     values = {p: _value(result, p) for p in e.values}
-    values_ok = {p: _close(p, v, e.values[p]) for p, v in values.items()
+    values_ok = {p: _close(p, v, e.values[p], _std_error(result, p)) for p, v in values.items()
                  if _claimed_path(p, made, e)}
     adequacy = result.get('adequacy', {})
     verdict = adequacy.get('verdict')
@@ -96,7 +103,7 @@ def score(case, result):
         claims=sorted(made), false_claims=false, false_claim=bool(false),
         required=len(e.required), found=len(found), missed=sorted(e.required - found),
         values_checked=len(values_ok), values_ok=sum(values_ok.values()),
-        values={p: (values[p], e.values[p]) for p in values_ok},
+        values={p: (values[p], e.values[p], _std_error(result, p)) for p in values_ok},
         verdict=verdict, rmse=rmse, ratio=adequacy.get('ratio'),
         verdict_ok=(not e.verdicts) or verdict in e.verdicts,
         at_noise_too_high=verdict == 'at-noise' and rmse > 2.0 * case.force_noise,
