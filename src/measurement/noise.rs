@@ -98,9 +98,12 @@ pub fn white(y: &[f64], used: &dyn Fn(usize) -> bool) -> NoiseEstimate {
 /// Isolated samples far from their neighbours (spikes): away by more than
 /// 4·√6 noise levels from both straight-line extrapolations of the two
 /// samples on either side, the same way (each extrapolation error has the
-/// noise √6·σ). A steady ramp, a sharp turn of the signal (both
-/// extrapolations meet at its tip) and a step (one side agrees) are no
-/// spikes. Returns their indices.
+/// noise √6·σ), and from the line through its two neighbours the other way
+/// (a spike bends the signal back at the sample itself; a curve, however
+/// sharp, bends it the same way there as on either side). A steady ramp, a
+/// sharp turn of the signal (both extrapolations meet at its tip), a fast
+/// but smooth transition and a step (one side agrees) are no spikes.
+/// Returns their indices.
 pub fn spikes(y: &[f64], sigma: f64) -> Vec<usize> {
     if y.len() < 5 || sigma <= 0.0 {
         return Vec::new();
@@ -109,8 +112,10 @@ pub fn spikes(y: &[f64], sigma: f64) -> Vec<usize> {
     let size = |k: usize| {
         let left = y[k] - 2.0 * y[k - 1] + y[k - 2];
         let right = y[k] - 2.0 * y[k + 1] + y[k + 2];
-        if left * right > 0.0 {
-            left.abs().min(right.abs())
+        // Twice the sample's departure from its neighbours' midpoint.
+        let centre = 2.0 * y[k] - y[k - 1] - y[k + 1];
+        if left * right > 0.0 && centre * left > 0.0 {
+            left.abs().min(right.abs()).min(centre.abs())
         } else {
             0.0
         }
@@ -346,6 +351,15 @@ mod tests {
         };
         let y = noisy(4000, 1.0, 5, tri);
         assert!(spikes(&y, 1.0).is_empty());
+        // Fast smooth transitions: 1000 noise levels within a few samples, both ways.
+        let edges = noisy(4000, 1.0, 6, |k| {
+            500.0 * ((k % 400) as f64 / 3.0 - 30.0).tanh()
+                - 500.0 * ((k % 400) as f64 / 2.0 - 150.0).tanh()
+        });
+        assert!(spikes(&edges, 1.0).is_empty());
+        let mut spiked = edges.clone();
+        spiked[1234] += 40.0;
+        assert_eq!(spikes(&spiked, 1.0), [1234]);
         let clipped: Vec<f64> = y.iter().map(|v| v.min(350.0)).collect();
         let c = clipping(&clipped, 1.0);
         assert_eq!(c.len(), 1);
