@@ -879,7 +879,10 @@ impl Reference<'_> {
     }
 
     /// Non-additive effects: when no single change is significant, pairs of
-    /// the best three effects that explain significantly more together than alone.
+    /// the best three effects that are significant together and explain half
+    /// as much again as the better of the two alone (one alone may fit an
+    /// implausible value standing in for the other: a spring of 0 N/m for a
+    /// missing hysteresis).
     pub fn pairs(&self, ranking: &[Candidate]) -> Result<Vec<PairFinding>> {
         let mut pairs = Vec::new();
         if ranking.iter().any(|c| c.significant) {
@@ -893,7 +896,7 @@ impl Reference<'_> {
         for a in 0..top.len() {
             for b in a + 1..top.len() {
                 let single =
-                    top[a].evidence.explained_fraction + top[b].evidence.explained_fraction;
+                    (top[a].evidence.explained_fraction).max(top[b].evidence.explained_fraction);
                 let ids = [top[a].effects()[0], top[b].effects()[0]];
                 let columns = stacked(&top[a].columns, &top[b].columns);
                 let worth = |share: f64| share > 1.5 * single;

@@ -242,17 +242,24 @@ fn spring_on_a_pedal_that_never_moves_cannot_be_told() {
 
 #[test]
 fn two_hidden_effects_found_in_two_rounds() {
-    for (hidden, truth) in [
+    let spring_and_hysteresis = (
+        [Effect::Spring, Effect::Hysteresis],
+        [("spring.stiffness", 150.0), ("hysteresis.weight", 0.08)],
+    );
+    // On 60 s the spring alone fits 0 N/m (implausible) standing in for the
+    // hysteresis: found as a pair.
+    for (scenario, (hidden, truth)) in [
+        ("intermittent", spring_and_hysteresis),
+        ("long-intermittent", spring_and_hysteresis),
         (
-            [Effect::Spring, Effect::Hysteresis],
-            [("spring.stiffness", 150.0), ("hysteresis.weight", 0.08)],
-        ),
-        (
-            [Effect::Friction, Effect::CoilLag],
-            [("friction.force", 20.0), ("coil.inductance", 1.1)],
+            "intermittent",
+            (
+                [Effect::Friction, Effect::CoilLag],
+                [("friction.force", 20.0), ("coil.inductance", 1.1)],
+            ),
         ),
     ] {
-        let (mut m, floor) = data("intermittent", &hidden, &truth, 5);
+        let (mut m, floor) = data(scenario, &hidden, &truth, 5);
         let mut model = model_with(&as_built_without(&hidden));
         let o = prepared(&mut model, &mut m);
         let cal = calibrate(&model, &m, None, &o, 4, None, |_| {}).unwrap();
