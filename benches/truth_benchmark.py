@@ -6,7 +6,7 @@ table by family.
 
 The CI tier (`--tier ci`: 5-14 s records, at most 1 kHz) is what
 tests/python/test_truth_benchmark.py runs with its thresholds; the full tier
-(5-120 s, 200 Hz-2 kHz) is the README's table. Seeds are 0..cases-1 after
+(5-120 s, 200 Hz-2 kHz) is the table in docs/measurement.md. Seeds are 0..cases-1 after
 `--first`, so a run is repeatable.
 """
 

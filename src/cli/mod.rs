@@ -63,7 +63,7 @@ pub struct SimulateArgs {
     /// Comma-separated effects switched on, `all` or `none` (default: all but thermal).
     #[arg(long)]
     pub effects: Option<String>,
-    /// Parameter file (JSON, see README); --controller and --effects apply on top.
+    /// Parameter file (JSON, see docs/measurement.md); --controller and --effects apply on top.
     #[arg(long, value_name = "FILE.json")]
     pub params: Option<std::path::PathBuf>,
     /// Measurement-like run: sensor noise and friction fluctuation of a typical rig.

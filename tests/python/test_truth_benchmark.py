@@ -2,7 +2,8 @@
 drawn from fixed seeds (records of 5-14 s at 200 Hz-1 kHz, truths from the
 FMU and from the second implementation), run through `mrpedal calibrate`,
 scored against their labels. Its thresholds are this test's assertions; the
-full tier (benches/truth_benchmark.py, 300 cases) is the README's table.
+full tier (benches/truth_benchmark.py, 300 cases) is the table of
+docs/measurement.md, "The truth benchmark".
 """
 
 import os

@@ -155,8 +155,9 @@ fn paper_targets_hold_and_the_known_misses_are_exactly_the_documented_ones() {
     assert!(r.emergency_max_speed_difference < 0.2);
 
     // Figures within 30 % of the paper's, except the ones the physics of
-    // docs/model.md does not reach (see README, "Paper reproduction"): if one
-    // of these moves into the band, or another one leaves it, this fails.
+    // docs/model.md does not reach (see docs/controller.md, "Paper
+    // reproduction"): if one of these moves into the band, or another one
+    // leaves it, this fails.
     // RTZRC low is the closest to the band: 30.2 % below the paper's since the
     // spring preload and the B(I) refit (34.2 % before).
     let known_misses = ["open-loop low", "rtzrc low", "rtzrc medium", "rtzrc high"];

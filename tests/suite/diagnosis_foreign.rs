@@ -210,7 +210,7 @@ fn say(case: &str, truth: &str, v: &Value) {
                     format!(
                         "{} {}",
                         r["action"].as_str().unwrap_or(""),
-                        r["added"].as_str().unwrap_or("")
+                        (r["added"].as_str().or(r["refitted"].as_str())).unwrap_or("")
                     )
                 })
                 .collect()

@@ -134,7 +134,7 @@ fn workflow_json_shapes_and_no_overwrite_without_force() {
     assert_eq!(v["ranking"][0]["effect"], "friction");
     assert_eq!(v["ranking"][0]["significant"], true);
     assert!(v["ranking"][0]["explained_fraction"].as_f64().unwrap() > 0.5);
-    // The verdict on the residual and the warnings, with the keys the JSON format promises (README, "Model against measurements").
+    // The verdict on the residual and the warnings, with the keys the JSON format promises (docs/measurement.md, "The commands").
     for key in ["noise_floor_rmse", "residual_rmse", "ratio"] {
         assert!(v["adequacy"][key].is_f64(), "{key}: {}", v["adequacy"]);
     }
