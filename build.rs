@@ -8,7 +8,8 @@
 //! asks it for each model's identifier, model description and documentation
 //! page and for the SSP's system structure (the exported function
 //! `mrpedal_fmu_text`, as cargo-fmi extracts metadata from the built
-//! library), then zips them. The XML therefore comes from the very binary it
+//! library), then zips them, each FMU with the physics reference
+//! `docs/model.md` as `documentation/model.md` (the descriptions cite it). The XML therefore comes from the very binary it
 //! is packed with; the same binary serves all three FMUs under their own
 //! names, and picks the model by the GUID the master passes. The nested build is marked with
 //! `MRPEDAL_FMU_NESTED` so it does not recurse, runs without the outer
@@ -22,9 +23,18 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 
 const NESTED: &str = "MRPEDAL_FMU_NESTED";
+/// The physics reference every FMU carries in its `documentation/`.
+const PHYSICS: &str = "docs/model.md";
 
 fn main() {
-    for input in ["build.rs", "Cargo.toml", "Cargo.lock", "src", "fmu"] {
+    for input in [
+        "build.rs",
+        "Cargo.toml",
+        "Cargo.lock",
+        "src",
+        "fmu",
+        PHYSICS,
+    ] {
         println!("cargo:rerun-if-changed={input}");
     }
     println!("cargo:rerun-if-env-changed={NESTED}");
@@ -44,10 +54,11 @@ fn main() {
     let library = nested_build(&manifest_dir, &target_dir.join("fmu-build"));
     let (models, ssd) = texts_from(&library);
     let binary = std::fs::read(&library).expect("the nested build's cdylib");
+    let physics = std::fs::read(manifest_dir.join(PHYSICS)).expect("docs/model.md");
     std::fs::create_dir_all(&fmu_dir).expect("target/fmu");
     let mut fmus = Vec::new();
     for model in &models {
-        let archive = fmu_archive(model, &binary);
+        let archive = fmu_archive(model, &binary, &physics);
         write_into_place(&fmu_dir, &format!("{}.fmu", model.identifier), &archive);
         fmus.push((format!("resources/{}.fmu", model.identifier), archive));
     }
@@ -135,7 +146,7 @@ fn nested_build(manifest_dir: &Path, target: &Path) -> PathBuf {
 }
 
 /// The FMU of one model: its XML, the shared binary under its identifier, its documentation.
-fn fmu_archive(model: &ModelTexts, binary: &[u8]) -> Vec<u8> {
+fn fmu_archive(model: &ModelTexts, binary: &[u8], physics: &[u8]) -> Vec<u8> {
     let platform = match (std::env::consts::OS, std::env::consts::ARCH) {
         ("linux", "x86") => "linux32",
         ("windows", "x86_64") => "win64",
@@ -151,6 +162,7 @@ fn fmu_archive(model: &ModelTexts, binary: &[u8]) -> Vec<u8> {
         ("modelDescription.xml", model.xml.as_bytes(), 0o644),
         (&library, binary, 0o755),
         ("documentation/index.html", model.html.as_bytes(), 0o644),
+        ("documentation/model.md", physics, 0o644),
     ])
 }
 

@@ -2,7 +2,7 @@
 <fmiModelDescription
   fmiVersion="2.0"
   modelName="MRBrakePedal"
-  guid="{86e6494e-d44e-2ebe-8b42-01ee50748bcf}"
+  guid="{4c9b00c5-0b9b-3f8b-dc44-36b86bba6926}"
   description="Magnetorheological-damper brake pedal simulator for brake-by-wire cars (Wang et al.): pedal, gears, overrunning clutch, disk MR damper, PWM-driven coil, sensors and the RTZRC controller with its comparison modes"
   author="mrpedal developers"
   version="0.1.0"
@@ -43,7 +43,6 @@
     </Unit>
     <Unit name="1">
       <BaseUnit/>
-      <DisplayUnit name="%" factor="100"/>
     </Unit>
     <Unit name="V">
       <BaseUnit kg="1" m="2" s="-3" A="-1"/>
@@ -91,12 +90,78 @@
       <BaseUnit s="-1"/>
     </Unit>
   </UnitDefinitions>
+  <TypeDefinitions>
+    <SimpleType name="Length">
+      <Real quantity="Length" unit="m"/>
+    </SimpleType>
+    <SimpleType name="Velocity">
+      <Real quantity="Velocity" unit="m/s"/>
+    </SimpleType>
+    <SimpleType name="Time">
+      <Real quantity="Time" unit="s"/>
+    </SimpleType>
+    <SimpleType name="Force">
+      <Real quantity="Force" unit="N"/>
+    </SimpleType>
+    <SimpleType name="ElectricCurrent">
+      <Real quantity="ElectricCurrent" unit="A"/>
+    </SimpleType>
+    <SimpleType name="DimensionlessRatio">
+      <Real quantity="DimensionlessRatio" unit="1"/>
+    </SimpleType>
+    <SimpleType name="Voltage">
+      <Real quantity="Voltage" unit="V"/>
+    </SimpleType>
+    <SimpleType name="Resistance">
+      <Real quantity="Resistance" unit="Ohm"/>
+    </SimpleType>
+    <SimpleType name="Inductance">
+      <Real quantity="Inductance" unit="H"/>
+    </SimpleType>
+    <SimpleType name="MagneticFluxDensity">
+      <Real quantity="MagneticFluxDensity" unit="T"/>
+    </SimpleType>
+    <SimpleType name="MagneticFluxDensityPerCurrent">
+      <Real quantity="MagneticFluxDensityPerCurrent" unit="T/A"/>
+    </SimpleType>
+    <SimpleType name="MagneticFluxDensityPerCurrentSquared">
+      <Real quantity="MagneticFluxDensityPerCurrentSquared" unit="T/A2"/>
+    </SimpleType>
+    <SimpleType name="DynamicViscosity">
+      <Real quantity="DynamicViscosity" unit="Pa.s"/>
+    </SimpleType>
+    <SimpleType name="TranslationalSpringConstant">
+      <Real quantity="TranslationalSpringConstant" unit="N/m"/>
+    </SimpleType>
+    <SimpleType name="Mass">
+      <Real quantity="Mass" unit="kg"/>
+    </SimpleType>
+    <SimpleType name="ReciprocalCurrent">
+      <Real quantity="ReciprocalCurrent" unit="1/A"/>
+    </SimpleType>
+    <SimpleType name="LinearTemperatureCoefficient">
+      <Real quantity="LinearTemperatureCoefficient" unit="1/K"/>
+    </SimpleType>
+    <SimpleType name="ThermalResistance">
+      <Real quantity="ThermalResistance" unit="K/W"/>
+    </SimpleType>
+    <SimpleType name="TemperatureDifference">
+      <Real quantity="TemperatureDifference" unit="K" relativeQuantity="true"/>
+    </SimpleType>
+    <SimpleType name="HeatCapacity">
+      <Real quantity="HeatCapacity" unit="J/K"/>
+    </SimpleType>
+    <SimpleType name="ReciprocalTime">
+      <Real quantity="ReciprocalTime" unit="1/s"/>
+    </SimpleType>
+  </TypeDefinitions>
   <LogCategories>
     <Category name="logStatusWarning" description="calls answered fmi2Warning (e.g. an input clamped to its range)"/>
     <Category name="logStatusDiscard" description="calls answered fmi2Discard"/>
     <Category name="logStatusError" description="calls answered fmi2Error: bad arguments, wrong call sequence"/>
     <Category name="logStatusFatal" description="calls answered fmi2Fatal"/>
     <Category name="logCalls" description="every FMI function call with its arguments (verbose)"/>
+    <Category name="logEvents" description="what the model did on its own: rtzrc-learned-map falling back to RTZRC on an absent or implausible force reading, and back"/>
   </LogCategories>
   <DefaultExperiment startTime="0" stopTime="10" stepSize="0.001"/>
   <ModelVariables>
@@ -107,7 +172,7 @@
       description="pedal displacement at the force point (arc length), held from the time it is set; values outside [0, max_displacement] are clamped with a warning"
       causality="input"
       variability="continuous">
-      <Real unit="m" displayUnit="mm" start="0" min="0" max="0.12"/>
+      <Real declaredType="Length" unit="m" displayUnit="mm" start="0" min="0" max="0.12"/>
     </ScalarVariable>
     <!-- index 2 -->
     <ScalarVariable
@@ -116,7 +181,7 @@
       description="pedal force as the force sensor reads it"
       causality="output"
       variability="continuous">
-      <Real unit="N" min="-1000000000" max="1000000000"/>
+      <Real declaredType="Force" unit="N" min="-1000000000" max="1000000000"/>
     </ScalarVariable>
     <!-- index 3 -->
     <ScalarVariable
@@ -125,7 +190,7 @@
       description="MR damper coil current as the current sensor reads it"
       causality="output"
       variability="continuous">
-      <Real unit="A" min="-100" max="100"/>
+      <Real declaredType="ElectricCurrent" unit="A" min="-100" max="100"/>
     </ScalarVariable>
     <!-- index 4 -->
     <ScalarVariable
@@ -134,7 +199,7 @@
       description="PWM duty of the coil driver in force (changes at the control updates)"
       causality="output"
       variability="discrete">
-      <Real unit="1" min="0" max="1"/>
+      <Real declaredType="DimensionlessRatio" unit="1" min="0" max="1"/>
     </ScalarVariable>
     <!-- index 5 -->
     <ScalarVariable
@@ -143,7 +208,7 @@
       description="reference force BPCC(s) of the last control update"
       causality="output"
       variability="discrete">
-      <Real unit="N" min="-1000000000" max="1000000000"/>
+      <Real declaredType="Force" unit="N" min="-1000000000" max="1000000000"/>
     </ScalarVariable>
     <!-- index 6 -->
     <ScalarVariable
@@ -152,7 +217,7 @@
       description="controller's velocity estimate from encoder samples at the last control update"
       causality="output"
       variability="discrete">
-      <Real unit="m/s" displayUnit="mm/s" min="-1000000000" max="1000000000"/>
+      <Real declaredType="Velocity" unit="m/s" displayUnit="mm/s" min="-1000000000" max="1000000000"/>
     </ScalarVariable>
     <!-- index 7 -->
     <ScalarVariable
@@ -170,7 +235,7 @@
       description="brake-by-wire demand from 0 to 1 (pedal displacement mapped by brake_demand_start/full at the control updates)"
       causality="output"
       variability="discrete">
-      <Real unit="1" min="0" max="1"/>
+      <Real declaredType="DimensionlessRatio" unit="1" min="0" max="1"/>
     </ScalarVariable>
     <!-- index 9 -->
     <ScalarVariable
@@ -179,7 +244,7 @@
       description="theoretical current I1 = xi*Eq14(F_ref) of the last control update"
       causality="output"
       variability="discrete">
-      <Real unit="A" min="0" max="100"/>
+      <Real declaredType="ElectricCurrent" unit="A" min="0" max="100"/>
     </ScalarVariable>
     <!-- index 10 -->
     <ScalarVariable
@@ -188,7 +253,7 @@
       description="true pedal velocity (backward difference of the input samples)"
       causality="output"
       variability="continuous">
-      <Real unit="m/s" displayUnit="mm/s" min="-1000000000" max="1000000000"/>
+      <Real declaredType="Velocity" unit="m/s" displayUnit="mm/s" min="-1000000000" max="1000000000"/>
     </ScalarVariable>
     <!-- index 11 -->
     <ScalarVariable
@@ -197,7 +262,7 @@
       description="true coil current (without sensor noise)"
       causality="output"
       variability="continuous">
-      <Real unit="A" min="-100" max="100"/>
+      <Real declaredType="ElectricCurrent" unit="A" min="-100" max="100"/>
     </ScalarVariable>
     <!-- index 12 -->
     <ScalarVariable
@@ -206,13 +271,13 @@
       description="coil temperature above the reference temperature (thermal effect)"
       causality="output"
       variability="continuous">
-      <Real unit="K" min="-200" max="1000"/>
+      <Real declaredType="TemperatureDifference" unit="K" min="-200" max="1000"/>
     </ScalarVariable>
     <!-- index 13 -->
     <ScalarVariable
       name="controller_mode"
       valueReference="12"
-      description="which controller runs: 1 open-loop, 2 rtzrc, 3 pid, 4 rtz-only, 5 tracking-only, 6 rtzrc-learned-map (docs/model.md §6)"
+      description="which controller runs: 1 open-loop, 2 rtzrc, 3 pid, 4 rtz-only, 5 tracking-only, 6 rtzrc-learned-map (documentation/model.md §6)"
       causality="parameter"
       variability="fixed">
       <Integer start="2" min="1" max="6"/>
@@ -224,7 +289,7 @@
       description="PWM period = control period (control updates at n*pwm_period exactly)"
       causality="parameter"
       variability="fixed">
-      <Real unit="s" displayUnit="ms" start="0.02" min="0.0001" max="1"/>
+      <Real declaredType="Time" unit="s" displayUnit="ms" start="0.02" min="0.0001" max="1"/>
     </ScalarVariable>
     <!-- index 15 -->
     <ScalarVariable
@@ -233,7 +298,7 @@
       description="current-tracking time tau1 of Eq. 11-12"
       causality="parameter"
       variability="tunable">
-      <Real unit="s" displayUnit="ms" start="0.02" min="0.0001" max="10"/>
+      <Real declaredType="Time" unit="s" displayUnit="ms" start="0.02" min="0.0001" max="10"/>
     </ScalarVariable>
     <!-- index 16 -->
     <ScalarVariable
@@ -242,7 +307,7 @@
       description="RTZ dead band on the velocity estimate: xi = 1 while v &gt;= -deadband"
       causality="parameter"
       variability="tunable">
-      <Real unit="m/s" displayUnit="mm/s" start="0" min="0" max="1"/>
+      <Real declaredType="Velocity" unit="m/s" displayUnit="mm/s" start="0" min="0" max="1"/>
     </ScalarVariable>
     <!-- index 17 -->
     <ScalarVariable
@@ -251,7 +316,7 @@
       description="proportional gain of the pid mode (current command per current error)"
       causality="parameter"
       variability="tunable">
-      <Real unit="1" start="1" min="-1000000" max="1000000"/>
+      <Real declaredType="DimensionlessRatio" unit="1" start="1" min="-1000000" max="1000000"/>
     </ScalarVariable>
     <!-- index 18 -->
     <ScalarVariable
@@ -260,7 +325,7 @@
       description="integral gain of the pid mode"
       causality="parameter"
       variability="tunable">
-      <Real unit="1/s" start="10" min="-1000000" max="1000000"/>
+      <Real declaredType="ReciprocalTime" unit="1/s" start="10" min="-1000000" max="1000000"/>
     </ScalarVariable>
     <!-- index 19 -->
     <ScalarVariable
@@ -269,7 +334,7 @@
       description="derivative gain of the pid mode"
       causality="parameter"
       variability="tunable">
-      <Real unit="s" displayUnit="ms" start="0" min="-1000000" max="1000000"/>
+      <Real declaredType="Time" unit="s" displayUnit="ms" start="0" min="-1000000" max="1000000"/>
     </ScalarVariable>
     <!-- index 20 -->
     <ScalarVariable
@@ -278,7 +343,7 @@
       description="BPCC breakpoint: pedal displacement (strictly increasing over the table)"
       causality="parameter"
       variability="tunable">
-      <Real unit="m" displayUnit="mm" start="0" min="-1" max="1"/>
+      <Real declaredType="Length" unit="m" displayUnit="mm" start="0" min="-1" max="1"/>
     </ScalarVariable>
     <!-- index 21 -->
     <ScalarVariable
@@ -287,7 +352,7 @@
       description="BPCC breakpoint: pedal displacement (strictly increasing over the table)"
       causality="parameter"
       variability="tunable">
-      <Real unit="m" displayUnit="mm" start="0.01" min="-1" max="1"/>
+      <Real declaredType="Length" unit="m" displayUnit="mm" start="0.01" min="-1" max="1"/>
     </ScalarVariable>
     <!-- index 22 -->
     <ScalarVariable
@@ -296,7 +361,7 @@
       description="BPCC breakpoint: pedal displacement (strictly increasing over the table)"
       causality="parameter"
       variability="tunable">
-      <Real unit="m" displayUnit="mm" start="0.02" min="-1" max="1"/>
+      <Real declaredType="Length" unit="m" displayUnit="mm" start="0.02" min="-1" max="1"/>
     </ScalarVariable>
     <!-- index 23 -->
     <ScalarVariable
@@ -305,7 +370,7 @@
       description="BPCC breakpoint: pedal displacement (strictly increasing over the table)"
       causality="parameter"
       variability="tunable">
-      <Real unit="m" displayUnit="mm" start="0.04" min="-1" max="1"/>
+      <Real declaredType="Length" unit="m" displayUnit="mm" start="0.04" min="-1" max="1"/>
     </ScalarVariable>
     <!-- index 24 -->
     <ScalarVariable
@@ -314,7 +379,7 @@
       description="BPCC breakpoint: pedal displacement (strictly increasing over the table)"
       causality="parameter"
       variability="tunable">
-      <Real unit="m" displayUnit="mm" start="0.06" min="-1" max="1"/>
+      <Real declaredType="Length" unit="m" displayUnit="mm" start="0.06" min="-1" max="1"/>
     </ScalarVariable>
     <!-- index 25 -->
     <ScalarVariable
@@ -323,7 +388,7 @@
       description="BPCC breakpoint: pedal displacement (strictly increasing over the table)"
       causality="parameter"
       variability="tunable">
-      <Real unit="m" displayUnit="mm" start="0.07" min="-1" max="1"/>
+      <Real declaredType="Length" unit="m" displayUnit="mm" start="0.07" min="-1" max="1"/>
     </ScalarVariable>
     <!-- index 26 -->
     <ScalarVariable
@@ -332,7 +397,7 @@
       description="BPCC breakpoint: pedal displacement (strictly increasing over the table)"
       causality="parameter"
       variability="tunable">
-      <Real unit="m" displayUnit="mm" start="0.08" min="-1" max="1"/>
+      <Real declaredType="Length" unit="m" displayUnit="mm" start="0.08" min="-1" max="1"/>
     </ScalarVariable>
     <!-- index 27 -->
     <ScalarVariable
@@ -341,7 +406,7 @@
       description="BPCC breakpoint: pedal displacement (strictly increasing over the table)"
       causality="parameter"
       variability="tunable">
-      <Real unit="m" displayUnit="mm" start="0.09" min="-1" max="1"/>
+      <Real declaredType="Length" unit="m" displayUnit="mm" start="0.09" min="-1" max="1"/>
     </ScalarVariable>
     <!-- index 28 -->
     <ScalarVariable
@@ -350,7 +415,7 @@
       description="BPCC breakpoint: pedal displacement (strictly increasing over the table)"
       causality="parameter"
       variability="tunable">
-      <Real unit="m" displayUnit="mm" start="0.1" min="-1" max="1"/>
+      <Real declaredType="Length" unit="m" displayUnit="mm" start="0.1" min="-1" max="1"/>
     </ScalarVariable>
     <!-- index 29 -->
     <ScalarVariable
@@ -359,7 +424,7 @@
       description="BPCC breakpoint: pedal displacement (strictly increasing over the table)"
       causality="parameter"
       variability="tunable">
-      <Real unit="m" displayUnit="mm" start="0.11" min="-1" max="1"/>
+      <Real declaredType="Length" unit="m" displayUnit="mm" start="0.11" min="-1" max="1"/>
     </ScalarVariable>
     <!-- index 30 -->
     <ScalarVariable
@@ -368,7 +433,7 @@
       description="BPCC breakpoint: pedal displacement (strictly increasing over the table)"
       causality="parameter"
       variability="tunable">
-      <Real unit="m" displayUnit="mm" start="0.12" min="-1" max="1"/>
+      <Real declaredType="Length" unit="m" displayUnit="mm" start="0.12" min="-1" max="1"/>
     </ScalarVariable>
     <!-- index 31 -->
     <ScalarVariable
@@ -377,7 +442,7 @@
       description="BPCC breakpoint: reference pedal force at the breakpoint of the same index (PCHIP-interpolated)"
       causality="parameter"
       variability="tunable">
-      <Real unit="N" start="10" min="0" max="2000"/>
+      <Real declaredType="Force" unit="N" start="10" min="0" max="2000"/>
     </ScalarVariable>
     <!-- index 32 -->
     <ScalarVariable
@@ -386,7 +451,7 @@
       description="BPCC breakpoint: reference pedal force at the breakpoint of the same index (PCHIP-interpolated)"
       causality="parameter"
       variability="tunable">
-      <Real unit="N" start="20" min="0" max="2000"/>
+      <Real declaredType="Force" unit="N" start="20" min="0" max="2000"/>
     </ScalarVariable>
     <!-- index 33 -->
     <ScalarVariable
@@ -395,7 +460,7 @@
       description="BPCC breakpoint: reference pedal force at the breakpoint of the same index (PCHIP-interpolated)"
       causality="parameter"
       variability="tunable">
-      <Real unit="N" start="30" min="0" max="2000"/>
+      <Real declaredType="Force" unit="N" start="30" min="0" max="2000"/>
     </ScalarVariable>
     <!-- index 34 -->
     <ScalarVariable
@@ -404,7 +469,7 @@
       description="BPCC breakpoint: reference pedal force at the breakpoint of the same index (PCHIP-interpolated)"
       causality="parameter"
       variability="tunable">
-      <Real unit="N" start="55" min="0" max="2000"/>
+      <Real declaredType="Force" unit="N" start="55" min="0" max="2000"/>
     </ScalarVariable>
     <!-- index 35 -->
     <ScalarVariable
@@ -413,7 +478,7 @@
       description="BPCC breakpoint: reference pedal force at the breakpoint of the same index (PCHIP-interpolated)"
       causality="parameter"
       variability="tunable">
-      <Real unit="N" start="90" min="0" max="2000"/>
+      <Real declaredType="Force" unit="N" start="90" min="0" max="2000"/>
     </ScalarVariable>
     <!-- index 36 -->
     <ScalarVariable
@@ -422,7 +487,7 @@
       description="BPCC breakpoint: reference pedal force at the breakpoint of the same index (PCHIP-interpolated)"
       causality="parameter"
       variability="tunable">
-      <Real unit="N" start="120" min="0" max="2000"/>
+      <Real declaredType="Force" unit="N" start="120" min="0" max="2000"/>
     </ScalarVariable>
     <!-- index 37 -->
     <ScalarVariable
@@ -431,7 +496,7 @@
       description="BPCC breakpoint: reference pedal force at the breakpoint of the same index (PCHIP-interpolated)"
       causality="parameter"
       variability="tunable">
-      <Real unit="N" start="170" min="0" max="2000"/>
+      <Real declaredType="Force" unit="N" start="170" min="0" max="2000"/>
     </ScalarVariable>
     <!-- index 38 -->
     <ScalarVariable
@@ -440,7 +505,7 @@
       description="BPCC breakpoint: reference pedal force at the breakpoint of the same index (PCHIP-interpolated)"
       causality="parameter"
       variability="tunable">
-      <Real unit="N" start="235" min="0" max="2000"/>
+      <Real declaredType="Force" unit="N" start="235" min="0" max="2000"/>
     </ScalarVariable>
     <!-- index 39 -->
     <ScalarVariable
@@ -449,7 +514,7 @@
       description="BPCC breakpoint: reference pedal force at the breakpoint of the same index (PCHIP-interpolated)"
       causality="parameter"
       variability="tunable">
-      <Real unit="N" start="310" min="0" max="2000"/>
+      <Real declaredType="Force" unit="N" start="310" min="0" max="2000"/>
     </ScalarVariable>
     <!-- index 40 -->
     <ScalarVariable
@@ -458,7 +523,7 @@
       description="BPCC breakpoint: reference pedal force at the breakpoint of the same index (PCHIP-interpolated)"
       causality="parameter"
       variability="tunable">
-      <Real unit="N" start="400" min="0" max="2000"/>
+      <Real declaredType="Force" unit="N" start="400" min="0" max="2000"/>
     </ScalarVariable>
     <!-- index 41 -->
     <ScalarVariable
@@ -467,7 +532,7 @@
       description="BPCC breakpoint: reference pedal force at the breakpoint of the same index (PCHIP-interpolated)"
       causality="parameter"
       variability="tunable">
-      <Real unit="N" start="500" min="0" max="2000"/>
+      <Real declaredType="Force" unit="N" start="500" min="0" max="2000"/>
     </ScalarVariable>
     <!-- index 42 -->
     <ScalarVariable
@@ -476,7 +541,7 @@
       description="supply voltage U of the controller's nominal coil model (Eq. 12-13, d = I*R/U)"
       causality="parameter"
       variability="fixed">
-      <Real unit="V" start="24" min="0.001" max="10000"/>
+      <Real declaredType="Voltage" unit="V" start="24" min="0.001" max="10000"/>
     </ScalarVariable>
     <!-- index 43 -->
     <ScalarVariable
@@ -485,7 +550,7 @@
       description="coil resistance R of the controller's nominal coil model"
       causality="parameter"
       variability="fixed">
-      <Real unit="Ohm" start="10" min="0.001" max="10000"/>
+      <Real declaredType="Resistance" unit="Ohm" start="10" min="0.001" max="10000"/>
     </ScalarVariable>
     <!-- index 44 -->
     <ScalarVariable
@@ -494,7 +559,7 @@
       description="coil inductance L of the controller's nominal coil model (tau = L/R)"
       causality="parameter"
       variability="fixed">
-      <Real unit="H" start="0.9" min="0.000001" max="1000"/>
+      <Real declaredType="Inductance" unit="H" start="0.9" min="0.000001" max="1000"/>
     </ScalarVariable>
     <!-- index 45 -->
     <ScalarVariable
@@ -503,7 +568,7 @@
       description="encoder counts per pedal-shaft revolution after quadrature; 0 = ideal encoder"
       causality="parameter"
       variability="fixed">
-      <Real unit="1" start="10000" min="0" max="1000000000"/>
+      <Real declaredType="DimensionlessRatio" unit="1" start="10000" min="0" max="1000000000"/>
     </ScalarVariable>
     <!-- index 46 -->
     <ScalarVariable
@@ -512,7 +577,7 @@
       description="pedal displacement where the brake demand starts (end of the pedal clearance)"
       causality="parameter"
       variability="fixed">
-      <Real unit="m" displayUnit="mm" start="0.02" min="0" max="1"/>
+      <Real declaredType="Length" unit="m" displayUnit="mm" start="0.02" min="0" max="1"/>
     </ScalarVariable>
     <!-- index 47 -->
     <ScalarVariable
@@ -521,7 +586,7 @@
       description="pedal displacement of full brake demand"
       causality="parameter"
       variability="fixed">
-      <Real unit="m" displayUnit="mm" start="0.12" min="0.000001" max="1"/>
+      <Real declaredType="Length" unit="m" displayUnit="mm" start="0.12" min="0.000001" max="1"/>
     </ScalarVariable>
     <!-- index 48 -->
     <ScalarVariable
@@ -530,7 +595,7 @@
       description="pedal arm r from the shaft to the force point (Eq. 1-2)"
       causality="parameter"
       variability="fixed">
-      <Real unit="m" displayUnit="mm" start="0.15" min="0.001" max="10"/>
+      <Real declaredType="Length" unit="m" displayUnit="mm" start="0.15" min="0.001" max="10"/>
     </ScalarVariable>
     <!-- index 49 -->
     <ScalarVariable
@@ -539,7 +604,7 @@
       description="gear ratio i between pedal shaft and damper shaft (Eq. 1-2)"
       causality="parameter"
       variability="fixed">
-      <Real unit="1" start="4" min="0.001" max="1000"/>
+      <Real declaredType="DimensionlessRatio" unit="1" start="4" min="0.001" max="1000"/>
     </ScalarVariable>
     <!-- index 50 -->
     <ScalarVariable
@@ -548,7 +613,7 @@
       description="full stroke of the pedal at the force point"
       causality="parameter"
       variability="fixed">
-      <Real unit="m" displayUnit="mm" start="0.12" min="0.001" max="10"/>
+      <Real declaredType="Length" unit="m" displayUnit="mm" start="0.12" min="0.001" max="10"/>
     </ScalarVariable>
     <!-- index 51 -->
     <ScalarVariable
@@ -557,7 +622,7 @@
       description="effective inner radius R1 of the MR damper working gap (Eq. 3)"
       causality="parameter"
       variability="fixed">
-      <Real unit="m" displayUnit="mm" start="0.02" min="0" max="10"/>
+      <Real declaredType="Length" unit="m" displayUnit="mm" start="0.02" min="0" max="10"/>
     </ScalarVariable>
     <!-- index 52 -->
     <ScalarVariable
@@ -566,7 +631,7 @@
       description="effective outer radius R2 of the MR damper working gap (Eq. 3)"
       causality="parameter"
       variability="fixed">
-      <Real unit="m" displayUnit="mm" start="0.0553" min="0.000001" max="10"/>
+      <Real declaredType="Length" unit="m" displayUnit="mm" start="0.0553" min="0.000001" max="10"/>
     </ScalarVariable>
     <!-- index 53 -->
     <ScalarVariable
@@ -575,7 +640,7 @@
       description="working gap thickness h (Eq. 3)"
       causality="parameter"
       variability="fixed">
-      <Real unit="m" displayUnit="mm" start="0.001" min="0.0000001" max="1"/>
+      <Real declaredType="Length" unit="m" displayUnit="mm" start="0.001" min="0.0000001" max="1"/>
     </ScalarVariable>
     <!-- index 54 -->
     <ScalarVariable
@@ -584,7 +649,7 @@
       description="saturation flux density B_sat of B(I) = B_sat*tanh((a*I + b*I^2)/B_sat)"
       causality="parameter"
       variability="fixed">
-      <Real unit="T" start="1.6" min="0.000001" max="100"/>
+      <Real declaredType="MagneticFluxDensity" unit="T" start="1.6" min="0.000001" max="100"/>
     </ScalarVariable>
     <!-- index 55 -->
     <ScalarVariable
@@ -593,7 +658,7 @@
       description="linear coefficient a of B(I)"
       causality="parameter"
       variability="fixed">
-      <Real unit="T/A" start="0.33838" min="0" max="100"/>
+      <Real declaredType="MagneticFluxDensityPerCurrent" unit="T/A" start="0.33838" min="0" max="100"/>
     </ScalarVariable>
     <!-- index 56 -->
     <ScalarVariable
@@ -602,7 +667,7 @@
       description="quadratic coefficient b of B(I)"
       causality="parameter"
       variability="fixed">
-      <Real unit="T/A2" start="0.041703" min="0" max="100"/>
+      <Real declaredType="MagneticFluxDensityPerCurrentSquared" unit="T/A2" start="0.041703" min="0" max="100"/>
     </ScalarVariable>
     <!-- index 57 -->
     <ScalarVariable
@@ -611,7 +676,7 @@
       description="upper end of Eq. 4's validity: the flux density used in Eq. 4 is clamped here"
       causality="parameter"
       variability="fixed">
-      <Real unit="T" start="1" min="0.000001" max="100"/>
+      <Real declaredType="MagneticFluxDensity" unit="T" start="1" min="0.000001" max="100"/>
     </ScalarVariable>
     <!-- index 58 -->
     <ScalarVariable
@@ -620,7 +685,7 @@
       description="pre-yield displacement s_pre of the Dahl-type pre-yield law of the damper"
       causality="parameter"
       variability="fixed">
-      <Real unit="m" displayUnit="mm" start="0.0005" min="0.000000001" max="1"/>
+      <Real declaredType="Length" unit="m" displayUnit="mm" start="0.0005" min="0.000000001" max="1"/>
     </ScalarVariable>
     <!-- index 59 -->
     <ScalarVariable
@@ -629,7 +694,7 @@
       description="supply voltage U of the coil driver (Eq. 9)"
       causality="parameter"
       variability="fixed">
-      <Real unit="V" start="24" min="0.001" max="10000"/>
+      <Real declaredType="Voltage" unit="V" start="24" min="0.001" max="10000"/>
     </ScalarVariable>
     <!-- index 60 -->
     <ScalarVariable
@@ -638,7 +703,7 @@
       description="coil resistance R at the reference temperature (Eq. 9)"
       causality="parameter"
       variability="fixed">
-      <Real unit="Ohm" start="10" min="0.001" max="10000"/>
+      <Real declaredType="Resistance" unit="Ohm" start="10" min="0.001" max="10000"/>
     </ScalarVariable>
     <!-- index 61 -->
     <ScalarVariable
@@ -647,7 +712,7 @@
       description="coil inductance L (tau = L/R = 90 ms by default), parameter of the coil_lag effect"
       causality="parameter"
       variability="fixed">
-      <Real unit="H" start="0.9" min="0.000001" max="1000"/>
+      <Real declaredType="Inductance" unit="H" start="0.9" min="0.000001" max="1000"/>
     </ScalarVariable>
     <!-- index 62 -->
     <ScalarVariable
@@ -719,7 +784,7 @@
       description="return spring stiffness at the force point (spring effect)"
       causality="parameter"
       variability="tunable">
-      <Real unit="N/m" start="100" min="0" max="1000000"/>
+      <Real declaredType="TranslationalSpringConstant" unit="N/m" start="100" min="0" max="1000000"/>
     </ScalarVariable>
     <!-- index 70 -->
     <ScalarVariable
@@ -728,7 +793,7 @@
       description="sliding friction force at the pedal (friction effect)"
       causality="parameter"
       variability="tunable">
-      <Real unit="N" start="6.5" min="0" max="10000"/>
+      <Real declaredType="Force" unit="N" start="6.5" min="0" max="10000"/>
     </ScalarVariable>
     <!-- index 71 -->
     <ScalarVariable
@@ -737,7 +802,7 @@
       description="displacement over which friction builds up after a reversal (friction effect)"
       causality="parameter"
       variability="tunable">
-      <Real unit="m" displayUnit="mm" start="0.0002" min="0.000000001" max="1"/>
+      <Real declaredType="Length" unit="m" displayUnit="mm" start="0.0002" min="0.000000001" max="1"/>
     </ScalarVariable>
     <!-- index 72 -->
     <ScalarVariable
@@ -746,7 +811,7 @@
       description="apparent viscosity eta of the MR fluid (viscous effect)"
       causality="parameter"
       variability="tunable">
-      <Real unit="Pa.s" start="0.24" min="0" max="1000"/>
+      <Real declaredType="DynamicViscosity" unit="Pa.s" start="0.24" min="0" max="1000"/>
     </ScalarVariable>
     <!-- index 73 -->
     <ScalarVariable
@@ -755,7 +820,7 @@
       description="weight w of the effective current I*(1 - w*z) (hysteresis effect)"
       causality="parameter"
       variability="tunable">
-      <Real unit="1" start="0.06" min="0" max="0.999"/>
+      <Real declaredType="DimensionlessRatio" unit="1" start="0.06" min="0" max="0.999"/>
     </ScalarVariable>
     <!-- index 74 -->
     <ScalarVariable
@@ -764,7 +829,7 @@
       description="rate kappa of the branch change with the current (hysteresis effect)"
       causality="parameter"
       variability="tunable">
-      <Real unit="1/A" start="8" min="0" max="10000"/>
+      <Real declaredType="ReciprocalCurrent" unit="1/A" start="8" min="0" max="10000"/>
     </ScalarVariable>
     <!-- index 75 -->
     <ScalarVariable
@@ -773,7 +838,7 @@
       description="relative change of the coil resistance per kelvin (thermal effect)"
       causality="parameter"
       variability="tunable">
-      <Real unit="1/K" start="0.00393" min="0" max="0.01"/>
+      <Real declaredType="LinearTemperatureCoefficient" unit="1/K" start="0.00393" min="0" max="0.01"/>
     </ScalarVariable>
     <!-- index 76 -->
     <ScalarVariable
@@ -782,7 +847,7 @@
       description="thermal resistance coil to ambient (thermal effect)"
       causality="parameter"
       variability="tunable">
-      <Real unit="K/W" start="5" min="0.000001" max="1000000"/>
+      <Real declaredType="ThermalResistance" unit="K/W" start="5" min="0.000001" max="1000000"/>
     </ScalarVariable>
     <!-- index 77 -->
     <ScalarVariable
@@ -791,7 +856,7 @@
       description="heat capacity of the coil (thermal effect)"
       causality="parameter"
       variability="tunable">
-      <Real unit="J/K" start="60" min="0.000001" max="1000000000"/>
+      <Real declaredType="HeatCapacity" unit="J/K" start="60" min="0.000001" max="1000000000"/>
     </ScalarVariable>
     <!-- index 78 -->
     <ScalarVariable
@@ -800,7 +865,7 @@
       description="coil temperature above the reference at the start (thermal effect)"
       causality="parameter"
       variability="fixed">
-      <Real unit="K" start="0" min="-199" max="1000"/>
+      <Real declaredType="TemperatureDifference" unit="K" start="0" min="-199" max="1000"/>
     </ScalarVariable>
     <!-- index 79 -->
     <ScalarVariable
@@ -809,7 +874,7 @@
       description="pedal arm and shaft as an equivalent mass at the force point (inertia effect)"
       causality="parameter"
       variability="tunable">
-      <Real unit="kg" start="0.22" min="0" max="1000"/>
+      <Real declaredType="Mass" unit="kg" start="0.22" min="0" max="1000"/>
     </ScalarVariable>
     <!-- index 80 -->
     <ScalarVariable
@@ -818,7 +883,7 @@
       description="rotor and gears as an equivalent mass at the force point while the clutch is engaged (inertia effect)"
       causality="parameter"
       variability="tunable">
-      <Real unit="kg" start="0.33" min="0" max="1000"/>
+      <Real declaredType="Mass" unit="kg" start="0.33" min="0" max="1000"/>
     </ScalarVariable>
     <!-- index 81 -->
     <ScalarVariable
@@ -827,7 +892,7 @@
       description="standard deviation of the force sensor noise of the virtual rig (0 = off)"
       causality="parameter"
       variability="fixed">
-      <Real unit="N" start="0" min="0" max="10000"/>
+      <Real declaredType="Force" unit="N" start="0" min="0" max="10000"/>
     </ScalarVariable>
     <!-- index 82 -->
     <ScalarVariable
@@ -836,7 +901,7 @@
       description="standard deviation of the current sensor noise of the virtual rig (0 = off)"
       causality="parameter"
       variability="fixed">
-      <Real unit="A" start="0" min="0" max="100"/>
+      <Real declaredType="ElectricCurrent" unit="A" start="0" min="0" max="100"/>
     </ScalarVariable>
     <!-- index 83 -->
     <ScalarVariable
@@ -845,7 +910,7 @@
       description="relative standard deviation of the friction force around its mean (0 = off)"
       causality="parameter"
       variability="fixed">
-      <Real unit="1" start="0" min="0" max="10"/>
+      <Real declaredType="DimensionlessRatio" unit="1" start="0" min="0" max="10"/>
     </ScalarVariable>
     <!-- index 84 -->
     <ScalarVariable
@@ -854,7 +919,7 @@
       description="correlation time of the friction fluctuation"
       causality="parameter"
       variability="fixed">
-      <Real unit="s" displayUnit="ms" start="0.05" min="0.000001" max="1000"/>
+      <Real declaredType="Time" unit="s" displayUnit="ms" start="0.05" min="0.000001" max="1000"/>
     </ScalarVariable>
     <!-- index 85 -->
     <ScalarVariable
@@ -881,7 +946,7 @@
       description="installed preload (pre-twist) of the return spring at the force point, carried by the end stop at rest (spring effect)"
       causality="parameter"
       variability="tunable">
-      <Real unit="N" start="8" min="0" max="10000"/>
+      <Real declaredType="Force" unit="N" start="8" min="0" max="10000"/>
     </ScalarVariable>
     <!-- index 88 -->
     <ScalarVariable
@@ -890,7 +955,7 @@
       description="travel over which the elastic end stop at 0 m hands the pedal's load over to the foot (0 N at rest on the stop)"
       causality="parameter"
       variability="fixed">
-      <Real unit="m" displayUnit="mm" start="0.00005" min="0" max="0.01"/>
+      <Real declaredType="Length" unit="m" displayUnit="mm" start="0.00005" min="0" max="0.01"/>
     </ScalarVariable>
     <!-- index 89 -->
     <ScalarVariable
@@ -899,7 +964,7 @@
       description="stiffness of the foot-pedal contact through which the pedal mass follows the imposed displacement (inertia effect)"
       causality="parameter"
       variability="tunable">
-      <Real unit="N/m" start="30000" min="0.001" max="1000000000"/>
+      <Real declaredType="TranslationalSpringConstant" unit="N/m" start="30000" min="0.001" max="1000000000"/>
     </ScalarVariable>
     <!-- index 90 -->
     <ScalarVariable
@@ -908,7 +973,7 @@
       description="retardation time c/k of the foot-pedal contact, its damping over its stiffness (inertia effect)"
       causality="parameter"
       variability="tunable">
-      <Real unit="s" displayUnit="ms" start="0.0027" min="0" max="1"/>
+      <Real declaredType="Time" unit="s" displayUnit="ms" start="0.0027" min="0" max="1"/>
     </ScalarVariable>
     <!-- index 91 -->
     <ScalarVariable
@@ -917,7 +982,7 @@
       description="force sensor zero offset: the reading is gain*force + offset (+ noise)"
       causality="parameter"
       variability="tunable">
-      <Real unit="N" start="0" min="-10000" max="10000"/>
+      <Real declaredType="Force" unit="N" start="0" min="-10000" max="10000"/>
     </ScalarVariable>
     <!-- index 92 -->
     <ScalarVariable
@@ -926,7 +991,7 @@
       description="force sensor gain (calibration factor): the reading is gain*force + offset (+ noise)"
       causality="parameter"
       variability="tunable">
-      <Real unit="1" start="1" min="0.01" max="100"/>
+      <Real declaredType="DimensionlessRatio" unit="1" start="1" min="0.01" max="100"/>
     </ScalarVariable>
     <!-- index 93 -->
     <ScalarVariable
@@ -935,7 +1000,7 @@
       description="encoder zero offset: the controller reads the pedal displacement plus this"
       causality="parameter"
       variability="tunable">
-      <Real unit="m" displayUnit="mm" start="0" min="-0.1" max="0.1"/>
+      <Real declaredType="Length" unit="m" displayUnit="mm" start="0" min="-0.1" max="0.1"/>
     </ScalarVariable>
     <!-- index 94 -->
     <ScalarVariable
@@ -944,7 +1009,7 @@
       description="current sensor zero offset: the reading (and the controller's feedback) is current + offset (+ noise)"
       causality="parameter"
       variability="tunable">
-      <Real unit="A" start="0" min="-10" max="10"/>
+      <Real declaredType="ElectricCurrent" unit="A" start="0" min="-10" max="10"/>
     </ScalarVariable>
     <!-- index 95 -->
     <ScalarVariable
@@ -953,7 +1018,7 @@
       description="rtzrc-learned-map: fraction of a press's mean force error at a node added to its correction at the release (0 = learning frozen)"
       causality="parameter"
       variability="tunable">
-      <Real unit="1" start="0.6" min="0" max="1"/>
+      <Real declaredType="DimensionlessRatio" unit="1" start="0.6" min="0" max="1"/>
     </ScalarVariable>
     <!-- index 96 -->
     <ScalarVariable
@@ -962,7 +1027,7 @@
       description="rtzrc-learned-map: largest force correction the learned map may hold at any displacement"
       causality="parameter"
       variability="tunable">
-      <Real unit="N" start="60" min="0" max="500"/>
+      <Real declaredType="Force" unit="N" start="60" min="0" max="500"/>
     </ScalarVariable>
     <!-- index 97 -->
     <ScalarVariable
@@ -971,7 +1036,7 @@
       description="rtzrc-learned-map: displacement prediction ahead of the encoder reading, in PWM periods (1: where the pedal is when Eq. 12 reaches the current)"
       causality="parameter"
       variability="tunable">
-      <Real unit="1" start="1" min="0" max="5"/>
+      <Real declaredType="DimensionlessRatio" unit="1" start="1" min="0" max="5"/>
     </ScalarVariable>
     <!-- index 98 -->
     <ScalarVariable
@@ -980,7 +1045,7 @@
       description="rtzrc-learned-map: largest force error of a plausible force reading in a settled press, as a fraction of the reference force (plus 20 N); beyond it, or with no reading, the mode falls back to RTZRC"
       causality="parameter"
       variability="tunable">
-      <Real unit="1" start="0.25" min="0" max="100"/>
+      <Real declaredType="DimensionlessRatio" unit="1" start="0.25" min="0" max="100"/>
     </ScalarVariable>
   </ModelVariables>
   <ModelStructure>

@@ -245,7 +245,9 @@ impl PedalSystem {
         params.validate()?;
         if params.controller.pwm_period != self.params.controller.pwm_period {
             return Err(ParamError {
-                name: "controller.pwm_period".into(),
+                name: crate::params::registry::at("controller.pwm_period")
+                    .name
+                    .clone(),
                 value: params.controller.pwm_period,
                 reason: "cannot change during a run (reset first)".into(),
             });
@@ -282,6 +284,16 @@ impl PedalSystem {
 
     pub fn controller(&self) -> &Controller {
         &self.controller
+    }
+
+    /// What the controller did on its own since the last call (the learned
+    /// map's fallbacks), for a reader such as the FMU's logger; returns how
+    /// many entries were lost before they were taken.
+    pub fn take_controller_events(
+        &mut self,
+        each: impl FnMut(&crate::controller::learned_map::Event),
+    ) -> u64 {
+        self.controller.take_events(each)
     }
 
     /// Drive the coil from the controller (default) or with an imposed current.

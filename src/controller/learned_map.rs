@@ -135,6 +135,8 @@ pub struct LearnedMap {
     log: [Event; LOG_LENGTH],
     /// Entries written to the log in all (the newest is at `(written − 1) % LOG_LENGTH`).
     written: u64,
+    /// Entries handed out by [`LearnedMap::take_events`] (or overwritten before).
+    taken: u64,
 }
 
 impl Default for LearnedMap {
@@ -149,6 +151,7 @@ impl Default for LearnedMap {
             plausible_run: 0,
             log: [Event::default(); LOG_LENGTH],
             written: 0,
+            taken: 0,
         }
     }
 }
@@ -193,6 +196,20 @@ impl LearnedMap {
     /// Entries ever written (more than [`LOG_LENGTH`] means the oldest are gone).
     pub fn events_written(&self) -> u64 {
         self.written
+    }
+
+    /// The log as a queue for a reader outside the controller (the FMU's
+    /// logger): hands each entry not taken before to `each`, oldest first,
+    /// and returns how many were overwritten before they could be taken.
+    /// Allocates nothing.
+    pub fn take_events(&mut self, mut each: impl FnMut(&Event)) -> u64 {
+        let oldest_kept = self.written.saturating_sub(LOG_LENGTH as u64);
+        let lost = oldest_kept.saturating_sub(self.taken);
+        for k in self.taken.max(oldest_kept)..self.written {
+            each(&self.log[(k % LOG_LENGTH as u64) as usize]);
+        }
+        self.taken = self.written;
+        lost
     }
 
     /// Whether everything in it is a number this mode can hold.

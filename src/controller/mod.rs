@@ -248,6 +248,12 @@ impl Controller {
         &self.learned_map
     }
 
+    /// The learned map's log entries not taken before, oldest first (see
+    /// [`LearnedMap::take_events`]); returns how many were lost.
+    pub fn take_events(&mut self, each: impl FnMut(&learned_map::Event)) -> u64 {
+        self.learned_map.take_events(each)
+    }
+
     /// Encoder reading of a true displacement: shifted by its zero offset,
     /// quantized to whole counts.
     pub fn encoder(&self, displacement: f64, pedal_arm: f64) -> f64 {

@@ -25,6 +25,7 @@ use std::sync::{Once, RwLock};
 use super::component::Component;
 use super::host::{Answer, Category, Host, Logger, Machine, Refusal};
 use super::states::Function;
+use super::trace::{array, boolean, debug, status_kind, string};
 use super::types::*;
 
 /// An instance owned by the registry (created by `Box::into_raw`).
@@ -83,10 +84,12 @@ fn panic_text(payload: &(dyn std::any::Any + Send)) -> String {
 
 /// Runs `f` on the live instance `c` if the state table allows `function`
 /// in its present state: refusals and panics are logged and put the
-/// instance into the error state.
+/// instance into the error state (a refused set leaves it as it was).
+/// `args` formats the call's arguments for `logCalls`, only while it is on.
 fn with_instance(
     c: fmi2Component,
     function: Function,
+    args: impl FnOnce() -> String,
     f: impl FnOnce(&mut dyn Component) -> Answer,
 ) -> fmi2Status {
     let Some(p) = live(c) else {
@@ -98,8 +101,9 @@ fn with_instance(
         // forbids using one instance from two threads at once.
         let inst = unsafe { &mut *p };
         let host = inst.host();
-        if host.logs_calls() {
-            host.log(fmi2OK, Category::Calls, function.name());
+        if host.logs(Category::Calls) {
+            let call = format!("{}({})", function.name(), args());
+            host.log(fmi2OK, Category::Calls, &call);
         }
         match function.refusal(host.machine) {
             Some(message) => Err(Refusal(message)),
@@ -109,25 +113,33 @@ fn with_instance(
     IN_CALL.set(false);
     // SAFETY: as above; the closure's borrow has ended.
     let inst = unsafe { &mut *p };
-    let outcome = match result {
+    let (outcome, keeps_state) = match result {
         Ok(Ok(status)) => return status,
-        Ok(Err(Refusal(message))) => message,
-        Err(payload) => format!(
-            "{}: internal error ({}); the instance is in the error state",
-            function.name(),
-            panic_text(payload.as_ref())
+        Ok(Err(Refusal(message))) if function.refusal_keeps_state() => {
+            (format!("{message}; nothing was set"), true)
+        }
+        Ok(Err(Refusal(message))) => (message, false),
+        Err(payload) => (
+            format!(
+                "{}: internal error ({}); the instance is in the error state",
+                function.name(),
+                panic_text(payload.as_ref())
+            ),
+            false,
         ),
     };
     let _ = catch_unwind(AssertUnwindSafe(|| {
         let host = inst.host();
-        host.machine = Machine::Error;
+        if !keeps_state {
+            host.machine = Machine::Error;
+        }
         host.log(fmi2Error, Category::Error, &outcome);
     }));
     fmi2Error
 }
 
 /// A slice from a C array; `n == 0` is always fine, else the pointer must be non-null and aligned.
-unsafe fn slice<'a, T>(p: *const T, n: usize) -> Option<&'a [T]> {
+pub(super) unsafe fn slice<'a, T>(p: *const T, n: usize) -> Option<&'a [T]> {
     if n == 0 {
         return Some(&[]);
     }
@@ -218,18 +230,29 @@ pub unsafe extern "C" fn fmi2SetDebugLogging(
     nCategories: usize,
     categories: *const fmi2String,
 ) -> fmi2Status {
-    with_instance(c, Function::fmi2SetDebugLogging, |inst| {
-        let inst = inst.host();
-        let list = unsafe { slice(categories, nCategories) }
-            .ok_or_else(|| null("fmi2SetDebugLogging", "categories"))?;
-        let mut names = Vec::with_capacity(list.len());
-        for &p in list {
-            let name =
-                unsafe { c_str(p) }.ok_or_else(|| null("fmi2SetDebugLogging", "categories[k]"))?;
-            names.push(name.to_str().unwrap_or("<not UTF-8>"));
-        }
-        inst.set_debug_logging(loggingOn != fmi2False, &names)
-    })
+    with_instance(
+        c,
+        Function::fmi2SetDebugLogging,
+        || unsafe {
+            format!(
+                "loggingOn={}, categories={}",
+                boolean(loggingOn),
+                array(categories, nCategories, |p| string(p))
+            )
+        },
+        |inst| {
+            let inst = inst.host();
+            let list = unsafe { slice(categories, nCategories) }
+                .ok_or_else(|| null("fmi2SetDebugLogging", "categories"))?;
+            let mut names = Vec::with_capacity(list.len());
+            for &p in list {
+                let name = unsafe { c_str(p) }
+                    .ok_or_else(|| null("fmi2SetDebugLogging", "categories[k]"))?;
+                names.push(name.to_str().unwrap_or("<not UTF-8>"));
+            }
+            inst.set_debug_logging(loggingOn != fmi2False, &names)
+        },
+    )
 }
 
 #[unsafe(no_mangle)]
@@ -303,7 +326,11 @@ pub unsafe extern "C" fn fmi2FreeInstance(c: fmi2Component) {
             .remove(&(c as usize));
         if let Some(Owned(p)) = removed {
             // SAFETY: created by Box::into_raw in fmi2Instantiate, now unregistered.
-            drop(unsafe { Box::from_raw(p) });
+            let mut inst = unsafe { Box::from_raw(p) };
+            let host = inst.host();
+            if host.logs(Category::Calls) {
+                host.log(fmi2OK, Category::Calls, "fmi2FreeInstance()");
+            }
         }
     }));
 }
@@ -317,37 +344,56 @@ pub unsafe extern "C" fn fmi2SetupExperiment(
     stopTimeDefined: fmi2Boolean,
     stopTime: fmi2Real,
 ) -> fmi2Status {
-    with_instance(c, Function::fmi2SetupExperiment, |inst| {
-        inst.setup_experiment(
-            (toleranceDefined != fmi2False).then_some(tolerance),
-            startTime,
-            (stopTimeDefined != fmi2False).then_some(stopTime),
-        )
-    })
+    with_instance(
+        c,
+        Function::fmi2SetupExperiment,
+        || {
+            format!(
+                "toleranceDefined={}, tolerance={tolerance:?}, startTime={startTime:?}, stopTimeDefined={}, stopTime={stopTime:?}",
+                boolean(toleranceDefined),
+                boolean(stopTimeDefined)
+            )
+        },
+        |inst| {
+            inst.setup_experiment(
+                (toleranceDefined != fmi2False).then_some(tolerance),
+                startTime,
+                (stopTimeDefined != fmi2False).then_some(stopTime),
+            )
+        },
+    )
 }
 
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2EnterInitializationMode(c: fmi2Component) -> fmi2Status {
-    with_instance(c, Function::fmi2EnterInitializationMode, |inst| {
-        inst.enter_initialization_mode()
-    })
+    with_instance(
+        c,
+        Function::fmi2EnterInitializationMode,
+        String::new,
+        |inst| inst.enter_initialization_mode(),
+    )
 }
 
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2ExitInitializationMode(c: fmi2Component) -> fmi2Status {
-    with_instance(c, Function::fmi2ExitInitializationMode, |inst| {
-        inst.exit_initialization_mode()
-    })
+    with_instance(
+        c,
+        Function::fmi2ExitInitializationMode,
+        String::new,
+        |inst| inst.exit_initialization_mode(),
+    )
 }
 
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2Terminate(c: fmi2Component) -> fmi2Status {
-    with_instance(c, Function::fmi2Terminate, |inst| inst.terminate())
+    with_instance(c, Function::fmi2Terminate, String::new, |inst| {
+        inst.terminate()
+    })
 }
 
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2Reset(c: fmi2Component) -> fmi2Status {
-    with_instance(c, Function::fmi2Reset, |inst| inst.reset())
+    with_instance(c, Function::fmi2Reset, String::new, |inst| inst.reset())
 }
 
 // ---------------------------------------------------------------- get / set
@@ -361,18 +407,23 @@ macro_rules! getter {
             nvr: usize,
             value: *mut $t,
         ) -> fmi2Status {
-            with_instance(c, Function::$fname, |inst| {
-                let vrs =
-                    unsafe { slice(vr, nvr) }.ok_or_else(|| null(stringify!($fname), "vr"))?;
-                let out = unsafe { slice_mut(value, nvr) }
-                    .ok_or_else(|| null(stringify!($fname), "value"))?;
-                let mut buffer: Vec<$inner> = vec![Default::default(); nvr];
-                let status = inst.$method(vrs, &mut buffer)?;
-                for (o, b) in out.iter_mut().zip(buffer) {
-                    *o = $conv(b);
-                }
-                Ok(status)
-            })
+            with_instance(
+                c,
+                Function::$fname,
+                || unsafe { format!("vr={}", array(vr, nvr, debug)) },
+                |inst| {
+                    let vrs =
+                        unsafe { slice(vr, nvr) }.ok_or_else(|| null(stringify!($fname), "vr"))?;
+                    let out = unsafe { slice_mut(value, nvr) }
+                        .ok_or_else(|| null(stringify!($fname), "value"))?;
+                    let mut buffer: Vec<$inner> = vec![Default::default(); nvr];
+                    let status = inst.$method(vrs, &mut buffer)?;
+                    for (o, b) in out.iter_mut().zip(buffer) {
+                        *o = $conv(b);
+                    }
+                    Ok(status)
+                },
+            )
         }
     };
 }
@@ -384,11 +435,17 @@ pub unsafe extern "C" fn fmi2GetReal(
     nvr: usize,
     value: *mut fmi2Real,
 ) -> fmi2Status {
-    with_instance(c, Function::fmi2GetReal, |inst| {
-        let vrs = unsafe { slice(vr, nvr) }.ok_or_else(|| null("fmi2GetReal", "vr"))?;
-        let out = unsafe { slice_mut(value, nvr) }.ok_or_else(|| null("fmi2GetReal", "value"))?;
-        inst.get_real(vrs, out)
-    })
+    with_instance(
+        c,
+        Function::fmi2GetReal,
+        || unsafe { format!("vr={}", array(vr, nvr, debug)) },
+        |inst| {
+            let vrs = unsafe { slice(vr, nvr) }.ok_or_else(|| null("fmi2GetReal", "vr"))?;
+            let out =
+                unsafe { slice_mut(value, nvr) }.ok_or_else(|| null("fmi2GetReal", "value"))?;
+            inst.get_real(vrs, out)
+        },
+    )
 }
 
 #[unsafe(no_mangle)]
@@ -398,12 +455,17 @@ pub unsafe extern "C" fn fmi2GetInteger(
     nvr: usize,
     value: *mut fmi2Integer,
 ) -> fmi2Status {
-    with_instance(c, Function::fmi2GetInteger, |inst| {
-        let vrs = unsafe { slice(vr, nvr) }.ok_or_else(|| null("fmi2GetInteger", "vr"))?;
-        let out =
-            unsafe { slice_mut(value, nvr) }.ok_or_else(|| null("fmi2GetInteger", "value"))?;
-        inst.get_integer(vrs, out)
-    })
+    with_instance(
+        c,
+        Function::fmi2GetInteger,
+        || unsafe { format!("vr={}", array(vr, nvr, debug)) },
+        |inst| {
+            let vrs = unsafe { slice(vr, nvr) }.ok_or_else(|| null("fmi2GetInteger", "vr"))?;
+            let out =
+                unsafe { slice_mut(value, nvr) }.ok_or_else(|| null("fmi2GetInteger", "value"))?;
+            inst.get_integer(vrs, out)
+        },
+    )
 }
 
 getter!(
@@ -421,11 +483,17 @@ pub unsafe extern "C" fn fmi2GetString(
     nvr: usize,
     value: *mut fmi2String,
 ) -> fmi2Status {
-    with_instance(c, Function::fmi2GetString, |inst| {
-        let vrs = unsafe { slice(vr, nvr) }.ok_or_else(|| null("fmi2GetString", "vr"))?;
-        let out = unsafe { slice_mut(value, nvr) }.ok_or_else(|| null("fmi2GetString", "value"))?;
-        inst.get_string(vrs, out)
-    })
+    with_instance(
+        c,
+        Function::fmi2GetString,
+        || unsafe { format!("vr={}", array(vr, nvr, debug)) },
+        |inst| {
+            let vrs = unsafe { slice(vr, nvr) }.ok_or_else(|| null("fmi2GetString", "vr"))?;
+            let out =
+                unsafe { slice_mut(value, nvr) }.ok_or_else(|| null("fmi2GetString", "value"))?;
+            inst.get_string(vrs, out)
+        },
+    )
 }
 
 #[unsafe(no_mangle)]
@@ -435,11 +503,23 @@ pub unsafe extern "C" fn fmi2SetReal(
     nvr: usize,
     value: *const fmi2Real,
 ) -> fmi2Status {
-    with_instance(c, Function::fmi2SetReal, |inst| {
-        let vrs = unsafe { slice(vr, nvr) }.ok_or_else(|| null("fmi2SetReal", "vr"))?;
-        let values = unsafe { slice(value, nvr) }.ok_or_else(|| null("fmi2SetReal", "value"))?;
-        inst.set_real(vrs, values)
-    })
+    with_instance(
+        c,
+        Function::fmi2SetReal,
+        || unsafe {
+            format!(
+                "vr={}, value={}",
+                array(vr, nvr, debug),
+                array(value, nvr, debug)
+            )
+        },
+        |inst| {
+            let vrs = unsafe { slice(vr, nvr) }.ok_or_else(|| null("fmi2SetReal", "vr"))?;
+            let values =
+                unsafe { slice(value, nvr) }.ok_or_else(|| null("fmi2SetReal", "value"))?;
+            inst.set_real(vrs, values)
+        },
+    )
 }
 
 #[unsafe(no_mangle)]
@@ -449,11 +529,23 @@ pub unsafe extern "C" fn fmi2SetInteger(
     nvr: usize,
     value: *const fmi2Integer,
 ) -> fmi2Status {
-    with_instance(c, Function::fmi2SetInteger, |inst| {
-        let vrs = unsafe { slice(vr, nvr) }.ok_or_else(|| null("fmi2SetInteger", "vr"))?;
-        let values = unsafe { slice(value, nvr) }.ok_or_else(|| null("fmi2SetInteger", "value"))?;
-        inst.set_integer(vrs, values)
-    })
+    with_instance(
+        c,
+        Function::fmi2SetInteger,
+        || unsafe {
+            format!(
+                "vr={}, value={}",
+                array(vr, nvr, debug),
+                array(value, nvr, debug)
+            )
+        },
+        |inst| {
+            let vrs = unsafe { slice(vr, nvr) }.ok_or_else(|| null("fmi2SetInteger", "vr"))?;
+            let values =
+                unsafe { slice(value, nvr) }.ok_or_else(|| null("fmi2SetInteger", "value"))?;
+            inst.set_integer(vrs, values)
+        },
+    )
 }
 
 #[unsafe(no_mangle)]
@@ -463,12 +555,24 @@ pub unsafe extern "C" fn fmi2SetBoolean(
     nvr: usize,
     value: *const fmi2Boolean,
 ) -> fmi2Status {
-    with_instance(c, Function::fmi2SetBoolean, |inst| {
-        let vrs = unsafe { slice(vr, nvr) }.ok_or_else(|| null("fmi2SetBoolean", "vr"))?;
-        let values = unsafe { slice(value, nvr) }.ok_or_else(|| null("fmi2SetBoolean", "value"))?;
-        let values: Vec<bool> = values.iter().map(|&b| b != fmi2False).collect();
-        inst.set_boolean(vrs, &values)
-    })
+    with_instance(
+        c,
+        Function::fmi2SetBoolean,
+        || unsafe {
+            format!(
+                "vr={}, value={}",
+                array(vr, nvr, debug),
+                array(value, nvr, boolean)
+            )
+        },
+        |inst| {
+            let vrs = unsafe { slice(vr, nvr) }.ok_or_else(|| null("fmi2SetBoolean", "vr"))?;
+            let values =
+                unsafe { slice(value, nvr) }.ok_or_else(|| null("fmi2SetBoolean", "value"))?;
+            let values: Vec<bool> = values.iter().map(|&b| b != fmi2False).collect();
+            inst.set_boolean(vrs, &values)
+        },
+    )
 }
 
 #[unsafe(no_mangle)]
@@ -478,12 +582,24 @@ pub unsafe extern "C" fn fmi2SetString(
     nvr: usize,
     value: *const fmi2String,
 ) -> fmi2Status {
-    with_instance(c, Function::fmi2SetString, |inst| {
-        let vrs = unsafe { slice(vr, nvr) }.ok_or_else(|| null("fmi2SetString", "vr"))?;
-        let values = unsafe { slice(value, nvr) }.ok_or_else(|| null("fmi2SetString", "value"))?;
-        let values: Vec<Option<&CStr>> = values.iter().map(|&p| unsafe { c_str(p) }).collect();
-        inst.set_string(vrs, &values)
-    })
+    with_instance(
+        c,
+        Function::fmi2SetString,
+        || unsafe {
+            format!(
+                "vr={}, value={}",
+                array(vr, nvr, debug),
+                array(value, nvr, |p| string(p))
+            )
+        },
+        |inst| {
+            let vrs = unsafe { slice(vr, nvr) }.ok_or_else(|| null("fmi2SetString", "vr"))?;
+            let values =
+                unsafe { slice(value, nvr) }.ok_or_else(|| null("fmi2SetString", "value"))?;
+            let values: Vec<Option<&CStr>> = values.iter().map(|&p| unsafe { c_str(p) }).collect();
+            inst.set_string(vrs, &values)
+        },
+    )
 }
 
 // ---------------------------------------------------------------- FMU state
@@ -518,7 +634,7 @@ pub unsafe extern "C" fn fmi2GetFMUstate(
     c: fmi2Component,
     FMUstate: *mut fmi2FMUstate,
 ) -> fmi2Status {
-    with_instance(c, Function::fmi2GetFMUstate, |inst| {
+    with_instance(c, Function::fmi2GetFMUstate, String::new, |inst| {
         store_state("fmi2GetFMUstate", FMUstate, |into| {
             inst.save_state("fmi2GetFMUstate", into)
         })
@@ -527,9 +643,12 @@ pub unsafe extern "C" fn fmi2GetFMUstate(
 
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2SetFMUstate(c: fmi2Component, FMUstate: fmi2FMUstate) -> fmi2Status {
-    with_instance(c, Function::fmi2SetFMUstate, |inst| {
-        inst.restore_state("fmi2SetFMUstate", handle_of("fmi2SetFMUstate", FMUstate)?)
-    })
+    with_instance(
+        c,
+        Function::fmi2SetFMUstate,
+        || format!("FMUstate={FMUstate:?}"),
+        |inst| inst.restore_state("fmi2SetFMUstate", handle_of("fmi2SetFMUstate", FMUstate)?),
+    )
 }
 
 #[unsafe(no_mangle)]
@@ -537,7 +656,7 @@ pub unsafe extern "C" fn fmi2FreeFMUstate(
     c: fmi2Component,
     FMUstate: *mut fmi2FMUstate,
 ) -> fmi2Status {
-    with_instance(c, Function::fmi2FreeFMUstate, |inst| {
+    with_instance(c, Function::fmi2FreeFMUstate, String::new, |inst| {
         if FMUstate.is_null() {
             return Ok(fmi2OK);
         }
@@ -561,16 +680,21 @@ pub unsafe extern "C" fn fmi2SerializedFMUstateSize(
     FMUstate: fmi2FMUstate,
     size: *mut usize,
 ) -> fmi2Status {
-    with_instance(c, Function::fmi2SerializedFMUstateSize, |inst| {
-        let function = "fmi2SerializedFMUstateSize";
-        let bytes = inst.serialized_state(function, handle_of(function, FMUstate)?)?;
-        if size.is_null() || !size.is_aligned() {
-            return Err(null(function, "size"));
-        }
-        // SAFETY: `size` checked non-null and aligned.
-        unsafe { *size = bytes.len() };
-        Ok(fmi2OK)
-    })
+    with_instance(
+        c,
+        Function::fmi2SerializedFMUstateSize,
+        || format!("FMUstate={FMUstate:?}"),
+        |inst| {
+            let function = "fmi2SerializedFMUstateSize";
+            let bytes = inst.serialized_state(function, handle_of(function, FMUstate)?)?;
+            if size.is_null() || !size.is_aligned() {
+                return Err(null(function, "size"));
+            }
+            // SAFETY: `size` checked non-null and aligned.
+            unsafe { *size = bytes.len() };
+            Ok(fmi2OK)
+        },
+    )
 }
 
 #[unsafe(no_mangle)]
@@ -580,20 +704,25 @@ pub unsafe extern "C" fn fmi2SerializeFMUstate(
     serializedState: *mut fmi2Byte,
     size: usize,
 ) -> fmi2Status {
-    with_instance(c, Function::fmi2SerializeFMUstate, |inst| {
-        let function = "fmi2SerializeFMUstate";
-        let bytes = inst.serialized_state(function, handle_of(function, FMUstate)?)?;
-        if size < bytes.len() {
-            return Err(Refusal(format!(
-                "fmi2SerializeFMUstate: buffer of {size} bytes, the state needs {} (see fmi2SerializedFMUstateSize)",
-                bytes.len()
-            )));
-        }
-        let out = unsafe { slice_mut(serializedState as *mut u8, bytes.len()) }
-            .ok_or_else(|| null(function, "serializedState"))?;
-        out.copy_from_slice(&bytes);
-        Ok(fmi2OK)
-    })
+    with_instance(
+        c,
+        Function::fmi2SerializeFMUstate,
+        || format!("FMUstate={FMUstate:?}, size={size}"),
+        |inst| {
+            let function = "fmi2SerializeFMUstate";
+            let bytes = inst.serialized_state(function, handle_of(function, FMUstate)?)?;
+            if size < bytes.len() {
+                return Err(Refusal(format!(
+                    "fmi2SerializeFMUstate: buffer of {size} bytes, the state needs {} (see fmi2SerializedFMUstateSize)",
+                    bytes.len()
+                )));
+            }
+            let out = unsafe { slice_mut(serializedState as *mut u8, bytes.len()) }
+                .ok_or_else(|| null(function, "serializedState"))?;
+            out.copy_from_slice(&bytes);
+            Ok(fmi2OK)
+        },
+    )
 }
 
 #[unsafe(no_mangle)]
@@ -603,14 +732,19 @@ pub unsafe extern "C" fn fmi2DeSerializeFMUstate(
     size: usize,
     FMUstate: *mut fmi2FMUstate,
 ) -> fmi2Status {
-    with_instance(c, Function::fmi2DeSerializeFMUstate, |inst| {
-        let function = "fmi2DeSerializeFMUstate";
-        let bytes = unsafe { slice(serializedState as *const u8, size) }
-            .ok_or_else(|| null(function, "serializedState"))?;
-        store_state(function, FMUstate, |into| {
-            inst.deserialize_state(function, bytes, into)
-        })
-    })
+    with_instance(
+        c,
+        Function::fmi2DeSerializeFMUstate,
+        || format!("size={size}"),
+        |inst| {
+            let function = "fmi2DeSerializeFMUstate";
+            let bytes = unsafe { slice(serializedState as *const u8, size) }
+                .ok_or_else(|| null(function, "serializedState"))?;
+            store_state(function, FMUstate, |into| {
+                inst.deserialize_state(function, bytes, into)
+            })
+        },
+    )
 }
 
 #[unsafe(no_mangle)]
@@ -623,12 +757,17 @@ pub unsafe extern "C" fn fmi2GetDirectionalDerivative(
     _dvKnown: *const fmi2Real,
     _dvUnknown: *mut fmi2Real,
 ) -> fmi2Status {
-    with_instance(c, Function::fmi2GetDirectionalDerivative, |_| {
-        Err(Refusal(
-            "fmi2GetDirectionalDerivative: not provided (providesDirectionalDerivative=false)"
-                .into(),
-        ))
-    })
+    with_instance(
+        c,
+        Function::fmi2GetDirectionalDerivative,
+        || format!("nUnknown={_nUnknown}, nKnown={_nKnown}"),
+        |_| {
+            Err(Refusal(
+                "fmi2GetDirectionalDerivative: not provided (providesDirectionalDerivative=false)"
+                    .into(),
+            ))
+        },
+    )
 }
 
 // ---------------------------------------------------------------- co-simulation
@@ -641,11 +780,16 @@ pub unsafe extern "C" fn fmi2SetRealInputDerivatives(
     _order: *const fmi2Integer,
     _value: *const fmi2Real,
 ) -> fmi2Status {
-    with_instance(c, Function::fmi2SetRealInputDerivatives, |_| {
-        Err(Refusal(
-            "fmi2SetRealInputDerivatives: not supported (canInterpolateInputs=false)".into(),
-        ))
-    })
+    with_instance(
+        c,
+        Function::fmi2SetRealInputDerivatives,
+        || format!("nvr={_nvr}"),
+        |_| {
+            Err(Refusal(
+                "fmi2SetRealInputDerivatives: not supported (canInterpolateInputs=false)".into(),
+            ))
+        },
+    )
 }
 
 #[unsafe(no_mangle)]
@@ -656,11 +800,16 @@ pub unsafe extern "C" fn fmi2GetRealOutputDerivatives(
     _order: *const fmi2Integer,
     _value: *mut fmi2Real,
 ) -> fmi2Status {
-    with_instance(c, Function::fmi2GetRealOutputDerivatives, |_| {
-        Err(Refusal(
-            "fmi2GetRealOutputDerivatives: not supported (maxOutputDerivativeOrder=0)".into(),
-        ))
-    })
+    with_instance(
+        c,
+        Function::fmi2GetRealOutputDerivatives,
+        || format!("nvr={_nvr}"),
+        |_| {
+            Err(Refusal(
+                "fmi2GetRealOutputDerivatives: not supported (maxOutputDerivativeOrder=0)".into(),
+            ))
+        },
+    )
 }
 
 #[unsafe(no_mangle)]
@@ -670,15 +819,22 @@ pub unsafe extern "C" fn fmi2DoStep(
     communicationStepSize: fmi2Real,
     _noSetFMUStatePriorToCurrentPoint: fmi2Boolean,
 ) -> fmi2Status {
-    with_instance(c, Function::fmi2DoStep, |inst| {
-        inst.do_step(currentCommunicationPoint, communicationStepSize)
-    })
+    with_instance(
+        c,
+        Function::fmi2DoStep,
+        || {
+            format!(
+                "currentCommunicationPoint={currentCommunicationPoint:?}, communicationStepSize={communicationStepSize:?}"
+            )
+        },
+        |inst| inst.do_step(currentCommunicationPoint, communicationStepSize),
+    )
 }
 
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2CancelStep(c: fmi2Component) -> fmi2Status {
     // Never allowed: fmi2DoStep never returns fmi2Pending, so no step is in progress.
-    with_instance(c, Function::fmi2CancelStep, |_| unreachable!())
+    with_instance(c, Function::fmi2CancelStep, String::new, |_| unreachable!())
 }
 
 fn status_query<T>(
@@ -714,10 +870,15 @@ pub unsafe extern "C" fn fmi2GetStatus(
     s: fmi2StatusKind,
     value: *mut fmi2Status,
 ) -> fmi2Status {
-    with_instance(c, Function::fmi2GetStatus, |inst| {
-        let answer = (s == fmi2DoStepStatus).then_some(fmi2OK);
-        status_query(inst, "fmi2GetStatus", value, s, answer)
-    })
+    with_instance(
+        c,
+        Function::fmi2GetStatus,
+        || format!("s={}", status_kind(s)),
+        |inst| {
+            let answer = (s == fmi2DoStepStatus).then_some(fmi2OK);
+            status_query(inst, "fmi2GetStatus", value, s, answer)
+        },
+    )
 }
 
 #[unsafe(no_mangle)]
@@ -726,10 +887,15 @@ pub unsafe extern "C" fn fmi2GetRealStatus(
     s: fmi2StatusKind,
     value: *mut fmi2Real,
 ) -> fmi2Status {
-    with_instance(c, Function::fmi2GetRealStatus, |inst| {
-        let answer = (s == fmi2LastSuccessfulTime).then_some(inst.time());
-        status_query(inst, "fmi2GetRealStatus", value, s, answer)
-    })
+    with_instance(
+        c,
+        Function::fmi2GetRealStatus,
+        || format!("s={}", status_kind(s)),
+        |inst| {
+            let answer = (s == fmi2LastSuccessfulTime).then_some(inst.time());
+            status_query(inst, "fmi2GetRealStatus", value, s, answer)
+        },
+    )
 }
 
 #[unsafe(no_mangle)]
@@ -738,9 +904,12 @@ pub unsafe extern "C" fn fmi2GetIntegerStatus(
     s: fmi2StatusKind,
     value: *mut fmi2Integer,
 ) -> fmi2Status {
-    with_instance(c, Function::fmi2GetIntegerStatus, |inst| {
-        status_query(inst, "fmi2GetIntegerStatus", value, s, None)
-    })
+    with_instance(
+        c,
+        Function::fmi2GetIntegerStatus,
+        || format!("s={}", status_kind(s)),
+        |inst| status_query(inst, "fmi2GetIntegerStatus", value, s, None),
+    )
 }
 
 #[unsafe(no_mangle)]
@@ -749,10 +918,20 @@ pub unsafe extern "C" fn fmi2GetBooleanStatus(
     s: fmi2StatusKind,
     value: *mut fmi2Boolean,
 ) -> fmi2Status {
-    with_instance(c, Function::fmi2GetBooleanStatus, |inst| {
-        let answer = (s == fmi2Terminated).then_some(fmi2False);
-        status_query(inst, "fmi2GetBooleanStatus", value, s, answer)
-    })
+    with_instance(
+        c,
+        Function::fmi2GetBooleanStatus,
+        || format!("s={}", status_kind(s)),
+        |inst| {
+            let terminated = if inst.terminated() {
+                fmi2True
+            } else {
+                fmi2False
+            };
+            let answer = (s == fmi2Terminated).then_some(terminated);
+            status_query(inst, "fmi2GetBooleanStatus", value, s, answer)
+        },
+    )
 }
 
 #[unsafe(no_mangle)]
@@ -761,9 +940,12 @@ pub unsafe extern "C" fn fmi2GetStringStatus(
     s: fmi2StatusKind,
     value: *mut fmi2String,
 ) -> fmi2Status {
-    with_instance(c, Function::fmi2GetStringStatus, |inst| {
-        status_query(inst, "fmi2GetStringStatus", value, s, None)
-    })
+    with_instance(
+        c,
+        Function::fmi2GetStringStatus,
+        || format!("s={}", status_kind(s)),
+        |inst| status_query(inst, "fmi2GetStringStatus", value, s, None),
+    )
 }
 
 // ---------------------------------------------------------------- model exchange
@@ -774,7 +956,11 @@ macro_rules! model_exchange_only {
         pub unsafe extern "C" fn $fname(c: fmi2Component, $($arg: $t),*) -> fmi2Status {
             $(let _ = $arg;)*
             // The state table allows Model Exchange functions in no state.
-            with_instance(c, Function::$fname, |_| unreachable!())
+            let args = || {
+                let parts: &[String] = &[$(format!("{}={:?}", stringify!($arg), $arg)),*];
+                parts.join(", ")
+            };
+            with_instance(c, Function::$fname, args, |_| unreachable!())
         }
     };
 }

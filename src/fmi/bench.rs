@@ -45,7 +45,7 @@ macro_rules! real {
 pub(crate) use real;
 
 /// The variables in value-reference order.
-pub static VARIABLES: [TableVar; 8] = [
+pub static VARIABLES: [TableVar; 9] = [
     real!(
         "brake_demand",
         Input,
@@ -112,6 +112,7 @@ pub static VARIABLES: [TableVar; 8] = [
             min: 1,
             max: 2,
             start: 1,
+            names: Some(vehicle_name),
         },
     },
     real!(
@@ -124,11 +125,27 @@ pub static VARIABLES: [TableVar; 8] = [
         BRAKING_INITIAL_SPEED,
         "vehicle speed at the start (24 m/s = 86 km/h: the paper's braking experiments)"
     ),
+    TableVar {
+        name: "end_at_standstill",
+        description: "true: the run ends when the vehicle stops (the next fmi2DoStep answers fmi2Discard with fmi2Terminated true, so masters stop there); false: the bench goes on stepping at rest, for masters that do not handle fmi2Discard (fmpy.ssp)",
+        causality: Causality::Parameter,
+        variability: Variability::Fixed,
+        kind: Kind::Boolean { start: true },
+    },
 ];
 
+fn vehicle_name(code: i32) -> Option<&'static str> {
+    VehicleKind::CODES
+        .iter()
+        .find(|(c, _, _)| *c == code)
+        .map(|(_, name, _)| *name)
+}
+
 const VR_DEMAND: usize = 0;
+const VR_STOPPED: usize = 5;
 const VR_VEHICLE: usize = 6;
 const VR_INITIAL_SPEED: usize = 7;
+const VR_END_AT_STANDSTILL: usize = 8;
 
 texts_of!(HEADER, VARIABLES);
 
@@ -143,7 +160,11 @@ pub fn documentation_html() -> String {
         "<h2>How it steps</h2>\n<p>Each step advances <code>crate::vehicle::Vehicle</code> by h with the \
          demand held, exactly as the native <code>mrpedal paper</code> run does after each pedal sample. \
          The outputs depend on the state only, not on the demand at the same instant (no direct \
-         feedthrough). Steps up to {MAX_STEP} s.</p>\n<h2>Vehicles (<code>vehicle</code>)</h2>\n<table>\n\
+         feedthrough). Steps up to {MAX_STEP} s.</p>\n<p>At standstill the braking run is over: with \
+         <code>end_at_standstill</code> (the default) the step after the one that brought the vehicle \
+         to rest answers <code>fmi2Discard</code>, <code>fmi2GetBooleanStatus(fmi2Terminated)</code> is \
+         true and <code>fmi2LastSuccessfulTime</code> is the end of the standstill step. Set it false for a \
+         master that does not handle <code>fmi2Discard</code> (fmpy.ssp).</p>\n<h2>Vehicles (<code>vehicle</code>)</h2>\n<table>\n\
          <tr><th>value</th><th>name</th><th>what</th></tr>\n{vehicles}</table>\n"
     );
     documentation(&HEADER, &VARIABLES, guid(), &about)
@@ -155,6 +176,8 @@ pub struct Bench {
     demand: f64,
     vehicle_code: i32,
     initial_speed: f64,
+    /// Standstill ends the run (`end_at_standstill`).
+    end_at_standstill: bool,
     time: f64,
     vehicle: Vehicle,
 }
@@ -165,6 +188,7 @@ impl Default for Bench {
             demand: 0.0,
             vehicle_code: 1,
             initial_speed: BRAKING_INITIAL_SPEED,
+            end_at_standstill: true,
             time: 0.0,
             vehicle: Vehicle::new(
                 VehicleKind::from_code(1).expect("code 1"),
@@ -180,6 +204,10 @@ impl Default for Bench {
 impl Bench {
     fn kind(&self) -> Option<VehicleKind> {
         VehicleKind::from_code(self.vehicle_code)
+    }
+
+    fn stopped(&self) -> bool {
+        self.vehicle.speed <= 0.0
     }
 
     /// The vehicle at rest state for the present parameters (they are fixed: before the run only).
@@ -204,9 +232,10 @@ impl TableModel for Bench {
             2 => Scalar::Real(v.brake_torque),
             3 => Scalar::Real(v.wheel_speed),
             4 => Scalar::Real(v.distance),
-            5 => Scalar::Boolean(v.speed <= 0.0),
+            VR_STOPPED => Scalar::Boolean(self.stopped()),
             VR_VEHICLE => Scalar::Integer(self.vehicle_code),
-            _ => Scalar::Real(self.initial_speed),
+            VR_INITIAL_SPEED => Scalar::Real(self.initial_speed),
+            _ => Scalar::Boolean(self.end_at_standstill),
         }
     }
 
@@ -217,6 +246,7 @@ impl TableModel for Bench {
                 self.vehicle_code = code;
                 self.rebuild();
             }
+            (VR_END_AT_STANDSTILL, Scalar::Boolean(on)) => self.end_at_standstill = on,
             (VR_INITIAL_SPEED, Scalar::Real(x)) => {
                 self.initial_speed = x;
                 self.rebuild();
@@ -240,6 +270,11 @@ impl TableModel for Bench {
     fn step(&mut self, h: f64) {
         self.vehicle.advance(self.demand, h);
         self.time += h;
+    }
+
+    /// A braking run is over at standstill: masters stop stepping then.
+    fn ended(&self) -> Option<&'static str> {
+        (self.end_at_standstill && self.stopped()).then_some("the vehicle has stopped")
     }
 
     fn check(&self) -> Result<(), String> {

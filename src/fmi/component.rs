@@ -11,7 +11,7 @@ use std::ffi::CStr;
 use serde::Serialize;
 use serde::de::DeserializeOwned;
 
-use super::host::{Answer, Host, Machine, Refusal, refuse};
+use super::host::{Answer, Category, Host, Machine, Refusal, refuse};
 use super::types::*;
 use super::xml::fnv1a64;
 use crate::params::shown;
@@ -43,6 +43,12 @@ pub trait FmuModel: 'static {
     fn set_string(&mut self, host: &mut Host, vrs: &[u32], values: &[Option<&CStr>]) -> Answer;
     /// One communication step from `t` (the master's `currentCommunicationPoint`).
     fn do_step(&mut self, t: f64, h: f64) -> Answer;
+    /// What has ended once nothing is left to simulate (`fmi2Terminated`).
+    fn ended(&self) -> Option<&'static str> {
+        None
+    }
+    /// Hands what the model did on its own during a step to the logger.
+    fn drain_events(&mut self, _host: &mut Host) {}
     fn time(&self) -> f64;
     fn snapshot(&self, machine: Machine) -> Self::Snapshot;
     /// Restores a snapshot and says which state the instance is in then.
@@ -151,6 +157,8 @@ pub trait Component {
     fn set_string(&mut self, vrs: &[u32], values: &[Option<&CStr>]) -> Answer;
     fn do_step(&mut self, t: f64, h: f64) -> Answer;
     fn time(&self) -> f64;
+    /// `fmi2GetBooleanStatus(fmi2Terminated)`: the model wants the run to end.
+    fn terminated(&self) -> bool;
     /// `fmi2GetFMUstate`: the present state under a new handle (`into` = None) or over `into`.
     fn save_state(&mut self, function: &str, into: Option<usize>) -> Result<usize, Refusal>;
     fn restore_state(&mut self, function: &str, handle: usize) -> Answer;
@@ -230,12 +238,29 @@ impl<M: FmuModel> Component for Instance<M> {
         self.model.set_string(&mut self.host, vrs, values)
     }
 
+    /// A model that has ended answers fmi2Discard with fmi2Terminated true,
+    /// as FMI 2.0 asks a slave that wants the run to end (section 4.2.3).
     fn do_step(&mut self, t: f64, h: f64) -> Answer {
-        self.model.do_step(t, h)
+        if let Some(what) = self.model.ended() {
+            let message = format!(
+                "fmi2DoStep: {what} (t = {} s): nothing is left to simulate; fmi2Terminated is true, end the run",
+                shown(self.model.time())
+            );
+            self.host.log(fmi2Discard, Category::Discard, &message);
+            self.host.machine = Machine::StepFailed;
+            return Ok(fmi2Discard);
+        }
+        let status = self.model.do_step(t, h)?;
+        self.model.drain_events(&mut self.host);
+        Ok(status)
     }
 
     fn time(&self) -> f64 {
         self.model.time()
+    }
+
+    fn terminated(&self) -> bool {
+        self.model.ended().is_some()
     }
 
     fn save_state(&mut self, function: &str, into: Option<usize>) -> Result<usize, Refusal> {
@@ -304,7 +329,7 @@ fn check_experiment(tolerance: Option<f64>, start: f64, stop: Option<f64>) -> Re
 /// Serialized FMU state: magic, format version, GUID hash, payload length,
 /// payload checksum, payload (bincode of the model's snapshot; floats bit-exact).
 pub const STATE_MAGIC: &[u8; 8] = b"MRPEDAL\x01";
-pub const STATE_FORMAT_VERSION: u32 = 1;
+pub const STATE_FORMAT_VERSION: u32 = 2;
 const HEADER: usize = 8 + 4 + 8 + 8 + 8;
 
 fn guid_hash<M: FmuModel>() -> u64 {

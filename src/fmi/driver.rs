@@ -45,6 +45,7 @@ pub static VARIABLES: [TableVar; 3] = [
             min: 1,
             max: CATALOGUE.len() as i32,
             start: EMERGENCY,
+            names: Some(scenario_name),
         },
     },
     TableVar {
@@ -56,9 +57,15 @@ pub static VARIABLES: [TableVar; 3] = [
             min: 0,
             max: i32::MAX,
             start: 0,
+            names: None,
         },
     },
 ];
+
+fn scenario_name(code: i32) -> Option<&'static str> {
+    let index = usize::try_from(code).ok()?.checked_sub(1)?;
+    CATALOGUE.get(index).map(|(name, _)| *name)
+}
 
 const VR_SCENARIO: usize = 1;
 const VR_SEED: usize = 2;

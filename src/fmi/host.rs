@@ -16,6 +16,7 @@ pub enum Category {
     Error = 2,
     Fatal = 3,
     Calls = 4,
+    Events = 5,
 }
 
 /// A refused call: fmi2Error with this message.
@@ -60,8 +61,7 @@ impl Host {
     /// go out (fmi2Error means "look at the log"); warnings, discards and the
     /// call trace only while logging is on and their category is enabled.
     pub fn log(&mut self, status: fmi2Status, category: Category, message: &str) {
-        let always = matches!(category, Category::Error | Category::Fatal);
-        if !(always || self.logging_on && self.categories[category as usize]) {
+        if !self.logs(category) {
             return;
         }
         self.logged += 1;
@@ -84,8 +84,10 @@ impl Host {
         }
     }
 
-    pub fn logs_calls(&self) -> bool {
-        self.logging_on && self.categories[Category::Calls as usize]
+    /// Whether a message of `category` would go out now (format it only then).
+    pub fn logs(&self, category: Category) -> bool {
+        let always = matches!(category, Category::Error | Category::Fatal);
+        always || self.logging_on && self.categories[category as usize]
     }
 
     pub fn set_debug_logging(&mut self, on: bool, categories: &[&str]) -> Answer {

@@ -16,11 +16,15 @@
 //!   `ssp.rs`: the SSP's `SystemStructure.ssd`;
 //! - `states.rs`: which FMI function is allowed in which state, as one table;
 //! - `api.rs`: the exported `fmi2*` C functions (registry of live instances,
-//!   null checks, `catch_unwind`) and the packaging hook `build.rs` calls.
+//!   null checks, `catch_unwind`) and the packaging hook `build.rs` calls;
+//!   `trace.rs` how `logCalls` shows a call's arguments.
 //!
 //! Refused calls answer `fmi2Error`, log the reason through the master's
 //! logger and put the instance into the error state, from which
-//! `fmi2Reset`, `fmi2SetFMUstate` or `fmi2DeSerializeFMUstate` recover.
+//! `fmi2Reset`, `fmi2SetFMUstate` or `fmi2DeSerializeFMUstate` recover; a
+//! refused `fmi2Set*` changed nothing and leaves the instance as it was.
+//! A model that has ended (the bench at standstill) answers the next
+//! `fmi2DoStep` with `fmi2Discard` and `fmi2Terminated` true.
 
 pub mod api;
 pub mod bench;
@@ -31,6 +35,7 @@ pub mod instance;
 pub mod ssp;
 pub mod states;
 pub mod table_model;
+pub mod trace;
 pub mod types;
 pub mod variables;
 pub mod xml;

@@ -3,8 +3,10 @@
 //! `api.rs` checks the table once, at the top of every call, before the
 //! call reaches the instance.
 //!
-//! This FMU never answers fmi2Pending or fmi2Discard from fmi2DoStep, so it
-//! has no stepInProgress, stepFailed or stepCanceled state.
+//! This FMU never answers fmi2Pending from fmi2DoStep, so it has no
+//! stepInProgress or stepCanceled state; it answers fmi2Discard only when
+//! the model has ended (the bench at standstill), which leaves the instance
+//! in stepFailed.
 
 use serde::{Deserialize, Serialize};
 
@@ -18,6 +20,9 @@ pub enum Machine {
     /// A call returned fmi2Error: only reading, fmi2Reset, FMU states and
     /// fmi2FreeInstance are accepted.
     Error,
+    /// fmi2DoStep answered fmi2Discard because the model has ended: reading,
+    /// the status queries, fmi2Terminate, fmi2Reset and FMU states remain.
+    StepFailed,
 }
 
 impl Machine {
@@ -25,12 +30,13 @@ impl Machine {
         1 << self as u8
     }
 
-    pub const ALL: [Machine; 5] = [
+    pub const ALL: [Machine; 6] = [
         Machine::Instantiated,
         Machine::InitializationMode,
         Machine::StepComplete,
         Machine::Terminated,
         Machine::Error,
+        Machine::StepFailed,
     ];
 }
 
@@ -39,10 +45,13 @@ const INITIALIZATION: u8 = Machine::InitializationMode.bit();
 const STEP_COMPLETE: u8 = Machine::StepComplete.bit();
 const TERMINATED: u8 = Machine::Terminated.bit();
 const ERROR: u8 = Machine::Error.bit();
+const STEP_FAILED: u8 = Machine::StepFailed.bit();
 /// Every state of a live instance.
-const ANY: u8 = INSTANTIATED | INITIALIZATION | STEP_COMPLETE | TERMINATED | ERROR;
+const ANY: u8 = INSTANTIATED | INITIALIZATION | STEP_COMPLETE | TERMINATED | ERROR | STEP_FAILED;
 /// Where values may be read (not before initialization: nothing is computed yet).
-const READ: u8 = INITIALIZATION | STEP_COMPLETE | TERMINATED | ERROR;
+const READ: u8 = INITIALIZATION | STEP_COMPLETE | TERMINATED | ERROR | STEP_FAILED;
+/// Where the status queries answer (after a step).
+const STATUS: u8 = STEP_COMPLETE | STEP_FAILED | TERMINATED;
 /// Where values may be written; which variables, `instance.rs` decides.
 const WRITE: u8 = INSTANTIATED | INITIALIZATION | STEP_COMPLETE;
 /// Never: Model Exchange functions, and fmi2CancelStep without a step in progress.
@@ -74,7 +83,7 @@ state_table! {
     fmi2SetupExperiment => INSTANTIATED,
     fmi2EnterInitializationMode => INSTANTIATED,
     fmi2ExitInitializationMode => INITIALIZATION,
-    fmi2Terminate => STEP_COMPLETE,
+    fmi2Terminate => STEP_COMPLETE | STEP_FAILED,
     fmi2Reset => ANY,
     fmi2GetReal => READ,
     fmi2GetInteger => READ,
@@ -92,14 +101,14 @@ state_table! {
     fmi2DeSerializeFMUstate => ANY,
     fmi2GetDirectionalDerivative => READ,
     fmi2SetRealInputDerivatives => WRITE,
-    fmi2GetRealOutputDerivatives => STEP_COMPLETE | TERMINATED | ERROR,
+    fmi2GetRealOutputDerivatives => STEP_COMPLETE | STEP_FAILED | TERMINATED | ERROR,
     fmi2DoStep => STEP_COMPLETE,
     fmi2CancelStep => NEVER,
-    fmi2GetStatus => STEP_COMPLETE | TERMINATED,
-    fmi2GetRealStatus => STEP_COMPLETE | TERMINATED,
-    fmi2GetIntegerStatus => STEP_COMPLETE | TERMINATED,
-    fmi2GetBooleanStatus => STEP_COMPLETE | TERMINATED,
-    fmi2GetStringStatus => STEP_COMPLETE | TERMINATED,
+    fmi2GetStatus => STATUS,
+    fmi2GetRealStatus => STATUS,
+    fmi2GetIntegerStatus => STATUS,
+    fmi2GetBooleanStatus => STATUS,
+    fmi2GetStringStatus => STATUS,
     fmi2EnterEventMode => NEVER,
     fmi2NewDiscreteStates => NEVER,
     fmi2EnterContinuousTimeMode => NEVER,
@@ -113,6 +122,19 @@ state_table! {
 }
 
 impl Function {
+    /// A refused call of this function leaves the instance in its state:
+    /// the setters check every value before they write any, so a refused
+    /// set changed nothing and the run can go on as before (masters such as
+    /// Ecos do, whatever FMI 2.0.4 section 2.1.3 asks of them after an
+    /// fmi2Error). Any other refusal puts the instance into the error state.
+    pub fn refusal_keeps_state(self) -> bool {
+        use Function::*;
+        matches!(
+            self,
+            fmi2SetReal | fmi2SetInteger | fmi2SetBoolean | fmi2SetString
+        )
+    }
+
     pub fn allowed_in(self, machine: Machine) -> bool {
         self.states() & machine.bit() != 0
     }

@@ -12,8 +12,10 @@ use serde::{Deserialize, Serialize};
 use super::component::{FmuModel, check_step_times};
 use super::host::{Answer, Host, Machine, Refusal, refuse};
 use super::types::*;
-use super::variables::{Causality, Type, Variability, units_named};
-use super::xml::{Declared, Header, escape, variable_rows, write_model_description};
+use super::variables::{Causality, Type, Variability, fixed_after_initialization, listed_codes};
+use super::xml::{
+    Declared, Header, escape, in_fmu, real_element, variable_rows, write_model_description,
+};
 use crate::params::shown;
 
 /// A scalar value of one of the table's types.
@@ -38,6 +40,8 @@ pub enum Kind {
         min: i32,
         max: i32,
         start: i32,
+        /// What each code in `min..=max` means, for an enumerated Integer.
+        names: Option<fn(i32) -> Option<&'static str>>,
     },
     Boolean {
         start: bool,
@@ -70,6 +74,10 @@ pub trait TableModel: Clone + Serialize + DeserializeOwned + Send + Default + 's
     fn step(&mut self, h: f64);
     /// The checks a deserialized state gets: a state this model can be in.
     fn check(&self) -> Result<(), String>;
+    /// What has ended once nothing is left to simulate (FMI's fmi2Terminated).
+    fn ended(&self) -> Option<&'static str> {
+        None
+    }
 }
 
 /// A table model as an FMU model: the model plus the experiment's end.
@@ -138,10 +146,7 @@ fn check_settable(machine: Machine, function: &str, var: &TableVar) -> Result<()
             var.name
         )),
         (Causality::Parameter, Variability::Fixed) if machine == Machine::StepComplete => {
-            refuse(format!(
-                "{function}: `{}` is a fixed parameter and can only be set before fmi2ExitInitializationMode",
-                var.name
-            ))
+            refuse(fixed_after_initialization(function, var.name))
         }
         _ => Ok(()),
     }
@@ -162,10 +167,13 @@ fn check_value(function: &str, var: &TableVar, value: Scalar) -> Result<(), Refu
                 shown(max)
             ))
         }
-        (Kind::Integer { min, max, .. }, Scalar::Integer(v)) if !(min..=max).contains(&v) => {
-            refuse(format!(
-                "{function}: `{name}` = {v} is outside its range [{min}, {max}]"
-            ))
+        (
+            Kind::Integer {
+                min, max, names, ..
+            },
+            Scalar::Integer(v),
+        ) if !(min..=max).contains(&v) => {
+            refuse(integer_refusal(function, name, v, (min, max), names))
         }
         (Kind::Real { .. }, Scalar::Real(_))
         | (Kind::Integer { .. }, Scalar::Integer(_))
@@ -174,6 +182,28 @@ fn check_value(function: &str, var: &TableVar, value: Scalar) -> Result<(), Refu
             "{function}: variable `{name}` is of type {:?}",
             type_of(&var.kind)
         )),
+    }
+}
+
+/// An Integer outside `min..=max`: with the codes and their names for an
+/// enumerated one (a master's user needs them), else with the range.
+fn integer_refusal(
+    function: &str,
+    name: &str,
+    v: i32,
+    (min, max): (i32, i32),
+    names: Option<fn(i32) -> Option<&'static str>>,
+) -> String {
+    match names {
+        Some(names) => {
+            let codes: Vec<(i32, &str)> =
+                (min..=max).map(|c| (c, names(c).unwrap_or("?"))).collect();
+            format!(
+                "{function}: `{name}` = {v} is not one of its codes; the codes are {}",
+                listed_codes(&codes)
+            )
+        }
+        None => format!("{function}: `{name}` = {v} is outside its range [{min}, {max}]"),
     }
 }
 
@@ -268,6 +298,10 @@ impl<M: TableModel> FmuModel for Tabled<M> {
         self.model.time()
     }
 
+    fn ended(&self) -> Option<&'static str> {
+        self.model.ended()
+    }
+
     fn snapshot(&self, machine: Machine) -> Self::Snapshot {
         (machine, self.clone())
     }
@@ -304,65 +338,70 @@ fn no_strings<M: TableModel>(function: &str, vrs: &[u32]) -> Answer {
 
 /// The table as model description rows.
 pub fn declared(vars: &[TableVar]) -> Vec<Declared> {
-    vars.iter()
-        .map(|v| {
-            let is_output = v.causality == Causality::Output;
-            let start = |s: String| (!is_output).then(|| format!(" start=\"{s}\""));
-            let (type_element, unit, shown_start, shown_range) = match v.kind {
-                Kind::Real {
-                    unit,
-                    display_unit,
-                    min,
-                    max,
-                    start: s,
-                } => {
-                    let display = display_unit
-                        .map(|d| format!(" displayUnit=\"{d}\""))
-                        .unwrap_or_default();
-                    let attr = start(format!("{s}")).unwrap_or_default();
-                    (
-                        format!(
-                            "<Real unit=\"{unit}\"{display}{attr} min=\"{min}\" max=\"{max}\"/>"
-                        ),
-                        unit,
-                        format!("{s}"),
-                        format!("{min} … {max}"),
-                    )
-                }
-                Kind::Integer { min, max, start: s } => (
-                    format!(
-                        "<Integer{} min=\"{min}\" max=\"{max}\"/>",
-                        start(s.to_string()).unwrap_or_default()
-                    ),
-                    "",
-                    s.to_string(),
-                    format!("{min} … {max}"),
-                ),
-                Kind::Boolean { start: s } => (
-                    format!("<Boolean{}/>", start(s.to_string()).unwrap_or_default()),
-                    "",
-                    s.to_string(),
-                    String::new(),
-                ),
-            };
-            Declared {
-                name: v.name.into(),
-                description: v.description.into(),
-                causality: v.causality,
-                variability: v.variability,
-                fmi_type: type_of(&v.kind),
-                type_element,
-                feedthrough: false,
-                unit: unit.into(),
-                shown_start: if is_output {
-                    "(calculated)".into()
-                } else {
-                    shown_start
-                },
-                shown_range,
-            }
-        })
-        .collect()
+    vars.iter().map(declared_row).collect()
+}
+
+fn declared_row(v: &TableVar) -> Declared {
+    let is_output = v.causality == Causality::Output;
+    // FMI 2.0 forbids a start value with initial = calculated (outputs).
+    let start = |s: String| {
+        if is_output {
+            String::new()
+        } else {
+            format!(" start=\"{s}\"")
+        }
+    };
+    let (type_element, unit, display_unit, shown_start, shown_range) = match v.kind {
+        Kind::Real {
+            unit,
+            display_unit,
+            min,
+            max,
+            start: s,
+        } => (
+            real_element(unit, display_unit, &start(format!("{s}")), min, max),
+            unit,
+            display_unit,
+            format!("{s}"),
+            format!("{min} … {max}"),
+        ),
+        Kind::Integer {
+            min, max, start: s, ..
+        } => (
+            format!(
+                "<Integer{} min=\"{min}\" max=\"{max}\"/>",
+                start(s.to_string())
+            ),
+            "",
+            None,
+            s.to_string(),
+            format!("{min} … {max}"),
+        ),
+        Kind::Boolean { start: s } => (
+            format!("<Boolean{}/>", start(s.to_string())),
+            "",
+            None,
+            s.to_string(),
+            String::new(),
+        ),
+    };
+    Declared {
+        name: v.name.into(),
+        description: in_fmu(v.description),
+        causality: v.causality,
+        variability: v.variability,
+        fmi_type: type_of(&v.kind),
+        type_element,
+        feedthrough: false,
+        unit: unit.into(),
+        display_unit,
+        shown_start: if is_output {
+            "(calculated)".into()
+        } else {
+            shown_start
+        },
+        shown_range,
+    }
 }
 
 /// `model_description_xml()` and `guid()` of a table model's module, generated once.
@@ -385,18 +424,7 @@ pub(crate) use texts_of;
 
 /// The model description and GUID of a table model.
 pub fn model_description(header: &Header, vars: &[TableVar]) -> (String, String) {
-    let rows = declared(vars);
-    let units: Vec<&str> = rows
-        .iter()
-        .filter(|r| r.fmi_type == Type::Real)
-        .map(|r| r.unit.as_str())
-        .collect();
-    write_model_description(
-        header,
-        env!("CARGO_PKG_VERSION"),
-        &units_named(&units),
-        &rows,
-    )
+    write_model_description(header, env!("CARGO_PKG_VERSION"), &declared(vars))
 }
 
 /// The documentation page of a table model: `about` is its own HTML section.

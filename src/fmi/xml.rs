@@ -8,7 +8,9 @@
 
 use std::fmt::Write;
 
-use super::variables::{Causality, OutputValue, Type, UNITS, UnitDef, Var, Variability, table};
+use super::variables::{
+    Causality, OutputValue, Type, UNITS, UnitDef, Var, Variability, table, unit_named,
+};
 use crate::controller::ControllerMode;
 use crate::params::SystemParams;
 use crate::params::registry::{self, Kind};
@@ -25,7 +27,7 @@ const MODEL_DESCRIPTION: &str = "Magnetorheological-damper brake pedal simulator
 const DEFAULT_EXPERIMENT: (f64, f64, f64) = (0.0, 10.0, 0.001);
 
 /// Log categories the FMU declares (and `fmi2SetDebugLogging` accepts).
-pub const LOG_CATEGORIES: [(&str, &str); 5] = [
+pub const LOG_CATEGORIES: [(&str, &str); 6] = [
     (
         "logStatusWarning",
         "calls answered fmi2Warning (e.g. an input clamped to its range)",
@@ -40,7 +42,21 @@ pub const LOG_CATEGORIES: [(&str, &str); 5] = [
         "logCalls",
         "every FMI function call with its arguments (verbose)",
     ),
+    (
+        "logEvents",
+        "what the model did on its own: rtzrc-learned-map falling back to RTZRC on an absent or implausible force reading, and back",
+    ),
 ];
+
+/// Where the FMU carries the physics reference the descriptions cite.
+pub const PHYSICS_REFERENCE: &str = "documentation/model.md";
+
+/// A text of the repository as the FMU shows it: `docs/model.md` is the
+/// FMU's own copy (build.rs packs it), which an FMU user has and a
+/// repository path is not.
+pub fn in_fmu(text: &str) -> String {
+    text.replace("docs/model.md", PHYSICS_REFERENCE)
+}
 
 /// 64-bit FNV-1a.
 pub fn fnv1a64(seed: u64, bytes: &[u8]) -> u64 {
@@ -115,24 +131,8 @@ fn type_element(v: &Var) -> String {
         .unwrap_or_default();
     match v.fmi_type() {
         Type::Real => {
-            let (unit, display) = match v {
-                Var::Param(p) => match p.kind {
-                    Kind::Real {
-                        unit, display_unit, ..
-                    } => (unit, display_unit),
-                    _ => unreachable!("a Real parameter"),
-                },
-                Var::Output(o) => match o.value {
-                    OutputValue::Real { unit, .. } => (unit, registry::display_unit(unit)),
-                    OutputValue::Boolean(_) => unreachable!("a Real output"),
-                },
-                _ => ("m", Some("mm")),
-            };
             let (min, max) = v.real_range().expect("Real variables have a range");
-            let display = display
-                .map(|d| format!(" displayUnit=\"{d}\""))
-                .unwrap_or_default();
-            format!("<Real unit=\"{unit}\"{display}{start_attr} min=\"{min}\" max=\"{max}\"/>")
+            real_element(unit_of(v), display_unit(v), &start_attr, min, max)
         }
         Type::Integer => {
             let (min, max) = v.integer_range().expect("Integer variables have a range");
@@ -140,6 +140,53 @@ fn type_element(v: &Var) -> String {
         }
         Type::Boolean => format!("<Boolean{start_attr}/>"),
         Type::String => format!("<String{start_attr}/>"),
+    }
+}
+
+/// A Real variable's type element: its unit's `SimpleType`, the unit, the
+/// display unit, the start attribute (if any) and the range.
+pub fn real_element(
+    unit: &str,
+    display: Option<&str>,
+    start_attr: &str,
+    min: f64,
+    max: f64,
+) -> String {
+    let quantity = unit_named(unit).map_or("", |u| u.quantity);
+    let display = display
+        .map(|d| format!(" displayUnit=\"{d}\""))
+        .unwrap_or_default();
+    format!(
+        "<Real declaredType=\"{quantity}\" unit=\"{unit}\"{display}{start_attr} min=\"{min}\" max=\"{max}\"/>"
+    )
+}
+
+/// The unit of a Real variable of the pedal ("" for other types).
+fn unit_of(v: &Var) -> &'static str {
+    match v {
+        Var::Param(p) => p.unit(),
+        Var::Output(o) => match o.value {
+            OutputValue::Real { unit, .. } => unit,
+            OutputValue::Boolean(_) => "",
+        },
+        Var::Input => "m",
+        Var::ParameterFile => "",
+    }
+}
+
+/// The display unit of a Real variable of the pedal (None for other types).
+fn display_unit(v: &Var) -> Option<&'static str> {
+    match v {
+        Var::Param(p) => match p.kind {
+            Kind::Real { display_unit, .. } => display_unit,
+            _ => None,
+        },
+        Var::Output(o) => match o.value {
+            OutputValue::Real { unit, .. } => registry::display_unit(unit),
+            OutputValue::Boolean(_) => None,
+        },
+        Var::Input => Some("mm"),
+        Var::ParameterFile => None,
     }
 }
 
@@ -166,8 +213,10 @@ pub struct Declared {
     pub type_element: String,
     /// Depends on the inputs at the same instant (outputs only).
     pub feedthrough: bool,
-    /// For the documentation page: unit, start and range as shown.
+    /// For the documentation page and the unit definitions: unit, display
+    /// unit, start and range as shown.
     pub unit: String,
+    pub display_unit: Option<&'static str>,
     pub shown_start: String,
     pub shown_range: String,
 }
@@ -198,24 +247,16 @@ pub fn pedal_declared() -> Vec<Declared> {
                     .unwrap_or_default(),
                 Type::Boolean | Type::String => String::new(),
             };
-            let unit = match v {
-                Var::Param(p) => p.unit(),
-                Var::Output(o) => match o.value {
-                    OutputValue::Real { unit, .. } => unit,
-                    OutputValue::Boolean(_) => "",
-                },
-                Var::Input => "m",
-                Var::ParameterFile => "",
-            };
             Declared {
                 name: v.name().to_string(),
-                description: v.description().to_string(),
+                description: in_fmu(v.description()),
                 causality: v.causality(),
                 variability: v.variability(),
                 fmi_type: v.fmi_type(),
                 type_element: type_element(v),
                 feedthrough: v.feedthrough(),
-                unit: unit.to_string(),
+                unit: unit_of(v).to_string(),
+                display_unit: display_unit(v),
                 shown_start,
                 shown_range,
             }
@@ -225,19 +266,24 @@ pub fn pedal_declared() -> Vec<Declared> {
 
 /// The pedal's complete `modelDescription.xml` and its GUID; `version` is the crate version.
 pub fn model_description(version: &str) -> (String, String) {
-    let units: Vec<&UnitDef> = UNITS.iter().collect();
-    write_model_description(&PEDAL_HEADER, version, &units, &pedal_declared())
+    write_model_description(&PEDAL_HEADER, version, &pedal_declared())
+}
+
+/// The units the Real variables of `vars` have, in the order of [`UNITS`].
+fn units_used(vars: &[Declared]) -> Vec<&'static UnitDef> {
+    let used = |u: &UnitDef| {
+        vars.iter()
+            .any(|v| v.fmi_type == Type::Real && v.unit == u.name)
+    };
+    UNITS.iter().filter(|u| used(u)).collect()
 }
 
 /// A complete `modelDescription.xml` and its GUID.
-pub fn write_model_description(
-    h: &Header,
-    version: &str,
-    units: &[&UnitDef],
-    vars: &[Declared],
-) -> (String, String) {
+pub fn write_model_description(h: &Header, version: &str, vars: &[Declared]) -> (String, String) {
     let mut x = String::new();
-    header(&mut x, h, version, units);
+    header(&mut x, h, version);
+    unit_and_type_definitions(&mut x, vars);
+    log_categories(&mut x, h);
     x.push_str("  <ModelVariables>\n");
     for (k, v) in vars.iter().enumerate() {
         let _ = write!(
@@ -258,8 +304,8 @@ pub fn write_model_description(
     (x.replacen(GUID_PLACEHOLDER, &guid, 1), guid)
 }
 
-/// Everything before `ModelVariables`: attributes, capabilities, units, types, log categories.
-fn header(x: &mut String, h: &Header, version: &str, units: &[&UnitDef]) {
+/// The root element's attributes and the capabilities.
+fn header(x: &mut String, h: &Header, version: &str) {
     let (name, source) = (h.name, h.source);
     let _ = write!(
         x,
@@ -270,15 +316,25 @@ fn header(x: &mut String, h: &Header, version: &str, units: &[&UnitDef]) {
         x,
         "  <CoSimulation\n    modelIdentifier=\"{name}\"\n    needsExecutionTool=\"false\"\n    canHandleVariableCommunicationStepSize=\"true\"\n    canInterpolateInputs=\"false\"\n    maxOutputDerivativeOrder=\"0\"\n    canRunAsynchronuously=\"false\"\n    canBeInstantiatedOnlyOncePerProcess=\"false\"\n    canNotUseMemoryManagementFunctions=\"true\"\n    canGetAndSetFMUstate=\"true\"\n    canSerializeFMUstate=\"true\"\n    providesDirectionalDerivative=\"false\"/>\n"
     );
+}
+
+/// The units the variables use, each with the display units some variable
+/// shows it in, and one `SimpleType` per unit carrying its quantity.
+fn unit_and_type_definitions(x: &mut String, vars: &[Declared]) {
+    let units = units_used(vars);
     x.push_str("  <UnitDefinitions>\n");
-    for u in units {
+    for u in &units {
         let base = u.base_unit_attributes();
         let _ = write!(
             x,
             "    <Unit name=\"{}\">\n      <BaseUnit{base}/>\n",
             escape(u.name)
         );
-        for (name, factor) in u.display {
+        let shown = |d: &str| {
+            vars.iter()
+                .any(|v| v.unit == u.name && v.display_unit == Some(d))
+        };
+        for (name, factor) in u.display.iter().filter(|(d, _)| shown(d)) {
             let _ = writeln!(
                 x,
                 "      <DisplayUnit name=\"{}\" factor=\"{factor}\"/>",
@@ -287,7 +343,26 @@ fn header(x: &mut String, h: &Header, version: &str, units: &[&UnitDef]) {
         }
         x.push_str("    </Unit>\n");
     }
-    x.push_str("  </UnitDefinitions>\n  <LogCategories>\n");
+    x.push_str("  </UnitDefinitions>\n  <TypeDefinitions>\n");
+    for u in &units {
+        let relative = if u.relative() {
+            " relativeQuantity=\"true\""
+        } else {
+            ""
+        };
+        let _ = writeln!(
+            x,
+            "    <SimpleType name=\"{q}\">\n      <Real quantity=\"{q}\" unit=\"{}\"{relative}/>\n    </SimpleType>",
+            escape(u.name),
+            q = u.quantity
+        );
+    }
+    x.push_str("  </TypeDefinitions>\n");
+}
+
+/// `LogCategories` and `DefaultExperiment`.
+fn log_categories(x: &mut String, h: &Header) {
+    x.push_str("  <LogCategories>\n");
     for (name, description) in LOG_CATEGORIES {
         let _ = writeln!(
             x,
@@ -359,7 +434,7 @@ pub fn documentation(version: &str, guid: &str) -> String {
                 "<tr><td>{}</td><td>{}</td><td>{}</td></tr>\n",
                 m.code(),
                 m.name(),
-                escape(m.description())
+                escape(&in_fmu(m.description()))
             )
         })
         .concat();

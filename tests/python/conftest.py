@@ -63,7 +63,8 @@ _KEEP_ALIVE = []
 class Pedal:
     """One FMU instance driven by a hand-written master loop (fmpy's FMU2Slave)."""
 
-    def __init__(self, model, unzipped, name='pedal', start_values=None, logger=None):
+    def __init__(self, model, unzipped, name='pedal', start_values=None, logger=None,
+                 initialize=True):
         from fmpy.fmi2 import FMU2Slave
         self.model = model
         self.vr = {v.name: v.valueReference for v in model.modelVariables}
@@ -76,10 +77,11 @@ class Pedal:
         self.slave.instantiate(loggingOn=True, callbacks=self._callbacks())
         self.slave.setupExperiment(startTime=0.0)
         self.slave.enterInitializationMode()
+        self.time = 0.0
         for key, value in (start_values or {}).items():
             self.set(key, value)
-        self.slave.exitInitializationMode()
-        self.time = 0.0
+        if initialize:   # else the caller sets values and exits initialization mode
+            self.slave.exitInitializationMode()
 
     def _callbacks(self):
         """Callbacks with a logger of our own per instance.

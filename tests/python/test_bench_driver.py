@@ -222,3 +222,21 @@ def test_simulate_fmu_runs_the_driver_s_scenario(tmp_path):
     # (the FMU adds h, the native run takes k*h) times a slope of at most 0.1 m/s.
     assert worst <= 1e-12
     assert max(result['pedal_displacement']) > 0.1
+
+
+def test_simulate_fmu_stops_the_bench_at_standstill():
+    """fmpy asks fmi2Terminated after the bench's fmi2Discard and ends the
+    run there: 5.353 s from 24 m/s at full demand (Table 1's 4.526 m/s2 and
+    the 50 ms coil lag), well before the 8 s asked for. With
+    end_at_standstill off it runs to the end at rest."""
+    demand = np.array([(0.0, 1.0), (8.0, 1.0)], dtype=[('time', float), ('brake_demand', float)])
+    result = simulate_fmu(packed('MRBrakeBench.fmu'), stop_time=8.0, output_interval=H,
+                          input=demand, output=['vehicle_speed', 'stopped'])
+    expected = 24.0 / ((240.3 + 0.5) / 12.77 * 0.24) + 0.05
+    assert result['time'][-1] == pytest.approx(expected, abs=0.01)
+    assert result['vehicle_speed'][-1] == 0.0 and result['stopped'][-1]
+    at_rest = simulate_fmu(packed('MRBrakeBench.fmu'), stop_time=8.0, output_interval=H,
+                           input=demand, start_values={'end_at_standstill': False},
+                           output=['vehicle_speed'])
+    assert at_rest['time'][-1] == pytest.approx(8.0)
+    assert at_rest['vehicle_speed'][-1] == 0.0

@@ -139,7 +139,7 @@ def test_tunable_parameter_changes_mid_run(new_pedal):
     # A fixed parameter cannot change mid-run.
     with pytest.raises(FMICallException):
         tuned.set('pwm_period', 0.01)
-    assert 'fixed parameter' in tuned.messages[-1][2]
+    assert 'is fixed after initialization' in tuned.messages[-1][2]
 
 
 def test_two_instances_side_by_side(new_pedal):
@@ -163,7 +163,7 @@ def test_bad_calls_are_refused_and_logged(new_pedal):
          'must be finite and > 0'),
         (lambda: p.slave.doStep(currentCommunicationPoint=5.0, communicationStepSize=0.001),
          'does not match'),
-        (lambda: p.slave.setInteger([p.vr['controller_mode']], [3]), 'fixed parameter'),
+        (lambda: p.slave.setInteger([p.vr['controller_mode']], [3]), 'is fixed after initialization'),
         (lambda: p.slave.setReal([p.vr['pid_kp']], [1e12]), 'outside its range'),
         (lambda: p.slave.enterInitializationMode(), 'not allowed'),
     ]

@@ -211,3 +211,162 @@ def test_master_matches_fmpy(master, case, fmu, fmpy_traces):
     assert read_back == _expected_read_back(start, changes)
     for name, value in read_back.items():
         assert type(value) is type(_expected_read_back(start, changes)[name]), (name, value)
+
+
+# ---------------------------------------------------------------- refused sets
+#
+# A value the FMU refuses is refused in every master with fmi2Error and the
+# reason in the master's log; the refused set changes nothing, and a master
+# that goes on anyway (Ecos ignores every status) gets the run it would have
+# had without the set. The reasons, word for word:
+
+def mode_refusal(model, value):
+    """The refusal of `controller_mode` = value, with the codes its description lists."""
+    description = next(v.description for v in model.modelVariables if v.name == 'controller_mode')
+    codes = description.split('runs: ')[1].split(' (')[0]   # "1 open-loop, 2 rtzrc, ..."
+    assert codes.startswith('1 open-loop, 2 rtzrc'), description
+    return (f'fmi2SetInteger: `controller_mode` = {value} is not a controller mode; '
+            f'the codes are {codes}; nothing was set')
+
+
+FIXED = ('fmi2SetReal: `pwm_period` is fixed after initialization; set it before '
+         'fmi2ExitInitializationMode; nothing was set')
+FIXED_STEP = 700          # the mid-run set of the fixed `pwm_period`
+BAD_MODES = [7, -1]
+
+
+@pytest.mark.parametrize('value', BAD_MODES)
+def test_fmpy_refuses_a_controller_mode_that_is_no_mode(model, unzipped, value):
+    from fmpy.fmi1 import FMICallException
+    p = Pedal(model, unzipped, name='fmpy-refused', initialize=False)
+    with pytest.raises(FMICallException) as refused:
+        p.set('controller_mode', value)
+    assert refused.value.status == 3   # fmi2Error
+    assert p.messages[-1] == (3, 'logStatusError', mode_refusal(model, value))
+    # Nothing was set: the instance initializes and runs with the mode it had.
+    p.slave.exitInitializationMode()
+    assert p.slave.getInteger([p.vr['controller_mode']]) == [2]
+    p.set('pedal_displacement', 0.02)
+    p.step(H)
+    p.free()
+
+
+def test_fmpy_refuses_a_fixed_parameter_mid_run_and_the_run_goes_on(model, unzipped, fmpy_traces):
+    from fmpy.fmi1 import FMICallException
+    p = Pedal(model, unzipped, name='fmpy-fixed')
+    out = np.empty((STEPS, len(SIGNALS)))
+    for k in range(STEPS):
+        if k == FIXED_STEP:
+            with pytest.raises(FMICallException):
+                p.set('pwm_period', 0.01)
+            assert p.messages[-1] == (3, 'logStatusError', FIXED)
+        p.set('pedal_displacement', INPUTS[k])
+        p.step(H)
+        out[k] = p.get(*SIGNALS)
+    p.free()
+    assert np.array_equal(out, fmpy_traces['rtzrc-default'][0])
+
+
+LIBCOSIM_BAD_START = '''
+import sys
+from libcosimpy.CosimExecution import CosimExecution
+from libcosimpy.CosimLogging import CosimLogLevel, log_output_level
+from libcosimpy.CosimSlave import CosimLocalSlave
+log_output_level(CosimLogLevel.WARNING)
+execution = CosimExecution.from_step_size(step_size=1_000_000)
+index = execution.add_local_slave(local_slave=CosimLocalSlave(fmu_path=sys.argv[1], instance_name='pedal'))
+vr = {v.name.decode(): v.reference for v in execution.slave_variables(index)}
+execution.integer_initial_value(index, vr['controller_mode'], int(sys.argv[2]))
+print('stepped' if execution.step() else 'refused', flush=True)
+'''
+
+
+@pytest.mark.parametrize('value', BAD_MODES)
+def test_libcosim_logs_the_refused_controller_mode(fmu, model, value):
+    """libcosim 0.0.6 applies initial values in worker threads that do not
+    catch a model error: it prints the FMU's reason and aborts the process
+    (in a process of its own here). Whatever it does, it never steps with
+    the refused value."""
+    import subprocess
+    import sys
+    import_master('libcosimpy')
+    run = subprocess.run([sys.executable, '-c', LIBCOSIM_BAD_START, fmu, str(value)],
+                         capture_output=True, text=True, timeout=120)
+    assert mode_refusal(model, value) in run.stdout + run.stderr, (run.stdout, run.stderr)
+    assert 'stepped' not in run.stdout, (run.returncode, run.stdout)
+
+
+def test_libcosim_refuses_a_fixed_parameter_mid_run(fmu, capfd):
+    import_master('libcosimpy')
+    from libcosimpy._internal import get_last_error_message
+    from libcosimpy.CosimExecution import CosimExecution
+    from libcosimpy.CosimLogging import CosimLogLevel, log_output_level
+    from libcosimpy.CosimManipulator import CosimManipulator
+    from libcosimpy.CosimSlave import CosimLocalSlave
+
+    log_output_level(CosimLogLevel.WARNING)
+    execution = CosimExecution.from_step_size(step_size=round(H * 1e9))
+    index = execution.add_local_slave(local_slave=CosimLocalSlave(fmu_path=fmu, instance_name='pedal'))
+    vr = {v.name.decode(): v.reference for v in execution.slave_variables(index)}
+    manipulator = CosimManipulator.create_override()
+    assert execution.add_manipulator(manipulator=manipulator)
+    for k in range(FIXED_STEP):
+        assert manipulator.slave_real_values(index, [vr['pedal_displacement']], [INPUTS[k]])
+        assert execution.step()
+    assert manipulator.slave_real_values(index, [vr['pwm_period']], [0.01])
+    assert not execution.step(), 'libcosim stepped over a refused set'
+    assert FIXED in get_last_error_message()
+    assert FIXED in ''.join(capfd.readouterr())   # libcosim's log (on stdout)
+
+
+def ecos_run(fmu, start, changes):
+    """Ecos with its log at debug level (where it puts the FMU's messages):
+    the signals after each step, controller_mode read back."""
+    from ecospy import EcosLib, EcosSimulation, EcosSimulationStructure
+    EcosLib.set_log_level('debug')
+    try:
+        with EcosSimulationStructure() as structure:
+            structure.add_model('pedal', fmu)
+            structure.add_parameter_set('start', {f'pedal::{n}': v for n, v in start.items()})
+            with EcosSimulation(structure=structure, step_size=H) as sim:
+                sim.init(parameter_set='start')
+                out = np.empty((STEPS, len(SIGNALS)))
+                for k in range(STEPS):
+                    for name, value in changes.get(k, {}).items():
+                        sim.set_real(f'pedal::{name}', value)
+                    sim.set_real('pedal::pedal_displacement', INPUTS[k])
+                    sim.step()
+                    out[k] = [sim.get_real(f'pedal::{s}') for s in SIGNALS]
+                mode = sim.get_integer('pedal::controller_mode')
+                sim.terminate()
+    finally:
+        EcosLib.set_log_level('warn')
+    return out, mode
+
+
+@pytest.mark.parametrize('value', BAD_MODES)
+def test_ecos_logs_the_refused_controller_mode_and_runs_as_before(fmu, model, fmpy_traces, value,
+                                                                   capfd):
+    import_master('ecospy')
+    out, mode = ecos_run(fmu, {'controller_mode': value}, {})
+    assert mode_refusal(model, value) in capfd.readouterr().out
+    # Not accepted, not replaced by the FMU: it runs with the mode it had
+    # (RTZRC, the default), as Ecos goes on after the fmi2Error.
+    assert mode == 2
+    assert np.array_equal(out, fmpy_traces['rtzrc-default'][0])
+
+
+def test_ecos_logs_a_refused_fixed_parameter_and_the_force_goes_on(fmu, fmpy_traces, capfd):
+    """Before, the refused set left the FMU in its error state and Ecos
+    froze the force at that step; now the run is the one without the set,
+    but for one sample: Ecos passes the values set between two steps in one
+    fmi2SetReal, and the refused call sets none of them, so the pedal holds
+    the previous displacement over that step. Measured: 0.006 N in force
+    until the friction's memory of it fades, current and demand unchanged."""
+    import_master('ecospy')
+    out, _ = ecos_run(fmu, {}, {FIXED_STEP: {'pwm_period': 0.01}})
+    assert FIXED in capfd.readouterr().out
+    expected = fmpy_traces['rtzrc-default'][0]
+    assert np.array_equal(out[:FIXED_STEP], expected[:FIXED_STEP])
+    assert np.array_equal(out[:, 1:], expected[:, 1:])
+    assert np.max(np.abs(out[:, 0] - expected[:, 0])) < 0.01

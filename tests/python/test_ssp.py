@@ -11,6 +11,12 @@ by itself: the test hands it the values fmpy parsed from the SSD.
 
 The braking time is what `mrpedal paper` reports (Recording::braking_time):
 from the first sample with a brake demand to the first sample at standstill.
+
+At standstill the bench ends the run (`end_at_standstill`, on by default):
+its next fmi2DoStep answers fmi2Discard with fmi2Terminated true. libcosim
+stops there (its step() returns false: "bench: Step not complete"); Ecos
+ignores every status an FMU returns and steps on to the stop time; fmpy.ssp
+raises on fmi2Discard, so its run sets `end_at_standstill` false.
 """
 
 import csv
@@ -69,11 +75,18 @@ def run_libcosim(scenario):
     assert execution.add_observer(observer=observer)
     samples = []
     for k in range(STEPS):
-        assert execution.step(), f'libcosim step {k} failed'
+        if not execution.step():
+            break
         demand = observer.last_real_values(index['pedal'], [vr['pedal']['brake_demand']])[0]
         speed = observer.last_real_values(index['bench'], [vr['bench']['vehicle_speed']])[0]
         samples.append(((k + 1) * H, demand, speed))
-    assert execution.status().error_code == 0
+    # The run ended where the vehicle stopped: the step after the first
+    # sample at standstill, refused by the bench alone.
+    from libcosimpy._internal import get_last_error_message
+    at_rest = [t for t, _, v in samples if v <= 0.0]
+    assert at_rest and len(samples) < STEPS, 'libcosim stepped past the standstill'
+    assert samples[-1][0] == pytest.approx(at_rest[0]), (samples[-1][0], at_rest[0])
+    assert 'bench: Step not complete' in get_last_error_message()
     applied = observer.last_integer_values(index['driver'], [vr['driver']['scenario'],
                                                              vr['driver']['seed']])
     return samples, list(applied)
@@ -119,6 +132,10 @@ def run_fmpy(scenario):
         for p in shipped.parameters:
             if p.name == 'driver.scenario':
                 p.value = str(scenario)
+    # fmpy.ssp raises on the bench's fmi2Discard at standstill (fmpy sets a
+    # Boolean to `value != 0.0`, so False, not the string "false").
+    shipped.parameters.append(Parameter(name='bench.end_at_standstill', type='Boolean',
+                                        value=False))
     result = simulate_ssp(path, stop_time=STEPS * H, step_size=H, parameter_set=shipped)
     # fmpy records each row with the time at the start of the step it just took.
     samples = [(t + H, d, v) for t, d, v in zip(result['time'], result['pedal.brake_demand'],
@@ -140,8 +157,9 @@ def test_ssp_stops_as_the_native_run(master, name, native):
     print(f'{master} {name}: braking time {t} s, native {native[name]} s')
     assert t is not None, f'{master}: the vehicle never stopped'
     assert t == pytest.approx(native[name], rel=TOLERANCE)
-    # The pedal released after standstill: the demand falls back to 0 by the end.
-    assert samples[-1][1] == 0.0 or name == 'normal'
+    # The pedal released after standstill: the demand falls back to 0 by the
+    # end (libcosim stops at standstill, before the release).
+    assert samples[-1][1] == 0.0 or name == 'normal' or master == 'libcosimpy'
 
 
 def test_the_two_scenarios_differ(native):

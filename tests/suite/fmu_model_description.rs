@@ -141,16 +141,16 @@ fn every_real_parameter_setter_reaches_its_own_field() {
         let mut p = base;
         let old = param.get(&p).unwrap();
         assert!(param.set(&mut p, old + 0.125));
-        assert_ne!(p, base, "{}", param.fmi_name);
+        assert_ne!(p, base, "{}", param.name);
         assert_eq!(param.get(&p), Some(old + 0.125));
         // Only that one parameter changed.
-        for other in params().filter(|q| q.fmi_name != param.fmi_name) {
+        for other in params().filter(|q| q.name != param.name) {
             assert_eq!(
                 other.get(&p),
                 other.get(&base),
                 "{} changed {}",
-                param.fmi_name,
-                other.fmi_name
+                param.name,
+                other.name
             );
         }
     }

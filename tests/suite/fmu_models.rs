@@ -71,6 +71,25 @@ impl Model {
         unsafe { fmi2SetReal(self.c, &self.vr(name), 1, &value) }
     }
 
+    fn set_bool(&mut self, name: &str, value: bool) -> i32 {
+        unsafe { fmi2SetBoolean(self.c, &self.vr(name), 1, &(value as i32)) }
+    }
+
+    fn boolean(&mut self, name: &str) -> bool {
+        let mut v = -1;
+        let status = unsafe { fmi2GetBoolean(self.c, &self.vr(name), 1, &mut v) };
+        assert_eq!(status, fmi2OK, "{}", self.log.last());
+        v == fmi2True
+    }
+
+    /// `fmi2GetBooleanStatus(fmi2Terminated)`.
+    fn terminated(&self) -> bool {
+        let mut v = -1;
+        let status = unsafe { fmi2GetBooleanStatus(self.c, fmi2Terminated, &mut v) };
+        assert_eq!(status, fmi2OK, "{}", self.log.last());
+        v == fmi2True
+    }
+
     fn real(&mut self, name: &str) -> f64 {
         let mut v = f64::NAN;
         assert_eq!(
@@ -213,7 +232,9 @@ fn bad_inputs_are_refused_with_a_message() {
     let mut fmu = Model::new("MRBrakeBench");
     assert_eq!(fmu.set_integer("vehicle", 3), fmi2Error);
     assert!(
-        fmu.log.last().contains("outside its range"),
+        fmu.log
+            .last()
+            .contains("the codes are 1 bench, 2 quarter-car"),
         "{}",
         fmu.log.last()
     );
@@ -235,7 +256,7 @@ fn bad_inputs_are_refused_with_a_message() {
     let mut fmu4 = Model::new("MRBrakeDriver").ready();
     assert_eq!(fmu4.set_integer("scenario", 6), fmi2Error);
     assert!(
-        fmu4.log.last().contains("fixed parameter"),
+        fmu4.log.last().contains("is fixed after initialization"),
         "{}",
         fmu4.log.last()
     );
@@ -362,5 +383,93 @@ fn the_packed_archives_hold_the_generated_texts() {
             zip.by_name(&format!("resources/{name}.fmu")).is_ok(),
             "{name}"
         );
+    }
+}
+
+/// Full demand from 24 m/s on the flywheel bench in 1 ms steps until
+/// standstill; the time then.
+fn brake_to_standstill(fmu: &mut Model) -> f64 {
+    loop {
+        assert_eq!(fmu.set_real("brake_demand", 1.0), fmi2OK);
+        assert_eq!(fmu.step(0.001), fmi2OK, "{}", fmu.log.last());
+        if fmu.boolean("stopped") {
+            return fmu.time;
+        }
+        assert!(
+            !fmu.terminated(),
+            "fmi2Terminated before standstill, t = {}",
+            fmu.time
+        );
+        assert!(fmu.time < 20.0, "the bench never stopped");
+    }
+}
+
+#[test]
+fn the_bench_ends_the_run_at_standstill_with_fmi2_terminated() {
+    let mut fmu = Model::new("MRBrakeBench").ready();
+    let stop = brake_to_standstill(&mut fmu);
+    // Independent of the model: Table 1's deceleration (240.3 + 0.5) N m /
+    // 12.77 kg m2 x 0.24 m from 24 m/s, after about the 50 ms coil lag.
+    let rate = (240.3 + 0.5) / 12.77 * 0.24;
+    eprintln!(
+        "standstill at {stop} s (24 m/s at {rate:.4} m/s2: {:.3} s + lag)",
+        24.0 / rate
+    );
+    assert!((stop - 24.0 / rate - 0.05).abs() < 0.01, "{stop}");
+    // The step that reached standstill answered fmi2OK; from then on the
+    // bench wants the run to end, and says so at the next step.
+    assert!(fmu.terminated());
+    let before = fmu.log.count();
+    assert_eq!(fmu.step(0.001), fmi2Discard);
+    assert_eq!(fmu.log.count(), before + 1, "the fmi2Discard is logged");
+    let (status, category, text) = fmu.log.messages.lock().unwrap().last().cloned().unwrap();
+    assert_eq!(
+        (status, category.as_str()),
+        (fmi2Discard, "logStatusDiscard")
+    );
+    assert!(
+        text.contains("the vehicle has stopped") && text.contains("fmi2Terminated is true"),
+        "{text}"
+    );
+    let mut t = f64::NAN;
+    unsafe {
+        assert_eq!(
+            fmi2GetRealStatus(fmu.c, fmi2LastSuccessfulTime, &mut t),
+            fmi2OK
+        );
+    }
+    assert_eq!(
+        t, stop,
+        "fmi2LastSuccessfulTime is the end of the last step done"
+    );
+    assert!(fmu.terminated());
+    assert_eq!(fmu.real("vehicle_speed"), 0.0);
+    unsafe { assert_eq!(fmi2Terminate(fmu.c), fmi2OK, "{}", fmu.log.last()) };
+}
+
+#[test]
+fn without_end_at_standstill_the_bench_steps_on_at_rest() {
+    let mut fmu = Model::new("MRBrakeBench");
+    assert_eq!(fmu.set_bool("end_at_standstill", false), fmi2OK);
+    let mut fmu = fmu.ready();
+    brake_to_standstill(&mut fmu);
+    for _ in 0..500 {
+        assert_eq!(fmu.step(0.001), fmi2OK, "{}", fmu.log.last());
+        assert!(!fmu.terminated());
+    }
+    assert_eq!(fmu.real("vehicle_speed"), 0.0);
+}
+
+#[test]
+fn the_driver_never_ends_the_run() {
+    // `static` is the shortest scenario (about 2.1 s); after it the
+    // displacement holds, and the run goes on to the master's stop time.
+    let mut fmu = Model::new("MRBrakeDriver");
+    assert_eq!(fmu.set_integer("scenario", 8), fmi2OK);
+    let mut fmu = fmu.ready();
+    let end = scenario::by_code(8, 0).unwrap().duration();
+    while fmu.time < end + 1.0 {
+        assert_eq!(fmu.step(0.001), fmi2OK, "{}", fmu.log.last());
+        assert!(!fmu.terminated(), "t = {}", fmu.time);
     }
 }
