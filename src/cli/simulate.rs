@@ -80,6 +80,9 @@ pub fn run(args: SimulateArgs) -> Result<()> {
         "quarter-car" => VehicleKind::QuarterCar(QuarterCar::default()),
         other => bail!("unknown vehicle `{other}`; use bench or quarter-car"),
     });
+    // The output is checked (and its place made) before the run.
+    let mut outputs = super::output::Outputs::new(args.force);
+    let at = outputs.file("--out", &args.out)?;
     let recording = sim::run(&scenario, &options)?;
     let mut record = Measurement::from_recording(&recording);
     let run_metadata = [
@@ -112,7 +115,8 @@ pub fn run(args: SimulateArgs) -> Result<()> {
         run_metadata.map(|(key, value)| (key.to_string(), value)),
     );
     // The error names the file already.
-    data::write_csv(&record, &data::recording_order(), &args.out, args.force)?;
+    data::write_csv(&record, &data::recording_order(), &at, true)?;
+    outputs.commit()?;
     eprintln!(
         "{}: {} samples, {:.2} s, force-tracking MAE over pressing {:.2} N",
         args.out.display(),

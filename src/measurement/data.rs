@@ -46,8 +46,13 @@ pub struct ColumnDef {
     pub quantity: Quantity,
     pub required: bool,
     /// The spread (max − min) a record of this rig plausibly has, SI:
-    /// `(least, typical, most)`; outside it the unit is likely wrong.
+    /// `(least, typical, most)`; outside it the unit is likely wrong, and
+    /// above `most` no record of the rig can be (it is refused).
     pub span: Option<(f64, f64, f64)>,
+    /// The values a reading of the rig can take at all, SI (a pedal's
+    /// travel between its stop and its full stroke, give or take a
+    /// sensor's offset); outside, the record is refused.
+    pub values: Option<(f64, f64)>,
 }
 
 impl ColumnDef {
@@ -58,6 +63,7 @@ impl ColumnDef {
             quantity,
             required: true,
             span: None,
+            values: None,
         }
     }
 
@@ -68,12 +74,19 @@ impl ColumnDef {
             quantity,
             required: false,
             span: None,
+            values: None,
         }
     }
 
     /// With the spread a record plausibly has: `(least, typical, most)`, SI.
     pub const fn spanning(mut self, least: f64, typical: f64, most: f64) -> Self {
         self.span = Some((least, typical, most));
+        self
+    }
+
+    /// With the values a reading can take at all, SI.
+    pub const fn within(mut self, lowest: f64, highest: f64) -> Self {
+        self.values = Some((lowest, highest));
         self
     }
 }
@@ -98,7 +111,7 @@ pub struct Measurement {
 }
 
 /// Why a sample is left out of fits, costs and error statistics.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, schemars::JsonSchema)]
 #[serde(rename_all = "kebab-case")]
 pub enum Apart {
     #[default]
@@ -364,13 +377,18 @@ pub fn units_of(quantity: Quantity) -> &'static [(&'static str, f64)] {
     }
 }
 
-/// Factor from `unit` to SI for a quantity (`None`: not a unit of it).
+/// Factor from `unit` to SI for a quantity (`None`: not a unit of it); a
+/// leading `-` (`-mm`) reads a column that counts the other way.
 pub fn unit_factor(quantity: Quantity, unit: &str) -> Option<f64> {
     let u = unit.trim();
+    let (sign, u) = match u.strip_prefix('-') {
+        Some(rest) => (-1.0, rest.trim_start()),
+        None => (1.0, u),
+    };
     units_of(quantity)
         .iter()
         .find(|(name, _)| *name == u)
-        .map(|(_, f)| *f)
+        .map(|(_, f)| sign * *f)
 }
 
 /// Reads a measurement file.
@@ -511,7 +529,7 @@ fn resolve_columns(
             Some(unit) => unit_factor(def.quantity, unit).ok_or_else(|| {
                 let known: Vec<&str> = units_of(def.quantity).iter().map(|(n, _)| *n).collect();
                 let message = format!(
-                    "unit `{}` does not parse for this column; known: {}",
+                    "unit `{}` does not parse for this column; known: {} (a leading `-` flips the sign)",
                     unit.trim(),
                     known.join(", ")
                 );

@@ -17,7 +17,8 @@
 //!   (joint refit per candidate, χ² significance, "the data cannot tell").
 //! - [`calibrate`]: the loop, with a second look each round and pairs when
 //!   no single effect is significant.
-//! - [`report`]: SVG plots and a Markdown page. [`synth`]: data with hidden effects.
+//! - [`report`]: one self-contained `report.html` (charts inline) and an
+//!   `index.md`; [`provenance`]: what made it. [`synth`]: data with hidden effects.
 //!
 //! Adding a rig: one file in [`rigs`] with a `RIG` entry and a
 //! [`ModelUnderTest`] (columns, the catalogues of effects and parameters with
@@ -31,11 +32,13 @@ pub mod data;
 pub mod diagnose;
 pub mod error;
 pub mod fit;
+pub mod guard;
 pub mod html;
 pub mod model;
 pub mod noise;
 pub mod options;
 pub mod parallel;
+pub mod provenance;
 pub mod regimes;
 pub mod report;
 pub mod rigs;

@@ -2,7 +2,8 @@
 //! column whose spread cannot be its quantity in the unit given (a pedal
 //! stroke of 0.12 mm is a stroke in metres read as millimetres), a column
 //! that never changes, irregular sampling, gaps, an encoder's steps. Each is
-//! a warning with the likely fix; nothing is refused or silently mended.
+//! a warning with the likely fix; nothing is silently mended. What cannot be
+//! a record of the rig at all is refused before, by [`super::guard`].
 
 use std::collections::BTreeMap;
 

@@ -181,7 +181,7 @@ fn run(command: &str, record: &Path, args: &[&str]) -> Value {
 fn physical_added(v: &Value) -> Vec<String> {
     crate::cli::added(v)
         .into_iter()
-        .filter(|a| !a.starts_with("sensor."))
+        .filter(|a| !a.starts_with("sensor_"))
         .map(str::to_string)
         .collect()
 }
@@ -249,7 +249,7 @@ fn a_wrong_spring_is_a_refit_round() {
         v["rounds"]
     );
     assert!(physical_added(&v).is_empty(), "{}", v["added"]);
-    let k = value(&v, "plant.spring.stiffness");
+    let k = value(&v, "spring_stiffness");
     assert!((225.0..275.0).contains(&k), "{k}");
     let (before, after) = (
         v["before"]["rmse_force"].as_f64().unwrap(),
@@ -280,7 +280,7 @@ fn a_wrong_friction_is_a_refit_round() {
         "{}",
         v["rounds"]
     );
-    let f = value(&v, "plant.friction.force");
+    let f = value(&v, "friction_force");
     assert!((36.0..44.0).contains(&f), "{f}");
     assert!(physical_added(&v).is_empty(), "{}", v["added"]);
     // The rig's friction fluctuates by 5 % (2 N on 40 N, correlated over
@@ -321,7 +321,7 @@ fn a_warm_coil_is_told_and_fitted() {
     let v = run("calibrate", &data, &[]);
     say("coil 40 K warm, thermal off", "thermal, 40 K", &v);
     assert_eq!(physical_added(&v), ["thermal"], "{}", v["added"]);
-    let rise = value(&v, "plant.thermal.initial_temperature_rise");
+    let rise = value(&v, "initial_temperature_rise");
     assert!((32.0..48.0).contains(&rise), "{rise}");
     let (before, after) = (
         v["before"]["mae_current"].as_f64().unwrap(),
@@ -382,15 +382,15 @@ fn a_force_offset_is_found_and_fitted() {
     let data = write(tmp.path(), "offset.csv", &record(&truth(pedal()), &logger));
     let d = run("diagnose", &data, &[]);
     assert_eq!(
-        d["ranking"][0]["effect"], "sensor.force_offset",
+        d["ranking"][0]["effect"], "sensor_force_offset",
         "{}",
         d["summary"]
     );
     assert_eq!(d["ranking"][0]["significant"], true);
     let v = run("calibrate", &data, &[]);
-    say("force offset 10 N", "sensor.force_offset 10 N", &v);
-    assert_eq!(v["added"][0], "sensor.force_offset", "{}", v["added"]);
-    let offset = value(&v, "noise.force_offset");
+    say("force offset 10 N", "sensor_force_offset 10 N", &v);
+    assert_eq!(v["added"][0], "sensor_force_offset", "{}", v["added"]);
+    let offset = value(&v, "sensor_force_offset");
     assert!((9.0..11.0).contains(&offset), "{offset}");
     assert!(physical_added(&v).is_empty(), "{}", v["added"]);
     assert_eq!(verdict(&v).0, "at-noise", "{}", v["adequacy"]["message"]);
@@ -409,9 +409,9 @@ fn a_force_gain_is_a_sensor_fault() {
     };
     let data = write(tmp.path(), "gain.csv", &record(&truth(pedal()), &logger));
     let v = run("calibrate", &data, &[]);
-    say("force gain × 1.08", "sensor.force_gain 1.08", &v);
-    assert_eq!(v["added"][0], "sensor.force_gain", "{}", v["added"]);
-    let gain = value(&v, "noise.force_gain");
+    say("force gain × 1.08", "sensor_force_gain 1.08", &v);
+    assert_eq!(v["added"][0], "sensor_force_gain", "{}", v["added"]);
+    let gain = value(&v, "sensor_force_gain");
     assert!((1.06..1.10).contains(&gain), "{gain}");
     assert!(physical_added(&v).is_empty(), "{}", v["added"]);
     assert_eq!(verdict(&v).0, "at-noise", "{}", v["adequacy"]["message"]);
@@ -439,6 +439,8 @@ fn play_outside_the_catalogue_is_unexplained() {
     assert!(!v["adequacy"]["lives_in"].as_array().unwrap().is_empty());
 }
 
+/// A stroke in metres read as millimetres is refused (issue 20: it was one
+/// warning, then fitted), with the unit that makes it a record of the pedal.
 #[test]
 fn a_stroke_in_metres_read_as_millimetres_is_named() {
     let tmp = tempfile::tempdir().unwrap();
@@ -447,21 +449,25 @@ fn a_stroke_in_metres_read_as_millimetres_is_named() {
         "m.csv",
         &record(&truth(pedal()), &Logger::default()),
     );
-    let v = run("compare", &data, &["--unit", "pedal_displacement=mm"]);
-    let warnings = v["warnings"].as_array().unwrap();
-    let unit = warnings
-        .iter()
-        .find(|w| w["kind"] == "unit")
-        .unwrap_or_else(|| panic!("{}", v["warnings"]));
-    assert_eq!(unit["column"], "pedal_displacement");
-    assert!(
-        unit["message"]
-            .as_str()
-            .unwrap()
-            .contains("--unit pedal_displacement=m "),
-        "{}",
-        unit["message"]
-    );
+    for command in ["compare", "calibrate"] {
+        let out = Command::new(env!("CARGO_BIN_EXE_mrpedal"))
+            .args([
+                command,
+                data.to_str().unwrap(),
+                "--unit",
+                "pedal_displacement=mm",
+            ])
+            .output()
+            .expect("run mrpedal");
+        let e = String::from_utf8_lossy(&out.stderr);
+        assert!(!out.status.success(), "{command} accepted it: {e}");
+        assert!(e.contains("--unit pedal_displacement=m "), "{e}");
+        assert!(
+            out.stdout.is_empty(),
+            "{}",
+            String::from_utf8_lossy(&out.stdout)
+        );
+    }
 }
 
 /// The virtual rig and the FMU read the sensor faults: a gain and offset on

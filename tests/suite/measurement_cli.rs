@@ -150,7 +150,7 @@ fn workflow_json_shapes_and_no_overwrite_without_force() {
         .filter_map(|c| c["effect"].as_str())
         .collect();
     assert!(
-        ranked.contains(&"sensor.force_offset") && ranked.contains(&"sensor.force_gain"),
+        ranked.contains(&"sensor_force_offset") && ranked.contains(&"sensor_force_gain"),
         "{ranked:?}"
     );
 
@@ -172,12 +172,7 @@ fn workflow_json_shapes_and_no_overwrite_without_force() {
     );
     assert!(a < 0.5 * b, "{b} -> {a}");
     assert_eq!(v["added"][0], "friction");
-    assert!(
-        v["parameters"]["plant.friction.force"]["value"]
-            .as_f64()
-            .unwrap()
-            > 18.0
-    );
+    assert!(v["parameters"]["friction_force"]["value"].as_f64().unwrap() > 18.0);
 
     // The calibrated file is accepted by compare and reproduces the fit's error.
     let o = mrpedal(&["compare", "d.csv", "--params", "p.json", "--json"], d);
@@ -203,8 +198,9 @@ fn workflow_json_shapes_and_no_overwrite_without_force() {
     assert!(["at-noise", "unexplained"].contains(&v["adequacy"]["verdict"].as_str().unwrap()));
     assert!(v["warnings"].is_array());
     assert!(v["after"]["mae_force"].as_f64().unwrap() < v["before"]["mae_force"].as_f64().unwrap());
-    assert!(d.join("rep/index.md").exists() && d.join("rep/rounds.svg").exists());
-    assert!(d.join("rep/report.html").exists());
+    assert!(d.join("rep/index.md").exists() && d.join("rep/report.html").exists());
+    let html = std::fs::read_to_string(d.join("rep/report.html")).unwrap();
+    assert!(html.contains("<h2>Rounds</h2>") && html.contains("id=\"after_force\""));
     let o = mrpedal(&args, d);
     assert_clean_error(&o, &["rep", "--force"]);
 }
@@ -340,4 +336,290 @@ fn a_simulated_run_reads_back_as_a_measurement() {
     assert_eq!(mae, 0.0, "the model on its own run, read back");
     let diagnosed = json("diagnose");
     assert_eq!(diagnosed["baseline"]["mae_force"].as_f64(), Some(mae));
+}
+
+/// A record's CSV text with `change(column, value)` applied to every cell
+/// (`#` lines kept): a unit, a sign or an epoch a rig's logger might give it.
+fn transformed(text: &str, change: impl Fn(&str, f64) -> f64) -> String {
+    let mut out = String::new();
+    let mut header: Option<Vec<String>> = None;
+    for line in text.lines() {
+        if line.starts_with('#') || line.trim().is_empty() {
+            out.push_str(line);
+        } else if let Some(names) = &header {
+            let cells: Vec<String> = (names.iter().zip(line.split(',')))
+                .map(|(name, cell)| format!("{:?}", change(name, cell.parse().unwrap())))
+                .collect();
+            out.push_str(&cells.join(","));
+        } else {
+            header = Some(line.split(',').map(str::to_string).collect());
+            out.push_str(line);
+        }
+        out.push('\n');
+    }
+    out
+}
+
+/// A bare damper on a test machine (Bouc–Wen, a lagging command, a load
+/// cell 40 N off) under two sines of `amplitude` m, 0.5 ms samples, SI.
+fn damper_record(amplitude: f64) -> String {
+    use mrpedal::measurement::ModelUnderTest;
+    use mrpedal::measurement::rigs::damper::{CommandUnit, DamperRigModel};
+    let mut truth = DamperRigModel::bingham(CommandUnit::Ampere);
+    for name in ["preyield_hysteresis", "command_lag"] {
+        let e = truth.effect(name).unwrap();
+        truth.set_enabled(e, true);
+    }
+    let n = 6000;
+    let time: Vec<f64> = (0..n).map(|k| k as f64 * 5e-4).collect();
+    let (a, b) = (amplitude, 0.4 * amplitude);
+    let x: Vec<f64> = (time.iter())
+        .map(|t| a * (7.0 * t).sin() + b * (31.0 * t).sin())
+        .collect();
+    let v: Vec<f64> = (time.iter())
+        .map(|t| 7.0 * a * (7.0 * t).cos() + 31.0 * b * (31.0 * t).cos())
+        .collect();
+    let u: Vec<f64> = (time.iter())
+        .map(|t| if (t * 2.3).fract() < 0.5 { 0.2 } else { 1.4 })
+        .collect();
+    let f = truth.force(&time, &x, &v, &u);
+    let mut csv = String::from("time,displacement,velocity,command,force\n");
+    for k in 0..n {
+        let noise = 2.0 * ((k * 7919 % 1000) as f64 / 1000.0 - 0.5);
+        csv.push_str(&format!(
+            "{:?},{:?},{:?},{:?},{:?}\n",
+            time[k],
+            x[k],
+            v[k],
+            u[k],
+            f[k] + 40.0 + noise
+        ));
+    }
+    csv
+}
+
+/// Whether `text` has `option` whole (`=m` is not `=mm`).
+fn says(text: &str, option: &str) -> bool {
+    text.match_indices(option).any(|(at, _)| {
+        (text[at + option.len()..].chars().next())
+            .is_none_or(|c| !(c.is_alphanumeric() || c == '/'))
+    })
+}
+
+/// `compare --json` on `file` with `extra` options: the JSON, or the error text.
+fn compared(d: &std::path::Path, file: &str, extra: &[&str]) -> Result<serde_json::Value, String> {
+    let mut args = vec!["compare", file, "--json"];
+    args.extend(extra);
+    let o = mrpedal(&args, d);
+    let e = stderr(&o);
+    assert!(!e.contains("panicked"), "panic: {e}");
+    if o.status.success() {
+        Ok(serde_json::from_slice(&o.stdout).unwrap())
+    } else {
+        assert!(o.stdout.is_empty(), "a refusal prints no result");
+        Err(e)
+    }
+}
+
+/// A column's role in a record: its name differs from rig to rig.
+#[derive(Clone, Copy, PartialEq)]
+enum Role {
+    Time,
+    X,
+    V,
+    F,
+}
+
+/// A fault of a rig's logger or of the options a record is read with.
+struct Fault {
+    what: &'static str,
+    /// What the logger did to each column.
+    change: fn(Role, f64) -> f64,
+    /// The units the record is (wrongly) read with.
+    read_as: &'static [(Role, &'static str)],
+    /// The units the message must name, which read it as the original.
+    fix: &'static [(Role, &'static str)],
+}
+
+const FAULTS: [Fault; 5] = [
+    Fault {
+        what: "millimetres read as metres",
+        change: |r, y| {
+            if matches!(r, Role::X | Role::V) {
+                1e3 * y
+            } else {
+                y
+            }
+        },
+        read_as: &[],
+        fix: &[(Role::X, "mm"), (Role::V, "mm/s")],
+    },
+    Fault {
+        what: "metres declared as millimetres",
+        change: |_, y| y,
+        read_as: &[(Role::X, "mm")],
+        fix: &[(Role::X, "m")],
+    },
+    Fault {
+        what: "the displacement counting the other way",
+        change: |r, y| {
+            if matches!(r, Role::X | Role::V) {
+                -y
+            } else {
+                y
+            }
+        },
+        read_as: &[],
+        fix: &[(Role::X, "-m"), (Role::V, "-m/s")],
+    },
+    Fault {
+        what: "the force counting the other way",
+        change: |r, y| if r == Role::F { -y } else { y },
+        read_as: &[],
+        fix: &[(Role::F, "-N")],
+    },
+    Fault {
+        what: "time in milliseconds",
+        change: |r, y| if r == Role::Time { 1e3 * y } else { y },
+        read_as: &[],
+        fix: &[(Role::Time, "ms")],
+    },
+];
+
+/// Issue 20, 1: what cannot be a record of the rig as read is refused with
+/// the fix, for both rigs; the fix the message names reads it as the
+/// original (the same error); an epoch clock is shifted with a note. Each
+/// rig's record and the sizes of the faults are drawn at random.
+#[test]
+fn impossible_units_and_signs_are_refused_with_their_fix() {
+    use rand_chacha::ChaCha8Rng;
+    use rand_chacha::rand_core::{Rng, SeedableRng};
+    let tmp = tempfile::tempdir().unwrap();
+    let d = tmp.path();
+    let mut rng = ChaCha8Rng::seed_from_u64(20);
+    let mut uniform = |lo: f64, hi: f64| lo + (hi - lo) * (rng.next_u64() as f64 / u64::MAX as f64);
+    let scenario = ["ramp-low", "ramp-high", "intermittent"][(uniform(0.0, 2.999)) as usize];
+    let seed = format!("{}", uniform(1.0, 1000.0) as u64);
+    let o = mrpedal(
+        &[
+            "synth",
+            "--scenario",
+            scenario,
+            "--seed",
+            &seed,
+            "--out",
+            "pedal.csv",
+        ],
+        d,
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let pedal = std::fs::read_to_string(d.join("pedal.csv")).unwrap();
+    let damper = damper_record(uniform(0.004, 0.02));
+    let epoch = uniform(1.0e9, 1.8e9);
+    // rig, its columns (displacement, velocity, force), its options.
+    let rigs: [(&str, &str, [&str; 3], Vec<&str>); 2] = [
+        (
+            "pedal",
+            &pedal,
+            ["pedal_displacement", "pedal_velocity", "pedal_force"],
+            vec![],
+        ),
+        (
+            "damper",
+            &damper,
+            ["displacement", "velocity", "force"],
+            vec!["--rig", "damper"],
+        ),
+    ];
+    for (rig, text, [x, v, f], options) in rigs {
+        std::fs::write(d.join(format!("{rig}.csv")), text).unwrap();
+        let original = compared(d, &format!("{rig}.csv"), &options).unwrap();
+        let mae = original["mae_force"].as_f64().unwrap();
+        let name = |role: Role| match role {
+            Role::Time => "time",
+            Role::X => x,
+            Role::V => v,
+            Role::F => f,
+        };
+        let role = |column: &str| {
+            [Role::Time, Role::X, Role::V, Role::F]
+                .into_iter()
+                .find(|r| name(*r) == column)
+        };
+        let units = |list: &[(Role, &str)]| -> Vec<String> {
+            list.iter()
+                .flat_map(|(r, u)| ["--unit".to_string(), format!("{}={u}", name(*r))])
+                .collect()
+        };
+        for fault in FAULTS {
+            let file = format!("{rig}-{}.csv", fault.what.replace(' ', "-"));
+            let changed = transformed(text, |c, y| role(c).map_or(y, |r| (fault.change)(r, y)));
+            std::fs::write(d.join(&file), changed).unwrap();
+            let mut args: Vec<String> = options.iter().map(|o| o.to_string()).collect();
+            args.extend(units(fault.read_as));
+            let args: Vec<&str> = args.iter().map(String::as_str).collect();
+            let what = fault.what;
+            let e = compared(d, &file, &args)
+                .map(|v| v["warnings"].to_string())
+                .expect_err(&format!("{rig}, {what}: accepted"));
+            let fix = units(fault.fix);
+            for pair in fix.chunks(2) {
+                let m = pair.join(" ");
+                assert!(says(&e, &m), "{rig}, {what}: `{m}` not in {e}");
+            }
+            // Read as the message says: the original's error.
+            let mut args: Vec<&str> = options.clone();
+            args.extend(fix.iter().map(String::as_str));
+            let v =
+                compared(d, &file, &args).unwrap_or_else(|e| panic!("{rig}, {what}, fixed: {e}"));
+            let again = v["mae_force"].as_f64().unwrap();
+            assert!(
+                (again - mae).abs() < 1e-6 * mae.max(1.0),
+                "{rig}, {what}: {again} against {mae}"
+            );
+        }
+        // An epoch clock: shifted to 0 with a note, the same error.
+        let file = format!("{rig}-epoch.csv");
+        std::fs::write(
+            d.join(&file),
+            transformed(text, |c, y| if c == "time" { y + epoch } else { y }),
+        )
+        .unwrap();
+        let v = compared(d, &file, &options).unwrap();
+        let again = v["mae_force"].as_f64().unwrap();
+        assert!(
+            (again - mae).abs() < 1e-3 * mae.max(1.0),
+            "{rig}, epoch {epoch}: {again} against {mae}"
+        );
+        assert!(
+            v["warnings"]
+                .as_array()
+                .unwrap()
+                .iter()
+                .any(|w| w["kind"] == "time-base"
+                    && w["message"].as_str().unwrap().contains("time starts at")),
+            "{rig}: {}",
+            v["warnings"]
+        );
+    }
+}
+
+/// What is merely unusual stays a warning: a pedal that hardly moves, a
+/// still one, are read (and judged not excited), not refused.
+#[test]
+fn what_is_merely_unusual_is_a_warning() {
+    let tmp = tempfile::tempdir().unwrap();
+    let d = tmp.path();
+    synth_hidden_friction(d, "ramp-medium");
+    let text = std::fs::read_to_string(d.join("d.csv")).unwrap();
+    for (name, scale) in [("small.csv", 5e-3), ("still.csv", 0.0)] {
+        let changed = transformed(&text, |c, y| match c {
+            "pedal_displacement" => 0.05 + scale * y,
+            "pedal_velocity" => scale * y,
+            _ => y,
+        });
+        std::fs::write(d.join(name), changed).unwrap();
+        let v = compared(d, name, &[]).unwrap_or_else(|e| panic!("{name}: {e}"));
+        assert!(!v["warnings"].as_array().unwrap().is_empty(), "{name}");
+    }
 }
