@@ -24,7 +24,7 @@ pub const AT_NOISE_RATIO: f64 = std::f64::consts::SQRT_2;
 /// Two-sided 99 % quantile of the normal distribution.
 const Z99: f64 = 2.576;
 
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, schemars::JsonSchema)]
 #[serde(rename_all = "kebab-case")]
 pub enum Verdict {
     /// The residual is what the sensors' noise leaves: nothing more to learn from this record.
@@ -55,8 +55,65 @@ impl Verdict {
     }
 }
 
+/// How a verdict reads once the residual analysis is taken in: the one
+/// reading the report's verdict box, the message and the summaries all
+/// come from. A residual at the noise in size that still correlates with an
+/// input beyond its bound has a shape the noise does not have: it is not
+/// shown, nor said to be, "at the noise" without that qualification.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Standing {
+    /// At the noise, and independent of every input.
+    AtNoise,
+    /// At the noise in size, but correlated with an input.
+    ShapeLeft,
+    Unexplained,
+    NotExcited,
+}
+
+impl Standing {
+    pub fn of(verdict: Verdict, analysis: &ResidualAnalysis) -> Self {
+        match verdict {
+            Verdict::AtNoise if analysis.cross.iter().any(|c| !c.independent()) => {
+                Standing::ShapeLeft
+            }
+            Verdict::AtNoise => Standing::AtNoise,
+            Verdict::Unexplained => Standing::Unexplained,
+            Verdict::NotExcited => Standing::NotExcited,
+        }
+    }
+
+    /// The report's CSS class.
+    pub fn name(self) -> &'static str {
+        match self {
+            Standing::ShapeLeft => "shape-left",
+            Standing::AtNoise => Verdict::AtNoise.name(),
+            Standing::Unexplained => Verdict::Unexplained.name(),
+            Standing::NotExcited => Verdict::NotExcited.name(),
+        }
+    }
+
+    /// As a person reads it.
+    pub fn words(self) -> &'static str {
+        match self {
+            Standing::ShapeLeft => "at the noise in size, not in shape",
+            Standing::AtNoise => Verdict::AtNoise.words(),
+            Standing::Unexplained => Verdict::Unexplained.words(),
+            Standing::NotExcited => Verdict::NotExcited.words(),
+        }
+    }
+
+    /// What may be said when no change of the catalogue is significant:
+    /// "nothing significant is missing" only of a residual that is noise.
+    pub fn nothing_left(self) -> &'static str {
+        match self {
+            Standing::AtNoise => "nothing significant is missing",
+            _ => "no change of the catalogue is significant",
+        }
+    }
+}
+
 /// The correlation of the residual with one input over lags, and its bound.
-#[derive(Clone, Debug, Serialize)]
+#[derive(Clone, Debug, Serialize, schemars::JsonSchema)]
 pub struct CrossCorrelation {
     pub input: String,
     /// The largest |correlation| over the lags, with its sign.
@@ -76,7 +133,7 @@ impl CrossCorrelation {
 }
 
 /// The residual analysis of system identification.
-#[derive(Clone, Debug, Serialize)]
+#[derive(Clone, Debug, Serialize, schemars::JsonSchema)]
 pub struct ResidualAnalysis {
     /// Largest lag, samples (and its time, s).
     pub max_lag: usize,
@@ -91,7 +148,7 @@ pub struct ResidualAnalysis {
 }
 
 /// The verdict on a model's residual.
-#[derive(Clone, Debug, Serialize)]
+#[derive(Clone, Debug, Serialize, schemars::JsonSchema)]
 pub struct Adequacy {
     /// Force noise floor estimated from the record, N: its sensor's white
     /// noise over the samples scored (`force_floor` has its uncertainty).
@@ -323,6 +380,11 @@ pub fn judge(model: &dyn ModelUnderTest, data: &Measurement, cmp: &Comparison) -
 }
 
 impl Adequacy {
+    /// The verdict with the residual analysis taken in ([`Standing`]).
+    pub fn standing(&self) -> Standing {
+        Standing::of(self.verdict, &self.residual_analysis)
+    }
+
     /// The verdict in words, with the figures behind it.
     fn describe(&self) -> String {
         let (rmse, sigma, ratio) = (self.residual_rmse, self.noise_floor_rmse, self.ratio);
@@ -425,10 +487,11 @@ fn message(
     match verdict {
         Verdict::NotExcited => figures,
         Verdict::AtNoise => {
-            let mut m = format!("at the noise: {figures} (ratio {ratio:.2})");
+            let words = Standing::of(verdict, analysis).words();
+            let mut m = format!("{words}: {figures} (ratio {ratio:.2})");
             if !with.is_empty() {
                 m.push_str(&format!(
-                    "; the residual still correlates with {}",
+                    "; the residual still correlates with {}, which noise would not",
                     with.join(", ")
                 ));
             }
@@ -451,5 +514,44 @@ fn message(
             }
             m
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn analysis(peak: f64) -> ResidualAnalysis {
+        ResidualAnalysis {
+            max_lag: 1,
+            max_lag_time: 0.001,
+            autocorrelation: vec![1.0, 0.0],
+            autocorrelation_bound: 0.05,
+            white: true,
+            cross: vec![CrossCorrelation {
+                input: "coil_current rate".into(),
+                peak,
+                lag: -0.05,
+                bound: 0.05,
+                values: vec![0.0, peak, 0.0],
+            }],
+        }
+    }
+
+    /// The box, the message and the summary read one standing: a residual
+    /// at the noise that still correlates with an input is not "at the noise".
+    #[test]
+    fn a_correlated_residual_is_not_at_the_noise() {
+        let (clean, correlated) = (analysis(0.01), analysis(0.06));
+        assert_eq!(Standing::of(Verdict::AtNoise, &clean), Standing::AtNoise);
+        let s = Standing::of(Verdict::AtNoise, &correlated);
+        assert_eq!(s, Standing::ShapeLeft);
+        assert_ne!(s.name(), Verdict::AtNoise.name());
+        assert_ne!(s.nothing_left(), Standing::AtNoise.nothing_left());
+        let m = message(Verdict::AtNoise, 1.04, 0.99, 1.05, &[], &correlated);
+        assert!(m.starts_with(s.words()), "{m}");
+        assert!(m.contains("still correlates with coil_current rate"), "{m}");
+        let m = message(Verdict::AtNoise, 1.04, 0.99, 1.05, &[], &clean);
+        assert!(m.starts_with("at the noise:"), "{m}");
     }
 }

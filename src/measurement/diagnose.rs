@@ -22,7 +22,7 @@ pub use super::score::{Candidate, Change, PairFinding, chi2_threshold};
 /// What a record says about a model: every change scored against the
 /// model with its free parameters fitted, the one to make (if any), and the
 /// verdict on that model's residual, all from one result.
-#[derive(Clone, Debug, Serialize)]
+#[derive(Clone, Debug, Serialize, schemars::JsonSchema)]
 pub struct Diagnosis {
     /// The model as given, its free parameters fitted (a rig's core, what
     /// earlier rounds claimed): the reference the changes are scored against.
@@ -47,7 +47,7 @@ pub struct Diagnosis {
     pub reference_fit: Option<FitOutcome>,
 }
 
-#[derive(Clone, Copy, Debug, Serialize)]
+#[derive(Clone, Copy, Debug, Serialize, schemars::JsonSchema)]
 pub struct Baseline {
     pub mae_force: f64,
     pub rmse_force: f64,
@@ -111,9 +111,11 @@ fn summary(ranking: &[Candidate], pairs: &[PairFinding], adequacy: &Adequacy) ->
                 p.effects.join(" and "),
                 100.0 * p.explained_fraction
             ),
-            None if adequacy.verdict == Verdict::AtNoise => {
-                format!("nothing significant is missing: {}", adequacy.message)
-            }
+            None if adequacy.verdict == Verdict::AtNoise => format!(
+                "{}: {}",
+                adequacy.standing().nothing_left(),
+                adequacy.message
+            ),
             None => format!(
                 "{}; no change of the catalogue explains it",
                 adequacy.message

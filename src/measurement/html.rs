@@ -1,14 +1,12 @@
 //! The building blocks of `report.html`: one self-contained page (styles and
 //! charts inline, no script, no network) that any browser opens. Charts drawn
 //! here are plain SVG (the rounds chart labelled by what each round did, the
-//! residual's correlations with their bounds); the time plots are the report's
-//! SVG files, inlined.
+//! residual's correlations with their bounds); the time plots are drawn by
+//! [`crate::plot`] and inlined, each under an `id` that `index.md` links to.
 
 use std::fmt::Write as _;
-use std::path::Path;
 
 use super::adequacy::{Adequacy, ResidualAnalysis};
-use super::error::{MeasurementError, Result};
 use super::warnings::Warning;
 
 /// Text made safe for HTML.
@@ -31,6 +29,8 @@ h1{font-size:1.5em}h2{font-size:1.2em;border-bottom:1px solid #ccc;margin-top:1.
 table{border-collapse:collapse;margin:.5em 0}td,th{border:1px solid #ccc;padding:.2em .5em;text-align:left;font-size:.9em}\
 th{background:#f3f3f3}.verdict{padding:.8em 1em;border-radius:6px;margin:1em 0;font-size:1.05em}\
 .at-noise{background:#e6f4e6;border:2px solid #3a3}.unexplained{background:#fdecea;border:2px solid #c33}\
+.shape-left{background:#fff3d6;border:2px solid #d98c00}.not-excited{background:#eef0f3;border:2px solid #778}\
+.provenance td:first-child{white-space:nowrap}code{font-size:.9em}\
 .warnings{background:#fff6e0;border:1px solid #e0b000;padding:.5em 1em;border-radius:6px}\
 .warnings li{margin:.3em 0}svg{max-width:100%;height:auto}.chart{margin:.5em 0}";
 
@@ -65,9 +65,11 @@ pub fn paragraph(text: &str) -> String {
     format!("<p>{}</p>", escape(text))
 }
 
-/// The verdict box the page opens with.
+/// The verdict box the page opens with: its colour and its word from the
+/// verdict with the residual analysis taken in ([`Adequacy::standing`]), as the message's.
 pub fn verdict(a: &Adequacy, headline: &str) -> String {
-    let (class, word) = (a.verdict.name(), capitalised(a.verdict.words()));
+    let standing = a.standing();
+    let (class, word) = (standing.name(), capitalised(standing.words()));
     format!(
         "<div class=\"verdict {class}\"><b>{word}</b>: force RMSE {:.3} N against a noise floor of {:.3} N (ratio {:.2}).<br>{}</div>",
         a.residual_rmse,
@@ -112,11 +114,14 @@ pub fn table(headers: &[&str], rows: &[Vec<String>]) -> String {
     out
 }
 
-/// An SVG file of the report, inline (its XML prologue dropped).
-pub fn inline_svg(path: &Path) -> Result<String> {
-    let text = std::fs::read_to_string(path).map_err(|e| MeasurementError::io(path, e))?;
-    let start = text.find("<svg").unwrap_or(0);
-    Ok(format!("<div class=\"chart\">{}</div>", &text[start..]))
+/// A chart of the report, inline under `id` (its XML prologue, if any, dropped).
+pub fn chart(id: &str, svg: &str) -> String {
+    let start = svg.find("<svg").unwrap_or(0);
+    format!(
+        "<div class=\"chart\" id=\"{}\">{}</div>",
+        escape(id),
+        &svg[start..]
+    )
 }
 
 /// Plot geometry of the charts drawn here.

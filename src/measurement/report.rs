@@ -1,8 +1,14 @@
 //! `--report DIR`: one self-contained `report.html` a person reads (the
 //! verdict first, warnings, the rounds, the regime table, the worst windows
-//! with a plot each, the residual analysis, the charts), the SVG files it
-//! inlines and an `index.md` linking them; one page per command, the same for
-//! every rig.
+//! with a plot each, the residual analysis, the charts, where it came from)
+//! and an `index.md` with the same text, linking each chart in the page; one
+//! page per command, the same for every rig.
+//!
+//! The charts are inline and nowhere else: one file to mail, archive or open
+//! from a CI artifact, nothing beside it to go stale or missing. Each is
+//! drawn from every sample and thinned to its pixels ([`crate::plot`]), so
+//! the page's size does not grow with the record. Lengths and velocities are
+//! shown in the registry's display units (mm, mm/s), as the regimes are named.
 
 use std::fmt::Write as _;
 use std::path::Path;
@@ -10,45 +16,92 @@ use std::path::Path;
 use super::adequacy::Adequacy;
 use super::calibrate::Round;
 use super::compare::{Comparison, Validation};
-use super::data::{self, Measurement};
+use super::data::{self, Measurement, Quantity};
 use super::diagnose::Diagnosis;
 use super::error::{MeasurementError, Result};
 use super::fit::FittedParam;
 use super::html;
 use super::model::{Drive, ModelUnderTest, RegimeFamily};
+use super::provenance::Provenance;
 use super::study::{CalibrateOutcome, CompareOutcome, DiagnoseOutcome, FitReport, Study};
 use super::warnings::Warning;
-use crate::params::significant;
-use crate::plot::{Panel, Series, write_svg};
+use crate::params::{registry, significant};
+use crate::plot::{self, Panel, Rgb, Series};
 
-/// At most this many points per plotted series (SVGs stay small and fast).
-const MAX_POINTS: usize = 4000;
-
-fn decimated(x: &[f64], y: &[f64]) -> Vec<(f64, f64)> {
-    let stride = x.len().div_ceil(MAX_POINTS).max(1);
-    x.iter()
-        .zip(y)
-        .step_by(stride)
-        .map(|(a, b)| (*a, *b))
-        .collect()
+fn points(x: &[f64], y: &[f64]) -> Vec<(f64, f64)> {
+    x.iter().zip(y).map(|(a, b)| (*a, *b)).collect()
 }
 
-/// One chart of a page, in its own file.
+/// A quantity as the report shows it: lengths and velocities in the
+/// registry's display unit (mm, mm/s), everything else, time too, in SI.
+#[derive(Clone, Copy, Debug)]
+struct Shown {
+    unit: &'static str,
+    /// Displayed value per SI value.
+    per_si: f64,
+}
+
+impl Shown {
+    fn of(quantity: Quantity) -> Self {
+        let si = data::units_of(quantity).first().map_or("", |u| u.0);
+        let display = (quantity != Quantity::Time)
+            .then(|| registry::display_unit(si))
+            .flatten()
+            .and_then(|d| data::unit_factor(quantity, d).map(|f| (d, f)));
+        match display {
+            Some((unit, factor)) => Self {
+                unit,
+                per_si: 1.0 / factor,
+            },
+            None => Self {
+                unit: si,
+                per_si: 1.0,
+            },
+        }
+    }
+
+    /// The record's column `name`, as the rig's model declares its quantity.
+    fn column(model: &dyn ModelUnderTest, name: &str) -> Self {
+        let quantity = (model.columns().iter())
+            .find(|c| c.name == name)
+            .map_or(Quantity::Force, |c| c.quantity);
+        Self::of(quantity)
+    }
+
+    fn values(self, v: &[f64]) -> Vec<f64> {
+        v.iter().map(|x| x * self.per_si).collect()
+    }
+
+    /// An axis label: `what (unit)`.
+    fn axis(self, what: &str) -> String {
+        format!("{what} ({})", self.unit)
+    }
+}
+
+/// A parameter's unit as shown (the registry's display unit for m, m/s and
+/// s: mm, mm/s, ms) and the factor its values are multiplied by.
+fn parameter_unit(unit: &'static str) -> (&'static str, f64) {
+    [Quantity::Length, Quantity::Velocity, Quantity::Time]
+        .into_iter()
+        .filter(|q| data::unit_factor(*q, unit) == Some(1.0))
+        .find_map(|q| {
+            let d = registry::display_unit(unit)?;
+            Some((d, 1.0 / data::unit_factor(q, d)?))
+        })
+        .unwrap_or((unit, 1.0))
+}
+
+/// One chart of a page.
 struct Chart {
-    /// File stem and image name.
+    /// Its id in the page (with the part's prefix) and name in `index.md`.
     name: &'static str,
     title: String,
-    axes: (&'static str, &'static str),
+    axes: (String, String),
     series: Vec<Series>,
 }
 
 impl Chart {
-    fn new(
-        name: &'static str,
-        title: &str,
-        axes: (&'static str, &'static str),
-        series: Vec<Series>,
-    ) -> Self {
+    fn new(name: &'static str, title: &str, axes: (String, String), series: Vec<Series>) -> Self {
         Self {
             name,
             title: title.to_string(),
@@ -58,17 +111,35 @@ impl Chart {
     }
 }
 
-/// Measured and model against the same x.
+const MEASURED: Rgb = (31, 119, 180);
+const MODEL: Rgb = (214, 39, 40);
+
+/// Measured and model against the same x: the model first, wide and
+/// translucent, the measured over it, thin, so that both stay visible where
+/// they agree.
 fn measured_and_model(x: &[f64], measured: &[f64], model: &[f64], dots: bool) -> Vec<Series> {
-    let (a, b) = (decimated(x, measured), decimated(x, model));
+    let (a, b) = (points(x, measured), points(x, model));
     if dots {
-        vec![Series::dots("measured", a), Series::dots("model", b)]
+        vec![
+            Series::dots("model", b)
+                .color(MODEL)
+                .width(4.0)
+                .opacity(0.4),
+            Series::dots("measured", a)
+                .color(MEASURED)
+                .width(2.0)
+                .opacity(0.8),
+        ]
     } else {
-        vec![Series::reference("measured", a), Series::new("model", b)]
+        vec![
+            Series::new("model", b).color(MODEL).width(3.5).opacity(0.5),
+            Series::new("measured", a).color(MEASURED).width(1.0),
+        ]
     }
 }
 
-/// A regime family as background bands: one series of time spans per regime.
+/// A regime family as background bands: one series of time spans per regime,
+/// each in its regime's colour.
 fn bands(time: &[f64], family: &RegimeFamily) -> Vec<Series> {
     let mut spans = vec![Vec::new(); family.labels.len()];
     let mut k = 0;
@@ -82,40 +153,70 @@ fn bands(time: &[f64], family: &RegimeFamily) -> Vec<Series> {
         }
         k = j + 1;
     }
-    family
-        .labels
-        .iter()
-        .zip(spans)
-        .map(|(label, s)| Series::bands(label.as_str(), s))
+    (family.labels.iter().zip(spans).enumerate())
+        .map(|(i, (label, s))| {
+            Series::bands(format!("{}={label}", family.name), s).color(plot::regime_band(i))
+        })
         .collect()
 }
 
-/// Writes the comparison plots; returns the page part linking (Markdown) and inlining (HTML) them.
-pub fn comparison_plots(
-    dir: &Path,
+/// The residual against `x` as dots, one colour per regime of `family`
+/// (the colour of its bands on the time chart), samples set apart in black.
+fn by_regime(
+    x: &[f64],
+    residual: &[f64],
+    family: Option<&RegimeFamily>,
+    data: &Measurement,
+) -> Vec<Series> {
+    let Some(f) = family else {
+        return vec![Series::dots("residual", points(x, residual))];
+    };
+    let mut groups = vec![Vec::new(); f.labels.len()];
+    let (mut none, mut apart) = (Vec::new(), Vec::new());
+    for (k, p) in x.iter().zip(residual).enumerate() {
+        let p = (*p.0, *p.1);
+        if !data.used(k) {
+            apart.push(p);
+        } else {
+            match f.index.get(k).copied().flatten() {
+                Some(i) => groups[i as usize].push(p),
+                None => none.push(p),
+            }
+        }
+    }
+    let mut series: Vec<Series> = (f.labels.iter().zip(groups).enumerate())
+        .map(|(i, (label, g))| {
+            Series::dots(format!("{}={label}", f.name), g).color(plot::regime_color(i))
+        })
+        .collect();
+    series.push(Series::dots(format!("{}: none", f.name), none).color(plot::UNCLASSIFIED));
+    series.push(Series::dots("set apart", apart).color((0, 0, 0)));
+    series
+}
+
+/// The comparison's charts, each under `prefix` + its name.
+fn comparison_plots(
     prefix: &str,
     model: &dyn ModelUnderTest,
     data: &Measurement,
     cmp: &Comparison,
 ) -> Result<Part> {
-    std::fs::create_dir_all(dir).map_err(|e| MeasurementError::io(dir, e))?;
     let mut charts = time_charts(model, data, cmp)?;
     charts.extend(motion_charts(model, data, cmp)?);
     let mut part = Part::default();
     for c in charts {
-        let file = format!("{prefix}{}.svg", c.name);
         let panel = Panel {
             title: &c.title,
-            x_label: c.axes.0,
-            y_label: c.axes.1,
+            x_label: &c.axes.0,
+            y_label: &c.axes.1,
             series: c.series,
         };
-        part.svg(dir, &file, c.name, &[panel])?;
+        part.chart(&format!("{prefix}{}", c.name), c.name, &[panel])?;
     }
     Ok(part)
 }
 
-/// Force, current (if predicted) and the residual over the regimes, against time.
+/// Force, the command (if predicted) and the residual over the regimes, against time.
 fn time_charts(
     model: &dyn ModelUnderTest,
     data: &Measurement,
@@ -124,37 +225,48 @@ fn time_charts(
     let channels = model.channels();
     let t = &data.time;
     let f = data.require(channels.force)?;
+    let force = Shown::column(model, channels.force);
+    let time = Shown::of(Quantity::Time).axis("time");
     let mut charts = vec![Chart::new(
         "force",
         "Force: measured and model",
-        ("time (s)", "force (N)"),
+        (time.clone(), force.axis("force")),
         measured_and_model(t, f, &cmp.force_model, false),
     )];
     if let (Some(cm), Some(cy)) = (&cmp.current_model, data.channel(channels.command)) {
+        let command = Shown::column(model, channels.command);
         charts.push(Chart::new(
             "current",
-            "Coil current: measured and model",
-            ("time (s)", "current (A)"),
-            measured_and_model(t, cy, cm, false),
+            &format!("{}: measured and model", channels.command),
+            (time.clone(), command.axis(channels.command)),
+            measured_and_model(t, &command.values(cy), &command.values(cm), false),
         ));
     }
     let phase = cmp.families.first();
     let mut series = phase.map(|p| bands(t, p)).unwrap_or_default();
-    series.push(Series::new("residual", decimated(t, &cmp.force_residual)));
-    let title = format!(
-        "Force residual (model - measured), regimes: {}",
-        phase.map(|p| p.name.as_str()).unwrap_or("")
+    series.push(
+        Series::new("residual", points(t, &cmp.force_residual))
+            .color((40, 40, 40))
+            .width(1.0),
     );
+    let title = match phase {
+        Some(p) => format!(
+            "Force residual (model - measured) over the {} regimes",
+            p.name
+        ),
+        None => "Force residual (model - measured)".to_string(),
+    };
     charts.push(Chart::new(
         "residual",
         &title,
-        ("time (s)", "residual (N)"),
+        (time, force.axis("residual")),
         series,
     ));
     Ok(charts)
 }
 
-/// Force and residual against displacement and velocity, if the record has the motion.
+/// Force and residual against displacement and velocity, if the record has
+/// the motion; the residual's dots coloured by the regimes of the time chart.
 fn motion_charts(
     model: &dyn ModelUnderTest,
     data: &Measurement,
@@ -165,32 +277,41 @@ fn motion_charts(
         return Ok(Vec::new());
     };
     let f = data.require(channels.force)?;
-    let v = model.velocity(data);
-    let dots = |x: &[f64]| vec![Series::dots("residual", decimated(x, &cmp.force_residual))];
+    let force = Shown::column(model, channels.force);
+    let (xs, vs) = (
+        Shown::column(model, channels.displacement),
+        Shown::of(Quantity::Velocity),
+    );
+    let (s, v) = (xs.values(s), vs.values(&model.velocity(data)));
+    let family = cmp.families.first();
+    let by = family
+        .map(|p| format!(", by {}", p.name))
+        .unwrap_or_default();
+    let residual = |x: &[f64]| by_regime(x, &cmp.force_residual, family, data);
     Ok(vec![
         Chart::new(
             "loop",
             "Force against displacement",
-            ("displacement (m)", "force (N)"),
-            measured_and_model(s, f, &cmp.force_model, false),
+            (xs.axis("displacement"), force.axis("force")),
+            measured_and_model(&s, f, &cmp.force_model, false),
         ),
         Chart::new(
             "force_velocity",
             "Force against velocity",
-            ("velocity (m/s)", "force (N)"),
+            (vs.axis("velocity"), force.axis("force")),
             measured_and_model(&v, f, &cmp.force_model, true),
         ),
         Chart::new(
             "residual_vs_displacement",
-            "Residual against displacement",
-            ("displacement (m)", "residual (N)"),
-            dots(s),
+            &format!("Residual against displacement{by}"),
+            (xs.axis("displacement"), force.axis("residual")),
+            residual(&s),
         ),
         Chart::new(
             "residual_vs_velocity",
-            "Residual against velocity",
-            ("velocity (m/s)", "residual (N)"),
-            dots(&v),
+            &format!("Residual against velocity{by}"),
+            (vs.axis("velocity"), force.axis("residual")),
+            residual(&v),
         ),
     ])
 }
@@ -216,16 +337,21 @@ impl Part {
         }
     }
 
-    /// A chart file: linked in the Markdown, inlined in the HTML.
-    fn svg(&mut self, dir: &Path, file: &str, name: &str, panels: &[Panel]) -> Result<()> {
-        write_svg(&dir.join(file), panels)?;
-        let _ = writeln!(self.md, "![{name}]({file})\n");
-        self.html.push_str(&html::inline_svg(&dir.join(file))?);
+    /// A chart: inline in the HTML under `id`, linked there from the Markdown.
+    fn chart(&mut self, id: &str, name: &str, panels: &[Panel]) -> Result<()> {
+        let svg = plot::svg(panels)?;
+        let _ = writeln!(self.md, "[chart: {name}](report.html#{id})\n");
+        self.html.push_str(&html::chart(id, &svg));
         Ok(())
     }
 
     fn text(md: String, html: String) -> Part {
         Part { md, html }
+    }
+
+    /// The same sentence in both.
+    fn said(text: &str) -> Part {
+        Part::text(format!("{text}\n\n"), html::paragraph(text))
     }
 
     /// A table in both, from one header row.
@@ -250,10 +376,11 @@ fn markdown_table(headers: &[&str], rows: &[Vec<String>]) -> String {
 }
 
 /// The verdict, the summary line and the warnings: what a page opens with.
+/// The verdict's word and the box's colour are the message's ([`Adequacy::standing`]).
 fn opening(adequacy: &Adequacy, headline: &str, warnings: &[Warning]) -> Part {
     let mut md = format!(
         "**Verdict: {}** ({})\n\n**{headline}**\n\n",
-        adequacy.verdict.words(),
+        adequacy.standing().words(),
         adequacy.message
     );
     if !warnings.is_empty() {
@@ -273,15 +400,14 @@ fn opening(adequacy: &Adequacy, headline: &str, warnings: &[Warning]) -> Part {
 
 /// A comparison's figures, regime table, worst windows (a plot each) and charts.
 fn comparison_part(
-    dir: &Path,
     prefix: &str,
     model: &dyn ModelUnderTest,
     data: &Measurement,
     cmp: &Comparison,
 ) -> Result<Part> {
     let mut part = Part::text(comparison_table(cmp), comparison_html(cmp));
-    part.push(worst_window_plots(dir, prefix, model, data, cmp)?);
-    part.push(comparison_plots(dir, prefix, model, data, cmp)?);
+    part.push(worst_window_plots(prefix, model, data, cmp)?);
+    part.push(comparison_plots(prefix, model, data, cmp)?);
     Ok(part)
 }
 
@@ -337,13 +463,15 @@ fn comparison_html(cmp: &Comparison) -> String {
 
 /// Worst windows with a chart each: measured and model force, and the residual.
 fn worst_window_plots(
-    dir: &Path,
     prefix: &str,
     model: &dyn ModelUnderTest,
     data: &Measurement,
     cmp: &Comparison,
 ) -> Result<Part> {
     let f = data.require(model.channels().force)?;
+    let force = Shown::column(model, model.channels().force);
+    let time = Shown::of(Quantity::Time).axis("time");
+    let (force_axis, residual_axis) = (force.axis("force"), force.axis("residual"));
     let mut part = Part::text(
         "\nWorst windows, plotted:\n\n".into(),
         html::paragraph("The worst windows:"),
@@ -368,22 +496,26 @@ fn worst_window_plots(
         let panels = [
             Panel {
                 title: &title,
-                x_label: "time (s)",
-                y_label: "force (N)",
+                x_label: &time,
+                y_label: &force_axis,
                 series: measured_and_model(t, &f[a..=b], &cmp.force_model[a..=b], false),
             },
             Panel {
                 title: "residual (model - measured)",
-                x_label: "time (s)",
-                y_label: "residual (N)",
-                series: vec![Series::new(
-                    "residual",
-                    decimated(t, &cmp.force_residual[a..=b]),
-                )],
+                x_label: &time,
+                y_label: &residual_axis,
+                series: vec![
+                    Series::new("residual", points(t, &cmp.force_residual[a..=b]))
+                        .color((40, 40, 40))
+                        .width(1.0),
+                ],
             },
         ];
-        let file = format!("{prefix}window{}.svg", k + 1);
-        part.svg(dir, &file, &format!("worst window {}", k + 1), &panels)?;
+        part.chart(
+            &format!("{prefix}window{}", k + 1),
+            &format!("worst window {}", k + 1),
+            &panels,
+        )?;
     }
     Ok(part)
 }
@@ -414,35 +546,95 @@ fn residual_part(a: &Adequacy) -> Part {
     )
 }
 
-/// Parameters with their uncertainty.
-fn parameters_part(params: &[FittedParam]) -> Part {
-    let rows = params
-        .iter()
-        .map(|p| {
+/// Parameters with their uncertainty (lengths, velocities and times in their
+/// display units), or `none` when there are none to show.
+fn parameters_part(params: &[FittedParam], none: &str) -> Part {
+    let mut body = Part::default();
+    if params.is_empty() {
+        body.push(Part::said(none));
+    } else {
+        body.push(Part::table(&PARAMETER_HEADERS, parameter_rows(params)));
+    }
+    Part::headed("Parameters", body)
+}
+
+/// What calibrate says when it changed nothing.
+const NO_CHANGE: &str = "No change: calibrate added nothing and refitted nothing; the model after is the model as given.";
+
+/// Where the report came from: the tool, the command line, the date, the
+/// input files, and how their columns and units were read.
+fn provenance_part(p: &Provenance) -> Part {
+    let mut rows = vec![
+        vec!["tool".to_string(), p.tool.clone()],
+        vec!["command".to_string(), p.command.clone()],
+        vec!["rig".to_string(), p.rig.clone()],
+        vec!["date".to_string(), p.date.clone()],
+    ];
+    for input in &p.inputs {
+        let mut about = format!("{} rows over {:.3} s", input.rows, input.duration);
+        if let (Some(bytes), Some(hash)) = (input.bytes, &input.hash) {
+            let _ = write!(about, "; {bytes} bytes, FNV-1a 64 {hash}");
+        }
+        rows.push(vec![
+            input.role.to_string(),
+            format!("{} ({about})", input.path),
+        ]);
+        if !input.metadata.is_empty() {
+            let meta: Vec<String> = (input.metadata.iter())
+                .map(|(k, v)| format!("{k}: {v}"))
+                .collect();
+            rows.push(vec![format!("{} metadata", input.role), meta.join("; ")]);
+        }
+    }
+    let columns: Vec<Vec<String>> = (p.columns.iter())
+        .map(|c| {
             vec![
-                p.name.to_string(),
-                significant(p.value),
-                significant(p.std_error),
-                p.unit.to_string(),
-                significant(p.start),
+                c.name.clone(),
+                c.column.clone(),
+                if c.unit_given {
+                    format!("{} (--unit)", c.unit)
+                } else {
+                    format!("{} (SI, the default)", c.unit)
+                },
             ]
         })
         .collect();
-    let table = Part::table(&["parameter", "value", "std. error", "unit", "start"], rows);
-    Part::headed("Parameters", table)
+    let headers = ["quantity", "column in the file", "unit in the file"];
+    let md = format!(
+        "{}\nColumns and units read:\n\n{}",
+        markdown_table(&["", "what made this report"], &rows),
+        markdown_table(&headers, &columns)
+    );
+    let h = format!(
+        "<div class=\"provenance\">{}{}{}</div>",
+        html::table(&["", "what made this report"], &rows),
+        html::paragraph("Columns and units read (values converted to SI on reading):"),
+        html::table(&headers, &columns)
+    );
+    Part::headed("Provenance", Part::text(md, h))
+}
+
+/// The provenance of a page on `record` (and `validation`, another file) as `study` read it.
+fn provenance(study: &Study, record: &Measurement, validation: Option<&Measurement>) -> Part {
+    provenance_part(&Provenance::of(
+        study.model.rig(),
+        record,
+        validation,
+        &study.read,
+    ))
 }
 
 /// `compare --report`.
 pub fn compare_page(dir: &Path, study: &Study, c: &CompareOutcome, force: bool) -> Result<()> {
     let mut page = opening(&c.adequacy, &c.adequacy.message, &c.warnings);
     page.push(comparison_part(
-        dir,
         "",
         study.model.as_ref(),
         &study.data,
         &c.comparison,
     )?);
     page.push(residual_part(&c.adequacy));
+    page.push(provenance(study, &study.data, None));
     write_page(dir, &format!("Compare: {}", study.data.source), page, force)
 }
 
@@ -457,12 +649,16 @@ pub fn diagnose_page(
     let diagnosis = &d.diagnosis;
     let mut page = opening(&diagnosis.adequacy, &diagnosis.summary, &d.warnings);
     page.push(Part::headed("Diagnosis", diagnosis_part(diagnosis)));
-    page.push(parameters_part(&diagnosis.reference_parameters));
+    page.push(parameters_part(
+        &diagnosis.reference_parameters,
+        "No parameter was refitted: the model as given runs with its values.",
+    ));
     page.push(residual_part(&diagnosis.adequacy));
     page.push(Part::headed(
         "The model as given",
-        comparison_part(dir, "", study.model.as_ref(), &study.data, given)?,
+        comparison_part("", study.model.as_ref(), &study.data, given)?,
     ));
+    page.push(provenance(study, &study.data, None));
     write_page(
         dir,
         &format!("Diagnose: {}", study.data.source),
@@ -480,20 +676,26 @@ pub fn fit_page(
     force: bool,
 ) -> Result<()> {
     let mut page = opening(&f.adequacy, &f.adequacy.message, &f.warnings);
-    page.push(parameters_part(&f.outcome.params));
+    page.push(parameters_part(
+        &f.outcome.params,
+        "No change: the fit had no parameter to move.",
+    ));
     for (heading, model, cmp) in stages {
         let prefix = format!("{}_", heading.to_lowercase());
         page.push(Part::headed(
             heading,
-            comparison_part(dir, &prefix, *model, &study.data, cmp)?,
+            comparison_part(&prefix, *model, &study.data, cmp)?,
         ));
     }
     page.push(residual_part(&f.adequacy));
+    page.push(provenance(study, &study.data, None));
     write_page(dir, &format!("Fit: {}", study.data.source), page, force)
 }
 
 /// `calibrate --report`: the verdict, the error per round, each round's
-/// force loops, the model before and after, on the validation data, and what is left.
+/// force loops, the model before and after, on the validation data, and what
+/// is left. When no round changed the model, "before" is not drawn again: it
+/// says "no change".
 pub fn calibrate_page(
     dir: &Path,
     study: &Study,
@@ -503,17 +705,29 @@ pub fn calibrate_page(
 ) -> Result<()> {
     let c = &outcome.calibration;
     let headline = super::study::summary(c);
+    let unchanged = c.rounds.len() <= 1;
     let mut page = opening(&c.adequacy, &headline, &outcome.warnings);
-    page.push(Part::headed("Rounds", rounds_part(dir, &c.rounds)?));
+    page.push(Part::headed("Rounds", rounds_part(&c.rounds)));
     let last = c
         .rounds
         .last()
         .map(|r| r.parameters.as_slice())
         .unwrap_or(&[]);
-    page.push(parameters_part(last));
+    let mut parameters = parameters_part(last, NO_CHANGE);
+    if unchanged && !last.is_empty() {
+        // The start's own fit (a rig with a core to fit), and nothing after it.
+        parameters = Part::headed(
+            "Parameters",
+            Part::said(&format!(
+                "{NO_CHANGE} These are the start's values, fitted in round 0."
+            )),
+        );
+        parameters.push(Part::table(&PARAMETER_HEADERS, parameter_rows(last)));
+    }
+    page.push(parameters);
     page.push(Part::headed(
         "After",
-        comparison_part(dir, "after_", c.model.as_ref(), &study.data, &outcome.after)?,
+        comparison_part("after_", c.model.as_ref(), &study.data, &outcome.after)?,
     ));
     page.push(residual_part(&c.adequacy));
     // The loops show the validation data if there is any: what the fit never saw.
@@ -526,27 +740,44 @@ pub fn calibrate_page(
         }
     };
     page.push(round_loops(
-        dir,
         &c.rounds,
         shown,
         study.options.drive,
         study.model.report_window(),
     )?);
-    let first = c.rounds[0].model.as_ref();
-    page.push(Part::headed(
-        "Before",
-        comparison_part(dir, "before_", first, &study.data, &outcome.before)?,
-    ));
+    if unchanged {
+        page.push(Part::headed(
+            "Before",
+            Part::said(
+                "No change: the model before calibrate is the model after it, shown under After.",
+            ),
+        ));
+    } else {
+        let first = c.rounds[0].model.as_ref();
+        page.push(Part::headed(
+            "Before",
+            comparison_part("before_", first, &study.data, &outcome.before)?,
+        ));
+    }
     if let Some((v, cmp)) = validation {
         page.push(Part::headed(
             "Validation",
-            comparison_part(dir, "validation_", c.model.as_ref(), &v.scored, cmp)?,
+            comparison_part("validation_", c.model.as_ref(), &v.scored, cmp)?,
         ));
     }
     page.push(Part::headed(
         "What is left",
         diagnosis_part(&c.final_diagnosis),
     ));
+    // A held-out end is the record's own: its whole length is what was read.
+    let read = match validation {
+        Some((v, _)) if v.data.source == study.data.source => &v.data,
+        _ => &study.data,
+    };
+    let other = validation
+        .map(|(v, _)| &v.scored)
+        .filter(|v| v.source != study.data.source);
+    page.push(provenance(study, read, other));
     write_page(
         dir,
         &format!("Calibrate: {}", study.data.source),
@@ -555,12 +786,29 @@ pub fn calibrate_page(
     )
 }
 
+const PARAMETER_HEADERS: [&str; 5] = ["parameter", "value", "std. error", "unit", "start"];
+
+fn parameter_rows(params: &[FittedParam]) -> Vec<Vec<String>> {
+    params
+        .iter()
+        .map(|p| {
+            let (unit, k) = parameter_unit(p.unit);
+            vec![
+                p.name.to_string(),
+                significant(k * p.value),
+                significant(k * p.std_error),
+                unit.to_string(),
+                significant(k * p.start),
+            ]
+        })
+        .collect()
+}
+
 /// Force against velocity and against displacement, measured and each
 /// round's model, over `window` s in the middle of the scored part of
 /// `shown` (all of it if `None`). The model runs over the whole record, so
 /// its state is right where the window starts.
 fn round_loops(
-    dir: &Path,
     rounds: &[Round],
     shown: &Validation,
     drive: Drive,
@@ -589,11 +837,16 @@ fn round_loops(
     for round in rounds {
         let model = round.model.as_ref();
         let channels = model.channels();
+        let force = Shown::column(model, channels.force);
+        let (xs, vs) = (
+            Shown::column(model, channels.displacement),
+            Shown::of(Quantity::Velocity),
+        );
         let (x, f) = (
-            part_data.require(channels.displacement)?,
+            xs.values(part_data.require(channels.displacement)?),
             part_data.require(channels.force)?,
         );
-        let v = model.velocity(&part_data);
+        let v = vs.values(&model.velocity(&part_data));
         let predicted = &model.simulate(data, drive)?.force[range.clone()];
         let title_v = format!(
             "round {}: {} - force against velocity",
@@ -601,22 +854,30 @@ fn round_loops(
             round.label()
         );
         let title_x = format!("round {}: force against displacement", round.round);
+        let (v_axis, x_axis, f_axis) = (
+            vs.axis("velocity"),
+            xs.axis("displacement"),
+            force.axis("force"),
+        );
         let panels = [
             Panel {
                 title: &title_v,
-                x_label: "velocity (m/s)",
-                y_label: "force (N)",
+                x_label: &v_axis,
+                y_label: &f_axis,
                 series: measured_and_model(&v, f, predicted, false),
             },
             Panel {
                 title: &title_x,
-                x_label: "displacement (m)",
-                y_label: "force (N)",
-                series: measured_and_model(x, f, predicted, false),
+                x_label: &x_axis,
+                y_label: &f_axis,
+                series: measured_and_model(&x, f, predicted, false),
             },
         ];
-        let name = format!("round{}_loops.svg", round.round);
-        part.svg(dir, &name, &format!("round {}", round.round), &panels)?;
+        part.chart(
+            &format!("round{}_loops", round.round),
+            &format!("round {}", round.round),
+            &panels,
+        )?;
     }
     Ok(Part::headed("Force loops by round", part))
 }
@@ -719,52 +980,11 @@ pub fn diagnosis_section(d: &Diagnosis) -> String {
 }
 
 /// Error per calibrate round (fitted data and, if any, validation), each
-/// round labelled by what it did: the SVG linked from the Markdown, the
-/// HTML's own chart, and the table in both.
-fn rounds_part(dir: &Path, rounds: &[Round]) -> Result<Part> {
-    std::fs::create_dir_all(dir).map_err(|e| MeasurementError::io(dir, e))?;
-    write_svg(&dir.join("rounds.svg"), &rounds_panels(rounds))?;
-    let mut part = Part::text("![rounds](rounds.svg)\n\n".into(), rounds_chart(rounds));
+/// round labelled by what it did: the HTML's chart, and the table in both.
+fn rounds_part(rounds: &[Round]) -> Part {
+    let mut part = Part::text(String::new(), rounds_chart(rounds));
     part.push(rounds_table(rounds));
-    Ok(part)
-}
-
-/// MAE and RMSE against the round, fitted data and validation data apart.
-fn rounds_panels(rounds: &[Round]) -> [Panel<'static>; 2] {
-    let per_round = |f: fn(&Round) -> Option<f64>| -> Vec<(f64, f64)> {
-        rounds
-            .iter()
-            .filter_map(|r| f(r).map(|v| (r.round as f64, v)))
-            .collect()
-    };
-    let panel =
-        |title, y_label, fitted: fn(&Round) -> Option<f64>, held: fn(&Round) -> Option<f64>| {
-            let mut series = vec![Series::new("fitted data", per_round(fitted))];
-            let validation = per_round(held);
-            if !validation.is_empty() {
-                series.push(Series::new("validation data", validation));
-            }
-            Panel {
-                title,
-                x_label: "round",
-                y_label,
-                series,
-            }
-        };
-    [
-        panel(
-            "Force MAE after each calibrate round",
-            "force MAE (N)",
-            |r| Some(r.mae_force),
-            |r| r.validation_mae_force,
-        ),
-        panel(
-            "Force RMSE after each calibrate round",
-            "force RMSE (N)",
-            |r| Some(r.rmse_force),
-            |r| r.validation_rmse_force,
-        ),
-    ]
+    part
 }
 
 /// The HTML page's chart: RMSE by round, each bar named by what the round did.

@@ -110,18 +110,36 @@ fn calibrate_on_dyke_adds_lag_and_hysteresis_and_the_error_falls() {
             "{r}"
         );
     }
-    // The same report as the pedal's: rounds, each round's loops, before, after, validation.
-    for file in [
-        "index.md",
-        "report.html",
-        "after_window1.svg",
-        "rounds.svg",
-        "round0_loops.svg",
-        "after_force.svg",
-        "validation_force.svg",
-    ] {
+    // The same report as the pedal's: rounds, each round's loops, before, after,
+    // validation; its charts inline in report.html, no SVG file beside it.
+    for file in ["index.md", "report.html"] {
         assert!(report.join(file).exists(), "{file} missing");
     }
+    let html = std::fs::read_to_string(report.join("report.html")).unwrap();
+    for chart in [
+        "after_window1",
+        "round0_loops",
+        "before_force",
+        "after_force",
+        "validation_force",
+    ] {
+        assert!(
+            html.contains(&format!("<div class=\"chart\" id=\"{chart}\"><svg")),
+            "chart {chart} missing"
+        );
+    }
+    assert!(html.contains("<h2>Rounds</h2>") && html.len() < 1_500_000);
+    let svgs = std::fs::read_dir(&report)
+        .unwrap()
+        .filter(|e| {
+            e.as_ref()
+                .unwrap()
+                .path()
+                .extension()
+                .is_some_and(|x| x == "svg")
+        })
+        .count();
+    assert_eq!(svgs, 0, "SVG files beside report.html");
 
     // The parameter file starts compare where calibrate ended: over the whole record
     // the error is that of the fitted and the held-out parts.
