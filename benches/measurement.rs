@@ -114,7 +114,7 @@ fn benches(c: &mut Criterion) {
 
     // Every effect of the catalogue is a candidate: the model has none switched on.
     let as_built = EffectSwitches::default().enabled();
-    let data = record(&[], &as_built, &[("friction.force", 18.0)]);
+    let data = record(&[], &as_built, &[("friction_force", 18.0)]);
     let bare = model(&[]);
     eprintln!("60 s record: {} samples", data.len());
     let run = || {
@@ -134,7 +134,7 @@ fn benches(c: &mut Criterion) {
     let data2 = record(
         &rest,
         &hidden,
-        &[("spring.stiffness", 150.0), ("hysteresis.weight", 0.08)],
+        &[("spring_stiffness", 150.0), ("hysteresis_weight", 0.08)],
     );
     let start = model(&rest);
     let run = || {

@@ -5,7 +5,7 @@ controller (docs/model.md; same semantics as src/system.rs) and
 scipy.optimize.least_squares with a finite-difference Jacobian.
 
     mrpedal synth --scenario long-intermittent --hidden spring \
-        --effect-param spring.stiffness=150 --out /tmp/long.csv
+        --effect-param spring_stiffness=150 --out /tmp/long.csv
     python3 benches/python_fit.py /tmp/long.csv
     time mrpedal fit /tmp/long.csv --effects friction,viscous,coil_lag,hysteresis,inertia \
         --add spring --json
@@ -163,8 +163,8 @@ def main():
     final, _ = simulate(res.x, t, s)
     print(f"fit: {wall:.2f} s, {res.nfev} residual evaluations and {res.njev} Jacobians, status {res.status}")
     print(f"final force MAE {np.mean(np.abs(final - f)):.4f} N")
-    names = ["spring.stiffness", "friction.force", "viscous.viscosity", "coil.inductance",
-             "hysteresis.weight", "hysteresis.rate", "inertia.pedal_mass", "inertia.rotor_mass"]
+    names = ["spring_stiffness", "friction_force", "viscosity", "coil_inductance",
+             "hysteresis_weight", "hysteresis_rate", "pedal_mass", "rotor_mass"]
     for n_, v in zip(names, res.x):
         print(f"  {n_} = {v:.6g}")
 

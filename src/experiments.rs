@@ -15,6 +15,10 @@ use crate::sim::{self, Recording, RunOptions};
 use crate::vehicle::{FlywheelBench, VehicleKind};
 
 /// The paper's figures (docs/model.md §11).
+mod document;
+
+pub use document::PaperDocument;
+
 pub mod paper {
     pub const FORCE_AT_0A: f64 = 16.0;
     pub const FORCE_AT_1_1A: f64 = 552.0;
@@ -43,7 +47,7 @@ pub const COMPARED: [ControllerMode; 3] = [
     ControllerMode::Pid,
 ];
 
-#[derive(Clone, Debug, Serialize)]
+#[derive(Clone, Debug, Serialize, schemars::JsonSchema)]
 pub struct StaticCurves {
     /// Pedal force at 0 A for each pedal velocity `(m/s, N)` (Fig. 5(a)).
     pub force_at_0a_by_velocity: Vec<(f64, f64)>,
@@ -56,7 +60,7 @@ pub struct StaticCurves {
     pub return_to_zero: Vec<(f64, f64)>,
 }
 
-#[derive(Clone, Copy, Debug, Serialize)]
+#[derive(Clone, Copy, Debug, Serialize, schemars::JsonSchema)]
 pub struct CurrentDifference {
     pub max: f64,
     pub mae: f64,
@@ -368,79 +372,6 @@ impl PaperResults {
             .map(|b| b.braking_time)
             .unwrap_or(f64::NAN)
     }
-
-    /// The JSON object of `mrpedal paper --json` (SI units).
-    pub fn to_json(&self) -> serde_json::Value {
-        use serde_json::{Map, Value, json};
-        let mut mae = Map::new();
-        for mode in ControllerMode::ALL {
-            let mut per = Map::new();
-            for (velocity, _) in VELOCITIES {
-                per.insert(
-                    velocity.into(),
-                    json!(self.tracking(mode, velocity).mae_force),
-                );
-            }
-            mae.insert(mode.name().into(), Value::Object(per));
-        }
-        let mut current = Map::new();
-        for mode in ControllerMode::ALL {
-            let pooled = self.pooled_current_difference(mode);
-            let mut per = Map::new();
-            for (velocity, _) in VELOCITIES {
-                let d = self.tracking(mode, velocity).current_difference;
-                per.insert(velocity.into(), json!({"max": d.max, "mae": d.mae}));
-            }
-            current.insert(
-                mode.name().into(),
-                json!({"max": pooled.max, "mae": pooled.mae, "by_velocity": per}),
-            );
-        }
-        let s = &self.static_curves;
-        json!({
-            "static": {
-                "force_at_0A": s.force_at_0a,
-                "force_at_1_1A": s.force_at_1_1a,
-                "force_at_0A_by_velocity": s.force_at_0a_by_velocity
-                    .iter().map(|(v, f)| json!({"velocity": v, "force": f})).collect::<Vec<_>>(),
-                "return_to_zero": s.return_to_zero
-                    .iter().map(|(i, f)| json!({"peak_current": i, "force_at_0A": f})).collect::<Vec<_>>(),
-            },
-            "mae_force": mae,
-            "current_difference": current,
-            "braking_time": {
-                "emergency": self.braking_time("emergency I"),
-                "emergency_II": self.braking_time("emergency II"),
-                "normal": self.braking_time("normal III"),
-            },
-            "repeatability": {
-                "emergency_max_speed_difference": self.emergency_max_speed_difference,
-            },
-            "intermittent": {"mae_force_rtzrc": self.intermittent_mae},
-            "rtzrc_breakdown": breakdown_json(&self.breakdown),
-            "learned_map": self.learned_map.to_json(self),
-            "robustness": self.robustness.to_json(),
-            "paper": {
-                "force_at_0A": paper::FORCE_AT_0A,
-                "force_at_1_1A": paper::FORCE_AT_1_1A,
-                "mae_force": {
-                    "open-loop": {"low": paper::MAE_OPEN_LOOP[0], "medium": paper::MAE_OPEN_LOOP[1], "high": paper::MAE_OPEN_LOOP[2]},
-                    "rtzrc": {"low": paper::MAE_RTZRC[0], "medium": paper::MAE_RTZRC[1], "high": paper::MAE_RTZRC[2]},
-                },
-                "current_difference": {
-                    "rtzrc": {"max": paper::RTZRC_CURRENT_MAX, "mae": paper::RTZRC_CURRENT_MAE},
-                    "pid": {"mae": paper::PID_CURRENT_MAE},
-                },
-                "braking_time": {"emergency": paper::BRAKING_TIME_EMERGENCY, "normal": paper::BRAKING_TIME_NORMAL},
-            },
-            "conditions": {
-                "noise": "off (encoder quantized)",
-                "sample_step": sim::DEFAULT_STEP,
-                "bench": "flywheel, Table 1",
-                "initial_speed": scenario::BRAKING_INITIAL_SPEED,
-            },
-        })
-    }
 }
 
 // ---------------------------------------------------------------------------
@@ -455,7 +386,7 @@ pub const SCORED: [&str; 4] = ["ramp-low", "ramp-medium", "ramp-high", "intermit
 pub const SCORED_KEYS: [&str; 4] = ["low", "medium", "high", "intermittent"];
 
 /// A cause of RTZRC's remaining error that the breakdown switches off.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, schemars::JsonSchema)]
 #[serde(rename_all = "snake_case")]
 pub enum Cause {
     /// Nothing off: RTZRC as it runs.
@@ -545,7 +476,7 @@ impl Cause {
 }
 
 /// RTZRC's force error in one configuration of the breakdown.
-#[derive(Clone, Copy, Debug, Serialize)]
+#[derive(Clone, Copy, Debug, Serialize, schemars::JsonSchema)]
 pub struct ErrorFigures {
     /// Force-tracking MAE on [`SCORED`] (30, 50, 80 mm/s, intermittent), N.
     pub mae: [f64; 4],
@@ -554,7 +485,7 @@ pub struct ErrorFigures {
     pub bias_medium: [f64; 3],
 }
 
-#[derive(Clone, Copy, Debug, Serialize)]
+#[derive(Clone, Copy, Debug, Serialize, schemars::JsonSchema)]
 pub struct BreakdownRow {
     pub cause: Cause,
     /// The cause off in the full model, Eq. 14 kept.
@@ -728,36 +659,6 @@ pub fn exact_static_current(plant: &crate::plant::Plant, force: f64) -> f64 {
         }
     }
     0.5 * (lo + hi)
-}
-
-/// Four per-scenario figures as a JSON object keyed by [`SCORED_KEYS`].
-fn per_scored(values: [f64; 4]) -> serde_json::Value {
-    let mut map = serde_json::Map::new();
-    for (key, value) in SCORED_KEYS.iter().zip(values) {
-        map.insert((*key).into(), serde_json::json!(value));
-    }
-    serde_json::Value::Object(map)
-}
-
-/// The `rtzrc_breakdown` list of `mrpedal paper --json`.
-fn breakdown_json(rows: &[BreakdownRow]) -> serde_json::Value {
-    use serde_json::json;
-    let figures = |f: &ErrorFigures| {
-        json!({
-            "mae": per_scored(f.mae),
-            "bias_medium": {"OA": f.bias_medium[0], "AB": f.bias_medium[1], "BC": f.bias_medium[2]},
-        })
-    };
-    rows.iter()
-        .map(|row| {
-            json!({
-                "cause": row.cause,
-                "description": row.cause.description(),
-                "off_alone": figures(&row.off_alone),
-                "off_with_exact_map": figures(&row.off_with_exact_map),
-            })
-        })
-        .collect()
 }
 
 // ---------------------------------------------------------------------------
@@ -999,44 +900,7 @@ pub fn learned_map_results(params: &SystemParams) -> LearnedMapResults {
     }
 }
 
-impl LearnedMapResults {
-    /// The `learned_map` object of `mrpedal paper --json`.
-    fn to_json(&self, all: &PaperResults) -> serde_json::Value {
-        use serde_json::json;
-        let mode = ControllerMode::RtzrcLearnedMap.name();
-        let mut scored = serde_json::Map::new();
-        for (k, key) in SCORED_KEYS.iter().enumerate() {
-            let (learned, rtzrc) = (&self.learned[k], &self.rtzrc[k]);
-            let fresh = all.rtzrc_fresh(k);
-            scored.insert((*key).into(), json!({
-                "rtzrc_fresh": fresh,
-                "rtzrc": rtzrc.mae_force,
-                mode: learned.mae_force,
-                "reduction": 1.0 - learned.mae_force / rtzrc.mae_force.min(fresh),
-                "presses_before": learned.presses_before,
-                "presses_learned": learned.presses_learned,
-                "sensor_events": learned.sensor_events,
-                "current_difference": {"max": learned.current_difference.max, "mae": learned.current_difference.mae},
-            }));
-        }
-        let braking = |label| {
-            self.braking
-                .iter()
-                .find(|b| b.label == label)
-                .map(|b| b.braking_time)
-        };
-        json!({
-            "mode": mode,
-            "training": format!("before each scored scenario the other scored scenarios, {TRAINING_ROUNDS} times; learning frozen while scored"),
-            "scored": scored,
-            "braking_time": {
-                "emergency": braking("emergency I"),
-                "emergency_II": braking("emergency II"),
-                "normal": braking("normal III"),
-            },
-        })
-    }
-}
+impl LearnedMapResults {}
 
 // ---------------------------------------------------------------------------
 // Robustness (docs/model.md §6): the truth changed, the controllers not told;
@@ -1067,7 +931,7 @@ pub const ROBUSTNESS: [(&str, TruthChange); 7] = [
 
 /// The force MAE of RTZRC, the searched PID and the learned map in one case,
 /// on each of [`SCORED`], each after the same training drive, N.
-#[derive(Clone, Copy, Debug, Serialize)]
+#[derive(Clone, Copy, Debug, Serialize, schemars::JsonSchema)]
 pub struct RobustnessRow {
     pub case: &'static str,
     pub rtzrc: [f64; 4],
@@ -1149,24 +1013,6 @@ impl Robustness {
             })
             .sum::<f64>()
             / n
-    }
-
-    /// The `robustness` object of `mrpedal paper --json`.
-    fn to_json(&self) -> serde_json::Value {
-        use serde_json::json;
-        let mode = ControllerMode::RtzrcLearnedMap.name();
-        let case = |r: &RobustnessRow| {
-            let (a, b, c) = r.means();
-            json!({"case": r.case,
-                "rtzrc": per_scored(r.rtzrc), "pid": per_scored(r.pid), mode: per_scored(r.learned_map),
-                "mean": {"rtzrc": a, "pid": b, mode: c}})
-        };
-        json!({
-            "pid_gains": {"kp": self.pid.kp, "ki": self.pid.ki, "kd": self.pid.kd},
-            "nominal": case(&self.nominal),
-            "cases": self.cases.iter().map(case).collect::<Vec<_>>(),
-            "mean_reduction": self.mean_reduction(),
-        })
     }
 }
 

@@ -25,7 +25,17 @@ pub trait FileFormat: Serialize + DeserializeOwned {
     fn validate(&self) -> Result<(), Box<dyn std::error::Error + Send + Sync>> {
         Ok(())
     }
+
+    /// Rewrites the body fields of a file of an older `version` as this
+    /// version's; a format that never changed keeps them as they are.
+    fn upgrade(version: u32, body: JsonMap) -> Result<JsonMap, String> {
+        let _ = version;
+        Ok(body)
+    }
 }
+
+/// A JSON object's fields.
+pub type JsonMap = serde_json::Map<String, serde_json::Value>;
 
 /// A versioned file with its body.
 #[derive(Clone, Debug, PartialEq)]
@@ -124,11 +134,15 @@ impl<T: FileFormat> VersionedFile<T> {
                 supported: T::VERSION,
             });
         }
-        let mut deserializer = serde_json::Deserializer::from_str(text);
-        let (comment, body) = deserializer
-            .deserialize_map(FileVisitor::<T>(PhantomData))
-            .and_then(|read| deserializer.end().map(|()| read))
-            .map_err(json)?;
+        let (comment, body) = if header.version < T::VERSION {
+            Self::read_upgraded(text, header.version, path)?
+        } else {
+            let mut deserializer = serde_json::Deserializer::from_str(text);
+            deserializer
+                .deserialize_map(FileVisitor::<T>(PhantomData))
+                .and_then(|read| deserializer.end().map(|()| read))
+                .map_err(json)?
+        };
         body.validate()
             .map_err(|source| VersionedFileError::Invalid {
                 path: path.to_string(),
@@ -139,6 +153,33 @@ impl<T: FileFormat> VersionedFile<T> {
             comment,
             body,
         })
+    }
+
+    /// The comment and body of a file of an older version, through [`FileFormat::upgrade`].
+    fn read_upgraded(
+        text: &str,
+        version: u32,
+        path: &str,
+    ) -> Result<(Option<String>, T), VersionedFileError> {
+        let json = |source| VersionedFileError::Json {
+            path: path.to_string(),
+            format: T::FORMAT,
+            source,
+        };
+        let mut fields: JsonMap = serde_json::from_str(text).map_err(json)?;
+        fields.remove("format");
+        fields.remove("version");
+        let comment = match fields.remove("comment") {
+            Some(c) => serde_json::from_value(c).map_err(json)?,
+            None => None,
+        };
+        let invalid = |reason: String| VersionedFileError::Invalid {
+            path: path.to_string(),
+            source: format!("version {version} file: {reason}").into(),
+        };
+        let body = T::upgrade(version, fields).map_err(invalid)?;
+        let body = T::deserialize(serde_json::Value::Object(body)).map_err(json)?;
+        Ok((comment, body))
     }
 
     /// Reads and parses a file.
@@ -212,6 +253,65 @@ impl<'de, A: MapAccess<'de>> MapAccess<'de> for WithoutHeader<A> {
         seed: V,
     ) -> Result<V::Value, Self::Error> {
         self.map.next_value_seed(seed)
+    }
+}
+
+/// A JSON document a command prints with `--json`: a `format` tag and a
+/// `version`, then the body's fields, like the files; its JSON Schema comes
+/// from the same type (`mrpedal schema`).
+#[cfg(feature = "cli")]
+pub trait Document: Serialize + schemars::JsonSchema {
+    /// The `format` tag, e.g. `mrpedal-compare`.
+    const FORMAT: &'static str;
+    /// Raised whenever a field changes meaning or goes away (new fields keep it).
+    const VERSION: u32;
+}
+
+/// The printed form of a [`Document`].
+#[cfg(feature = "cli")]
+#[derive(Serialize, schemars::JsonSchema)]
+struct Printed<'a, T> {
+    format: &'static str,
+    version: u32,
+    #[serde(flatten)]
+    body: &'a T,
+}
+
+/// `body` as its document's pretty-printed JSON.
+#[cfg(feature = "cli")]
+pub fn document_json<T: Document>(body: &T) -> serde_json::Result<String> {
+    serde_json::to_string_pretty(&Printed {
+        format: T::FORMAT,
+        version: T::VERSION,
+        body,
+    })
+}
+
+/// The JSON Schema (draft 2020-12) of `T`'s document: `format` and `version` are constants.
+#[cfg(feature = "cli")]
+pub fn document_schema<T: Document + 'static>() -> serde_json::Value {
+    let mut schema = schemars::schema_for!(Printed<'static, T>).to_value();
+    schema["title"] = T::FORMAT.into();
+    schema["properties"]["format"] = serde_json::json!({ "const": T::FORMAT });
+    schema["properties"]["version"] = serde_json::json!({ "const": T::VERSION });
+    allow_null_numbers(&mut schema);
+    schema
+}
+
+/// serde_json writes a number that could not be computed (NaN, ±∞) as
+/// `null`: every `number` of the schema admits it.
+#[cfg(feature = "cli")]
+fn allow_null_numbers(node: &mut serde_json::Value) {
+    use serde_json::Value;
+    match node {
+        Value::Object(map) => {
+            if map.get("type") == Some(&Value::from("number")) {
+                map.insert("type".into(), serde_json::json!(["number", "null"]));
+            }
+            map.values_mut().for_each(allow_null_numbers);
+        }
+        Value::Array(items) => items.iter_mut().for_each(allow_null_numbers),
+        _ => {}
     }
 }
 

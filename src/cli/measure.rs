@@ -8,9 +8,10 @@ use anyhow::{Result, anyhow};
 
 use crate::controller::ControllerMode;
 use crate::effects::Effect;
+use crate::measurement::adequacy::Verdict;
 use crate::measurement::calibrate::{Action, Round};
 use crate::measurement::data;
-use crate::measurement::options::{Outputs, ValidationOptions};
+use crate::measurement::options::ValidationOptions;
 use crate::measurement::report;
 use crate::measurement::study;
 use crate::measurement::synth::{self, SynthSpec};
@@ -18,15 +19,18 @@ use crate::measurement::warnings::Warning;
 use crate::measurement::workflow;
 use crate::params::{EffectSwitches, RigNoise};
 
+use super::output;
+
 /// Model options shared by compare, diagnose, fit and calibrate.
 pub use crate::measurement::options::ModelOptions as ModelArgs;
 
 #[derive(clap::Args)]
 pub struct SynthArgs {
-    /// Scenario name (ramp-low, ramp-medium, ramp-high, intermittent, emergency, normal, stepped, static).
-    #[arg(long)]
+    /// The driver's scenario.
+    #[arg(long, value_parser = super::synth_scenario_names())]
     pub scenario: String,
-    #[arg(long, default_value = "rtzrc")]
+    /// Controller mode of the truth (the rig that made the record).
+    #[arg(long, default_value = "rtzrc", value_parser = super::controller_names())]
     pub controller: String,
     /// Effects of the model the data is meant for (default: the pedal as built minus the hidden ones).
     #[arg(long)]
@@ -34,18 +38,20 @@ pub struct SynthArgs {
     /// Effects switched on in the truth only, comma-separated.
     #[arg(long, default_value = "none")]
     pub hidden: String,
-    /// A truth parameter, e.g. `spring.stiffness=150` (repeatable).
+    /// A truth parameter by its name (`mrpedal params`), e.g. `spring_stiffness=150` (repeatable).
     #[arg(long = "effect-param", value_name = "NAME=VALUE")]
     pub effect_params: Vec<String>,
     /// Sensor noise: `typical`, `off`, or `FORCE_N,CURRENT_A[,FRICTION_REL]`.
     #[arg(long, default_value = "typical")]
     pub noise: String,
+    /// Seed of the sensor noise and of the driver's run-to-run variation.
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
     /// Sample step, s.
     #[arg(long, default_value_t = 0.001)]
     pub step: f64,
-    #[arg(long)]
+    /// The CSV to write (`-`: standard output).
+    #[arg(long, value_name = "FILE.csv")]
     pub out: PathBuf,
     /// Overwrite an existing output file.
     #[arg(long)]
@@ -93,9 +99,11 @@ pub fn synth(args: SynthArgs) -> Result<()> {
     };
     spec.noise.seed = args.seed;
     spec.step = args.step;
-    data::guard_output(&args.out, args.force)?;
+    let mut outputs = output::Outputs::new(args.force);
+    let at = outputs.file("--out", &args.out)?;
     let m = synth::synthesize(&spec)?;
-    data::write_csv(&m, &synth::PEDAL_ORDER, &args.out, args.force)?;
+    data::write_csv(&m, &synth::PEDAL_ORDER, &at, true)?;
+    outputs.commit()?;
     eprintln!(
         "wrote {} samples ({:.2} s) to {}",
         m.len(),
@@ -106,35 +114,53 @@ pub fn synth(args: SynthArgs) -> Result<()> {
 }
 
 #[derive(clap::Args)]
+#[command(
+    after_help = "Example:\n  mrpedal synth --scenario ramp-medium --hidden friction --out rec.csv\n  mrpedal compare rec.csv --report compare-report"
+)]
 pub struct CompareArgs {
+    /// The record: a CSV with a header row (columns and units: docs/measurement.md; `--column`, `--unit` map others).
     pub data: PathBuf,
     #[command(flatten)]
     pub model: ModelArgs,
     /// Write a self-contained report.html (and its plots, an index.md) into this directory.
     #[arg(long, value_name = "DIR")]
     pub report: Option<PathBuf>,
+    /// Print one versioned JSON document on stdout instead of the text (`mrpedal schema` gives its schema).
     #[arg(long)]
     pub json: bool,
-    /// Overwrite an existing report.
+    /// Overwrite existing output files and replace an existing report folder.
     #[arg(long)]
     pub force: bool,
+    /// Exit with status 3 when the verdict is `unexplained` (for CI jobs that gate on the model).
+    #[arg(long)]
+    pub fail_on_unexplained: bool,
 }
 
 #[derive(clap::Args)]
+#[command(after_help = "Example:\n  mrpedal diagnose rec.csv --json | jq .ranking")]
 pub struct DiagnoseArgs {
+    /// The record: a CSV with a header row (columns and units: docs/measurement.md; `--column`, `--unit` map others).
     pub data: PathBuf,
     #[command(flatten)]
     pub model: ModelArgs,
+    /// Write a self-contained report.html (and its plots, an index.md) into this directory.
     #[arg(long, value_name = "DIR")]
     pub report: Option<PathBuf>,
+    /// Print one versioned JSON document on stdout instead of the text (`mrpedal schema` gives its schema).
     #[arg(long)]
     pub json: bool,
+    /// Overwrite existing output files and replace an existing report folder.
     #[arg(long)]
     pub force: bool,
+    /// Exit with status 3 when the verdict is `unexplained` (for CI jobs that gate on the model).
+    #[arg(long)]
+    pub fail_on_unexplained: bool,
 }
 
 #[derive(clap::Args)]
+#[command(after_help = "Example:\n  mrpedal fit rec.csv --add friction --out cal.json")]
 pub struct FitArgs {
+    /// The record: a CSV with a header row (columns and units: docs/measurement.md; `--column`, `--unit` map others).
     pub data: PathBuf,
     #[command(flatten)]
     pub model: ModelArgs,
@@ -144,17 +170,26 @@ pub struct FitArgs {
     /// Write the calibrated parameter file here.
     #[arg(long, value_name = "params.json")]
     pub out: Option<PathBuf>,
+    /// Write a self-contained report.html (and its plots, an index.md) into this directory.
     #[arg(long, value_name = "DIR")]
     pub report: Option<PathBuf>,
+    /// Print one versioned JSON document on stdout instead of the text (`mrpedal schema` gives its schema).
     #[arg(long)]
     pub json: bool,
-    /// Overwrite existing output files.
+    /// Overwrite existing output files and replace an existing report folder.
     #[arg(long)]
     pub force: bool,
+    /// Exit with status 3 when the verdict is `unexplained` (for CI jobs that gate on the model).
+    #[arg(long)]
+    pub fail_on_unexplained: bool,
 }
 
 #[derive(clap::Args)]
+#[command(
+    after_help = "Example:\n  mrpedal calibrate rec.csv --holdout 0.25 --out cal.json --report calibrate-report\n  mrpedal simulate --scenario ramp-low --params cal.json --out model.csv"
+)]
 pub struct CalibrateArgs {
+    /// The record: a CSV with a header row (columns and units: docs/measurement.md; `--column`, `--unit` map others).
     pub data: PathBuf,
     #[command(flatten)]
     pub model: ModelArgs,
@@ -163,14 +198,21 @@ pub struct CalibrateArgs {
     /// Write the calibrated parameter file here.
     #[arg(long, value_name = "params.json")]
     pub out: Option<PathBuf>,
+    /// Write a self-contained report.html (and its plots, an index.md) into this directory.
     #[arg(long, value_name = "DIR")]
     pub report: Option<PathBuf>,
+    /// At most this many rounds of diagnose, add, fit.
     #[arg(long, default_value_t = 7)]
     pub max_rounds: usize,
+    /// Print one versioned JSON document on stdout instead of the text (`mrpedal schema` gives its schema).
     #[arg(long)]
     pub json: bool,
+    /// Overwrite existing output files and replace an existing report folder.
     #[arg(long)]
     pub force: bool,
+    /// Exit with status 3 when the verdict is `unexplained` (for CI jobs that gate on the model).
+    #[arg(long)]
+    pub fail_on_unexplained: bool,
 }
 
 /// A spinner on a terminal while simulations run; hidden otherwise.
@@ -188,20 +230,18 @@ fn progress(message: &str, json: bool) -> indicatif::ProgressBar {
     bar
 }
 
-fn print_json(value: &serde_json::Value) -> Result<()> {
-    println!("{}", serde_json::to_string_pretty(value)?);
-    Ok(())
+pub fn compare(args: CompareArgs) -> Result<()> {
+    let fail = args.fail_on_unexplained;
+    super::verdict_exit(fail, compare_run(args)?)
 }
 
-pub fn compare(args: CompareArgs) -> Result<()> {
-    let outputs = Outputs {
-        report: args.report.as_deref(),
-        params: None,
-        force: args.force,
-    };
-    let c = workflow::compare(&args.model, &args.data, &outputs)?;
+fn compare_run(args: CompareArgs) -> Result<Verdict> {
+    let staged = output::measurement(args.force, args.json, None, args.report.as_deref())?;
+    let c = workflow::compare(&args.model, &args.data, &staged.options())?;
+    staged.commit()?;
     if args.json {
-        return print_json(&c.to_json());
+        super::print_json(&c.document())?;
+        return Ok(c.adequacy.verdict);
     }
     println!(
         "{} with effects [{}]",
@@ -211,7 +251,7 @@ pub fn compare(args: CompareArgs) -> Result<()> {
     print_warnings(&c.warnings);
     print!("{}", report::comparison_table(&c.comparison));
     println!("{}", c.adequacy.message);
-    Ok(())
+    Ok(c.adequacy.verdict)
 }
 
 fn print_warnings(warnings: &[Warning]) {
@@ -221,17 +261,20 @@ fn print_warnings(warnings: &[Warning]) {
 }
 
 pub fn diagnose(args: DiagnoseArgs) -> Result<()> {
-    let outputs = Outputs {
-        report: args.report.as_deref(),
-        params: None,
-        force: args.force,
-    };
+    let fail = args.fail_on_unexplained;
+    super::verdict_exit(fail, diagnose_run(args)?)
+}
+
+fn diagnose_run(args: DiagnoseArgs) -> Result<Verdict> {
+    let staged = output::measurement(args.force, args.json, None, args.report.as_deref())?;
     let bar = progress("diagnosing", args.json);
     let tick = || bar.inc(1);
-    let d = workflow::diagnose(&args.model, &args.data, &outputs, Some(&tick))?;
+    let d = workflow::diagnose(&args.model, &args.data, &staged.options(), Some(&tick))?;
     bar.finish_and_clear();
+    staged.commit()?;
     if args.json {
-        return print_json(&d.to_json());
+        super::print_json(&d.document())?;
+        return Ok(d.diagnosis.adequacy.verdict);
     }
     let diagnosis = &d.diagnosis;
     println!(
@@ -253,21 +296,35 @@ pub fn diagnose(args: DiagnoseArgs) -> Result<()> {
         println!("{:>2}. {}", k + 1, c.explanation);
     }
     println!("{}", diagnosis.summary);
-    Ok(())
+    Ok(d.diagnosis.adequacy.verdict)
 }
 
 pub fn fit(args: FitArgs) -> Result<()> {
-    let outputs = Outputs {
-        report: args.report.as_deref(),
-        params: args.out.as_deref(),
-        force: args.force,
-    };
+    let fail = args.fail_on_unexplained;
+    super::verdict_exit(fail, fit_run(args)?)
+}
+
+fn fit_run(args: FitArgs) -> Result<Verdict> {
+    let staged = output::measurement(
+        args.force,
+        args.json,
+        args.out.as_deref(),
+        args.report.as_deref(),
+    )?;
     let bar = progress("fitting", args.json);
     let tick = || bar.inc(1);
-    let f = workflow::fit(&args.model, &args.data, &args.add, &outputs, Some(&tick))?;
+    let f = workflow::fit(
+        &args.model,
+        &args.data,
+        &args.add,
+        &staged.options(),
+        Some(&tick),
+    )?;
     bar.finish_and_clear();
+    staged.commit()?;
     if args.json {
-        return print_json(&f.to_json());
+        super::print_json(&f.document())?;
+        return Ok(f.adequacy.verdict);
     }
     println!(
         "{}: added [{}]; force MAE {:.3} → {:.3} N, RMSE {:.3} → {:.3} N ({} iterations, {} simulations)",
@@ -290,7 +347,7 @@ pub fn fit(args: FitArgs) -> Result<()> {
     println!("after:");
     print!("{}", report::comparison_table(&f.after));
     println!("{}", f.adequacy.message);
-    Ok(())
+    Ok(f.adequacy.verdict)
 }
 
 fn print_round(r: &Round) {
@@ -316,11 +373,18 @@ fn print_round(r: &Round) {
 }
 
 pub fn calibrate(args: CalibrateArgs) -> Result<()> {
-    let outputs = Outputs {
-        report: args.report.as_deref(),
-        params: args.out.as_deref(),
-        force: args.force,
-    };
+    let fail = args.fail_on_unexplained;
+    super::verdict_exit(fail, calibrate_run(args)?)
+}
+
+fn calibrate_run(args: CalibrateArgs) -> Result<Verdict> {
+    let staged = output::measurement(
+        args.force,
+        args.json,
+        args.out.as_deref(),
+        args.report.as_deref(),
+    )?;
+    let outputs = staged.options();
     let bar = progress("calibrating", args.json);
     let tick = || bar.inc(1);
     let on_round = |r: &Round| {
@@ -338,8 +402,10 @@ pub fn calibrate(args: CalibrateArgs) -> Result<()> {
         on_round,
     )?;
     bar.finish_and_clear();
+    staged.commit()?;
     if args.json {
-        return print_json(&c.to_json());
+        super::print_json(&c.document())?;
+        return Ok(c.calibration.adequacy.verdict);
     }
     println!(
         "added [{}]; force MAE {:.3} → {:.3} N; {}",
@@ -355,5 +421,5 @@ pub fn calibrate(args: CalibrateArgs) -> Result<()> {
             v.source, v.force.mae, v.force.rmse
         );
     }
-    Ok(())
+    Ok(c.calibration.adequacy.verdict)
 }

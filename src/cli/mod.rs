@@ -4,9 +4,13 @@ use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
 
+use crate::versioned::{Document, document_json, document_schema};
+
 pub mod effects;
 pub mod measure;
+pub mod output;
 pub mod paper;
+pub mod params;
 pub mod plot;
 pub mod simulate;
 
@@ -29,6 +33,10 @@ pub enum Command {
     Simulate(SimulateArgs),
     /// List the switchable physical effects with their parameters.
     Effects(EffectsArgs),
+    /// List every parameter: name (the same in files, here and in the FMU), unit, default, range.
+    Params(ParamsArgs),
+    /// Print the JSON Schema of a `--json` output (list them without an argument).
+    Schema(SchemaArgs),
     /// Make measurement-like data from a model with hidden effects.
     Synth(measure::SynthArgs),
     /// Run the model on measured inputs and show where it fails.
@@ -49,16 +57,18 @@ pub struct PaperArgs {
     /// Write the figures (SVG) into this directory.
     #[arg(long, value_name = "DIR")]
     pub plots: Option<std::path::PathBuf>,
+    /// Replace an existing --plots directory (the whole directory).
+    #[arg(long)]
+    pub force: bool,
 }
 
 #[derive(clap::Args)]
-#[command(after_help = scenario_help())]
 pub struct SimulateArgs {
-    /// Scenario name (listed below).
-    #[arg(long)]
+    /// Scenario name (described below).
+    #[arg(long, value_parser = scenario_names())]
     pub scenario: String,
-    /// Controller mode: open-loop, rtzrc, pid, rtz-only, tracking-only (default rtzrc).
-    #[arg(long)]
+    /// Controller mode (default rtzrc).
+    #[arg(long, value_parser = controller_names())]
     pub controller: Option<String>,
     /// Comma-separated effects switched on, `all` or `none` (default: all but thermal).
     #[arg(long)]
@@ -86,21 +96,136 @@ pub struct SimulateArgs {
     pub force: bool,
 }
 
-fn scenario_help() -> String {
-    let mut text = String::from("Scenarios:\n");
-    for (name, description) in crate::scenario::CATALOGUE {
-        text.push_str(&format!("  {name:<13} {description}\n"));
-    }
-    text
+/// `--controller`'s values, from the controller's own catalogue.
+pub fn controller_names() -> clap::builder::PossibleValuesParser {
+    crate::controller::ControllerMode::ALL
+        .map(|m| clap::builder::PossibleValue::new(m.name()).help(m.description()))
+        .into()
+}
+
+/// `--scenario`'s values, from the scenario catalogue.
+pub fn scenario_names() -> clap::builder::PossibleValuesParser {
+    scenario_values(&crate::scenario::CATALOGUE)
+}
+
+/// `synth --scenario`'s values: the catalogue and the scenarios only synth makes.
+pub fn synth_scenario_names() -> clap::builder::PossibleValuesParser {
+    let mut all = crate::scenario::CATALOGUE.to_vec();
+    all.extend(crate::measurement::synth::EXTRA_SCENARIOS);
+    scenario_values(&all)
+}
+
+fn scenario_values(list: &[(&'static str, &'static str)]) -> clap::builder::PossibleValuesParser {
+    (list.iter())
+        .map(|&(name, description)| clap::builder::PossibleValue::new(name).help(description))
+        .collect::<Vec<_>>()
+        .into()
 }
 
 #[derive(clap::Args)]
 pub struct EffectsArgs {
+    /// Print one versioned JSON document (`mrpedal schema mrpedal-effects`) instead of the list.
     #[arg(long)]
     pub json: bool,
 }
 
+#[derive(clap::Args)]
+#[command(
+    after_help = "Example:\n  mrpedal params --json | jq '.parameters[] | select(.tunable) | .name'"
+)]
+pub struct ParamsArgs {
+    /// Print one versioned JSON document (`mrpedal schema mrpedal-params`) instead of the table.
+    #[arg(long)]
+    pub json: bool,
+}
+
+#[derive(clap::Args)]
+#[command(after_help = schema_help())]
+pub struct SchemaArgs {
+    /// The document's format, e.g. `mrpedal-compare` (or `compare`).
+    pub format: Option<String>,
+}
+
+/// `mrpedal params --json`.
+#[derive(serde::Serialize, schemars::JsonSchema)]
+pub struct ParamsDocument {
+    pub parameters: Vec<params::ParamEntry>,
+}
+
+impl Document for ParamsDocument {
+    const FORMAT: &'static str = "mrpedal-params";
+    const VERSION: u32 = 1;
+}
+
+/// Every `--json` document: its format and its schema.
+pub fn schemas() -> Vec<(&'static str, serde_json::Value)> {
+    fn one<T: Document + 'static>() -> (&'static str, serde_json::Value) {
+        (T::FORMAT, document_schema::<T>())
+    }
+    vec![
+        one::<ParamsDocument>(),
+        one::<effects::EffectsDocument>(),
+        one::<crate::measurement::study::CompareDocument>(),
+        one::<crate::measurement::study::DiagnoseDocument>(),
+        one::<crate::measurement::study::FitDocument>(),
+        one::<crate::measurement::study::CalibrateDocument>(),
+        one::<crate::experiments::PaperDocument>(),
+    ]
+}
+
+fn schema_help() -> String {
+    let names: Vec<_> = schemas().into_iter().map(|(name, _)| name).collect();
+    format!(
+        "Formats: {}\nThe schemas are also in docs/schema/.\n\nExample:\n  mrpedal schema mrpedal-calibrate > calibrate.schema.json",
+        names.join(", ")
+    )
+}
+
+fn schema(args: SchemaArgs) -> anyhow::Result<()> {
+    let all = schemas();
+    let Some(wanted) = args.format else {
+        for (name, _) in &all {
+            println!("{name}");
+        }
+        return Ok(());
+    };
+    let full = if wanted.starts_with("mrpedal-") {
+        wanted.clone()
+    } else {
+        format!("mrpedal-{wanted}")
+    };
+    let (_, schema) = (all.into_iter().find(|(name, _)| *name == full)).ok_or_else(|| {
+        anyhow::anyhow!("no JSON document `{wanted}`; `mrpedal schema` lists them")
+    })?;
+    println!("{}", serde_json::to_string_pretty(&schema)?);
+    Ok(())
+}
+
+/// The exit status of a measurement command whose verdict is `unexplained`
+/// under `--fail-on-unexplained` (1 is an error, 2 a usage error).
+pub const UNEXPLAINED_STATUS: u8 = 3;
+
+/// The verdict was `unexplained` and `--fail-on-unexplained` was given.
+#[derive(Debug, thiserror::Error)]
+#[error("the verdict is unexplained (--fail-on-unexplained)")]
+pub struct Unexplained;
+
+/// Ok, or [`Unexplained`] when `fail` and the verdict is unexplained.
+fn verdict_exit(fail: bool, verdict: crate::measurement::adequacy::Verdict) -> anyhow::Result<()> {
+    if fail && verdict == crate::measurement::adequacy::Verdict::Unexplained {
+        return Err(Unexplained.into());
+    }
+    Ok(())
+}
+
+/// Prints a command's `--json` document.
+pub fn print_json<T: Document>(body: &T) -> anyhow::Result<()> {
+    println!("{}", document_json(body)?);
+    Ok(())
+}
+
 pub fn main() -> ExitCode {
+    output::quiet_on_broken_pipe();
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Synth(args) => measure::synth(args),
@@ -111,11 +236,17 @@ pub fn main() -> ExitCode {
         Command::Paper(args) => paper::run(args),
         Command::Simulate(args) => simulate::run(args),
         Command::Effects(args) => effects::run(args),
+        Command::Params(args) => params::run(args),
+        Command::Schema(args) => schema(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
+        Err(e) if e.is::<Unexplained>() => {
+            eprintln!("mrpedal: {e}");
+            ExitCode::from(UNEXPLAINED_STATUS)
+        }
         Err(e) => {
-            eprintln!("mrpedal: error: {e:#}");
+            eprintln!("mrpedal: error: {}", output::error_text(&e));
             ExitCode::FAILURE
         }
     }

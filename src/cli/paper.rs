@@ -2,7 +2,7 @@
 
 use std::path::Path;
 
-use anyhow::{Context, Result};
+use anyhow::Result;
 
 use crate::controller::ControllerMode;
 use crate::experiments::{self, PaperResults, VELOCITIES, paper};
@@ -13,16 +13,22 @@ use super::PaperArgs;
 use super::plot::{Panel, Series, write_svg};
 
 pub fn run(args: PaperArgs) -> Result<()> {
+    // The plots' folder is checked before the experiments run, built
+    // beside its place and put there whole when they are drawn.
+    let mut outputs = super::output::Outputs::new(args.force);
+    let staged = (args.plots.as_deref())
+        .map(|dir| outputs.folder("--plots", dir))
+        .transpose()?;
     let params = SystemParams::default();
     let results = experiments::run_all(&params);
     if args.json {
-        println!("{}", serde_json::to_string_pretty(&results.to_json())?);
+        super::print_json(&results.document())?;
     } else {
         print_table(&results);
     }
-    if let Some(dir) = &args.plots {
-        std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
-        let written = write_plots(dir, &results)?;
+    if let (Some(dir), Some(staged)) = (&args.plots, staged) {
+        let written = write_plots(&staged, &results)?;
+        outputs.commit()?;
         eprintln!("wrote {} figures to {}", written, dir.display());
     }
     Ok(())
@@ -532,11 +538,21 @@ fn fig14_intermittent(r: &PaperResults) -> Vec<Panel<'static>> {
     ]
 }
 
-/// One series per braking run (Figs. 15-16).
+/// One series per braking run (Figs. 15-16). Emergency I and II nearly
+/// coincide: the first is drawn wide and translucent, the second dashed over
+/// it, so that neither hides the other.
 fn per_run(r: &PaperResults, value: fn(&crate::sim::Sample) -> f64) -> Vec<Series> {
     r.braking
         .iter()
-        .map(|b| Series::new(b.label, over_time(&b.recording, value)))
+        .enumerate()
+        .map(|(k, b)| {
+            let s = Series::new(b.label, over_time(&b.recording, value));
+            match k {
+                0 => s.width(5.0).opacity(0.45),
+                1 => s.width(2.0).dashed(),
+                _ => s,
+            }
+        })
         .collect()
 }
 

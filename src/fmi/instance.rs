@@ -14,8 +14,10 @@ use super::component::{self, FmuModel};
 use super::host::refuse;
 pub use super::host::{Answer, Category, Host, Logger, Machine, Refusal};
 use super::types::*;
-use super::variables::{Causality, Var, Variability, output_out_of_range, table};
-use crate::params::{SystemParams, load_parameter_file, shown};
+use super::variables::{
+    Causality, Var, Variability, fixed_after_initialization, output_out_of_range, table,
+};
+use crate::params::{SystemParams, load_parameter_file, registry, shown};
 use crate::system::{MAX_TIME, Outputs, PedalSystem};
 
 /// Everything an FMU state holds: the whole instance but its logger and name.
@@ -29,6 +31,7 @@ pub struct Snapshot {
     pub system: PedalSystem,
     pub dirty: bool,
     pub parameter_file: String,
+    pub explicit: Vec<bool>,
 }
 
 /// The pedal's side of an instance: parameters, input and the system.
@@ -44,6 +47,9 @@ pub struct Pedal {
     /// Parameters changed since the system was last built (before the run).
     dirty: bool,
     parameter_file: CString,
+    /// Which registry parameters a master set by name (fmi2Set*): they win
+    /// over a `parameter_file`, whichever comes first.
+    explicit: Vec<bool>,
     outputs: Option<Outputs>,
 }
 
@@ -83,6 +89,7 @@ impl Pedal {
             system: PedalSystem::new(params, 0.0).expect("default parameters are valid"),
             dirty: false,
             parameter_file: CString::default(),
+            explicit: vec![false; registry::registry().len()],
             outputs: None,
         }
     }
@@ -183,10 +190,7 @@ impl Pedal {
         if ok {
             Ok(())
         } else {
-            refuse(format!(
-                "{function}: `{}` is a fixed parameter and can only be set before fmi2ExitInitializationMode",
-                var.name()
-            ))
+            refuse(fixed_after_initialization(function, var.name()))
         }
     }
 
@@ -210,6 +214,26 @@ impl Pedal {
         }
         self.params = params;
         self.outputs = None;
+        Ok(())
+    }
+
+    /// Applies parameters a master set by value reference and remembers them
+    /// as set explicitly.
+    fn apply_explicit(
+        &mut self,
+        machine: Machine,
+        function: &str,
+        params: SystemParams,
+        vrs: &[fmi2ValueReference],
+    ) -> Result<(), Refusal> {
+        if params != self.params {
+            self.apply_params(machine, function, params)?;
+        }
+        for &vr in vrs {
+            if let Some(Var::Param(p)) = table().get(vr as usize) {
+                self.explicit[p.index] = true;
+            }
+        }
         Ok(())
     }
 
@@ -269,8 +293,14 @@ impl Pedal {
                     "fmi2SetString: parameter_file `{text}` not found (looked at {candidates:?})"
                 ))
             })?;
-            let params = load_parameter_file(found)
+            let mut params = load_parameter_file(found)
                 .map_err(|e| Refusal(format!("fmi2SetString: parameter_file: {e}")))?;
+            for p in registry::registry()
+                .iter()
+                .filter(|p| self.explicit[p.index])
+            {
+                p.copy(&self.params, &mut params);
+            }
             self.apply_params(machine, "fmi2SetString", params)?;
         }
         self.parameter_file = value.to_owned();
@@ -393,9 +423,7 @@ impl FmuModel for Pedal {
                 }
             }
         }
-        if params != self.params {
-            self.apply_params(host.machine, "fmi2SetReal", params)?;
-        }
+        self.apply_explicit(host.machine, "fmi2SetReal", params, vrs)?;
         Ok(match input {
             Some(s) => self.set_input(host, s),
             None => fmi2OK,
@@ -411,16 +439,15 @@ impl FmuModel for Pedal {
                 Some(true) => {}
                 Some(false) => {
                     return refuse(format!(
-                        "fmi2SetInteger: `{}` = {value} is outside its range",
-                        var.name()
+                        "fmi2SetInteger: `{}` = {}",
+                        var.name(),
+                        var.integer_refusal(value)
                     ));
                 }
                 None => return Err(Self::wrong_type("fmi2SetInteger", vr, var)),
             }
         }
-        if params != self.params {
-            self.apply_params(host.machine, "fmi2SetInteger", params)?;
-        }
+        self.apply_explicit(host.machine, "fmi2SetInteger", params, vrs)?;
         Ok(fmi2OK)
     }
 
@@ -432,9 +459,7 @@ impl FmuModel for Pedal {
             var.set_boolean(&mut params, value)
                 .ok_or_else(|| Self::wrong_type("fmi2SetBoolean", vr, var))?;
         }
-        if params != self.params {
-            self.apply_params(host.machine, "fmi2SetBoolean", params)?;
-        }
+        self.apply_explicit(host.machine, "fmi2SetBoolean", params, vrs)?;
         Ok(fmi2OK)
     }
 
@@ -481,6 +506,29 @@ impl FmuModel for Pedal {
         Ok(fmi2OK)
     }
 
+    /// The learned map's fallbacks to RTZRC and back, as the controller
+    /// queued them during the step (category `logEvents`).
+    fn drain_events(&mut self, host: &mut Host) {
+        let t = self.system.time();
+        let lost = self.system.take_controller_events(|event| {
+            if host.logs(Category::Events) {
+                let status = if event.status.is_fallback() {
+                    fmi2Warning
+                } else {
+                    fmi2OK
+                };
+                let text = format!("rtzrc-learned-map, step to t = {} s: {event}", shown(t));
+                host.log(status, Category::Events, &text);
+            }
+        });
+        if lost > 0 && host.logs(Category::Events) {
+            let text = format!(
+                "rtzrc-learned-map: {lost} earlier events were overwritten before this step ended"
+            );
+            host.log(fmi2Warning, Category::Events, &text);
+        }
+    }
+
     fn time(&self) -> f64 {
         self.system.time()
     }
@@ -495,6 +543,7 @@ impl FmuModel for Pedal {
             system: self.system.clone(),
             dirty: self.dirty,
             parameter_file: self.parameter_file.to_string_lossy().into_owned(),
+            explicit: self.explicit.clone(),
         }
     }
 
@@ -506,6 +555,7 @@ impl FmuModel for Pedal {
         self.system = s.system.clone();
         self.dirty = s.dirty;
         self.parameter_file = CString::new(s.parameter_file.replace('\0', "")).unwrap_or_default();
+        self.explicit = s.explicit.clone();
         self.outputs = None;
         s.machine
     }
@@ -529,6 +579,9 @@ impl Snapshot {
     /// their ranges, a consistent system, representable times, an input on the stroke.
     fn check(&self) -> Result<(), String> {
         self.params.validate().map_err(|e| e.to_string())?;
+        if self.explicit.len() != registry::registry().len() {
+            return Err("the explicitly-set flags do not match the parameters".into());
+        }
         self.system.check_state()?;
         let stroke = self.params.plant.kinematics.max_displacement;
         let time_ok = |t: f64| t.is_finite() && t.abs() <= MAX_TIME;

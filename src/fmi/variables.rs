@@ -243,7 +243,7 @@ impl Var {
         match self {
             Var::Input => INPUT_NAME,
             Var::Output(o) => o.name,
-            Var::Param(p) => &p.fmi_name,
+            Var::Param(p) => &p.name,
             Var::ParameterFile => "parameter_file",
         }
     }
@@ -336,6 +336,22 @@ impl Var {
         }
     }
 
+    /// Why `value` is refused for this Integer variable, with what it
+    /// accepts: the codes and their names for `controller_mode`, else the range.
+    pub fn integer_refusal(&self, value: i32) -> String {
+        let (min, max) = self.integer_range().unwrap_or((0, 0));
+        match self {
+            Var::Param(p) if matches!(p.kind, Kind::Mode { .. }) => {
+                let codes = ControllerMode::ALL.map(|m| (m.code(), m.name()));
+                format!(
+                    "{value} is not a controller mode; the codes are {}",
+                    listed_codes(&codes)
+                )
+            }
+            _ => format!("{value} is outside its range [{min}, {max}]"),
+        }
+    }
+
     /// Integer variables.
     pub fn get_integer(&self, p: &SystemParams) -> Option<i32> {
         match self {
@@ -399,10 +415,30 @@ impl Var {
     }
 }
 
-/// Units: name, SI base-unit exponents (kg, m, s, A, K), display units (name, factor).
+/// The refusal of a fixed parameter set while the model runs, for every model.
+pub fn fixed_after_initialization(function: &str, name: &str) -> String {
+    format!(
+        "{function}: `{name}` is fixed after initialization; set it before fmi2ExitInitializationMode"
+    )
+}
+
+/// `1 open-loop, 2 rtzrc, ...`: an enumerated Integer's codes for a message.
+pub fn listed_codes(codes: &[(i32, &str)]) -> String {
+    codes
+        .iter()
+        .map(|(code, name)| format!("{code} {name}"))
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
+/// A unit: its name, the physical quantity its variables have (one per
+/// unit, so each unit is one `SimpleType` of the model description), its SI
+/// base-unit exponents (kg, m, s, A, K, rad) and the display units a
+/// variable may choose (name, factor).
 pub struct UnitDef {
     pub name: &'static str,
-    pub exponents: [(&'static str, i32); 5],
+    pub quantity: &'static str,
+    pub exponents: [(&'static str, i32); 6],
     pub display: &'static [(&'static str, f64)],
 }
 
@@ -415,59 +451,101 @@ impl UnitDef {
             .map(|(name, e)| format!(" {name}=\"{e}\""))
             .collect()
     }
+
+    /// A difference of temperatures: a display unit's offset does not apply
+    /// (FMI's `relativeQuantity`); every K of this model is a rise.
+    pub fn relative(&self) -> bool {
+        self.name == "K"
+    }
 }
 
 const fn unit(
     name: &'static str,
-    [kg, m, s, a, k]: [i32; 5],
+    quantity: &'static str,
+    [kg, m, s, a, k, rad]: [i32; 6],
     display: &'static [(&'static str, f64)],
 ) -> UnitDef {
     UnitDef {
         name,
-        exponents: [("kg", kg), ("m", m), ("s", s), ("A", a), ("K", k)],
+        quantity,
+        exponents: [
+            ("kg", kg),
+            ("m", m),
+            ("s", s),
+            ("A", a),
+            ("K", k),
+            ("rad", rad),
+        ],
         display,
     }
 }
 
-/// Every unit a variable may have (a test checks that none is missing).
-pub const UNITS: [UnitDef; 21] = [
-    unit("m", [0, 1, 0, 0, 0], &[("mm", 1000.0)]),
-    unit("m/s", [0, 1, -1, 0, 0], &[("mm/s", 1000.0)]),
-    unit("s", [0, 0, 1, 0, 0], &[("ms", 1000.0)]),
-    unit("N", [1, 1, -2, 0, 0], &[]),
-    unit("A", [0, 0, 0, 1, 0], &[]),
-    unit("1", [0, 0, 0, 0, 0], &[("%", 100.0)]),
-    unit("V", [1, 2, -3, -1, 0], &[]),
-    unit("Ohm", [1, 2, -3, -2, 0], &[]),
-    unit("H", [1, 2, -2, -2, 0], &[]),
-    unit("T", [1, 0, -2, -1, 0], &[]),
-    unit("T/A", [1, 0, -2, -2, 0], &[]),
-    unit("T/A2", [1, 0, -2, -3, 0], &[]),
-    unit("Pa.s", [1, -1, -1, 0, 0], &[]),
-    unit("N/m", [1, 0, -2, 0, 0], &[]),
-    unit("kg", [1, 0, 0, 0, 0], &[]),
-    unit("1/A", [0, 0, 0, -1, 0], &[]),
-    unit("1/K", [0, 0, 0, 0, -1], &[]),
-    unit("K/W", [-1, -2, 3, 0, 1], &[]),
-    unit("K", [0, 0, 0, 0, 1], &[]),
-    unit("J/K", [1, 2, -2, 0, -1], &[]),
-    unit("1/s", [0, 0, -1, 0, 0], &[]),
+/// Every unit a variable of the three models may have (a test checks that
+/// none is missing); a model description declares only those its variables use.
+pub const UNITS: [UnitDef; 23] = [
+    unit("m", "Length", [0, 1, 0, 0, 0, 0], &[("mm", 1000.0)]),
+    unit("m/s", "Velocity", [0, 1, -1, 0, 0, 0], &[("mm/s", 1000.0)]),
+    unit("s", "Time", [0, 0, 1, 0, 0, 0], &[("ms", 1000.0)]),
+    unit("N", "Force", [1, 1, -2, 0, 0, 0], &[]),
+    unit("A", "ElectricCurrent", [0, 0, 0, 1, 0, 0], &[]),
+    unit(
+        "1",
+        "DimensionlessRatio",
+        [0, 0, 0, 0, 0, 0],
+        &[("%", 100.0)],
+    ),
+    unit("V", "Voltage", [1, 2, -3, -1, 0, 0], &[]),
+    unit("Ohm", "Resistance", [1, 2, -3, -2, 0, 0], &[]),
+    unit("H", "Inductance", [1, 2, -2, -2, 0, 0], &[]),
+    unit("T", "MagneticFluxDensity", [1, 0, -2, -1, 0, 0], &[]),
+    unit(
+        "T/A",
+        "MagneticFluxDensityPerCurrent",
+        [1, 0, -2, -2, 0, 0],
+        &[],
+    ),
+    unit(
+        "T/A2",
+        "MagneticFluxDensityPerCurrentSquared",
+        [1, 0, -2, -3, 0, 0],
+        &[],
+    ),
+    unit("Pa.s", "DynamicViscosity", [1, -1, -1, 0, 0, 0], &[]),
+    unit(
+        "N/m",
+        "TranslationalSpringConstant",
+        [1, 0, -2, 0, 0, 0],
+        &[],
+    ),
+    unit("kg", "Mass", [1, 0, 0, 0, 0, 0], &[]),
+    unit("1/A", "ReciprocalCurrent", [0, 0, 0, -1, 0, 0], &[]),
+    unit(
+        "1/K",
+        "LinearTemperatureCoefficient",
+        [0, 0, 0, 0, -1, 0],
+        &[],
+    ),
+    unit("K/W", "ThermalResistance", [-1, -2, 3, 0, 1, 0], &[]),
+    unit("K", "TemperatureDifference", [0, 0, 0, 0, 1, 0], &[]),
+    unit("J/K", "HeatCapacity", [1, 2, -2, 0, -1, 0], &[]),
+    unit("1/s", "ReciprocalTime", [0, 0, -1, 0, 0, 0], &[]),
+    unit("N.m", "Torque", [1, 2, -2, 0, 0, 0], &[]),
+    unit(
+        "rad/s",
+        "AngularVelocity",
+        [0, 0, -1, 0, 0, 1],
+        &[("rpm", 9.549296585513721)],
+    ),
 ];
 
-/// Units only the bench's variables have (kept out of [`UNITS`], whose list
-/// is part of the pedal's committed model description).
-pub const MORE_UNITS: [UnitDef; 2] = [
-    unit("N.m", [1, 2, -2, 0, 0], &[]),
-    unit("rad/s", [0, 0, -1, 0, 0], &[("rpm", 9.549296585513721)]),
-];
+/// The definition of the unit `name`.
+pub fn unit_named(name: &str) -> Option<&'static UnitDef> {
+    UNITS.iter().find(|u| u.name == name)
+}
 
-/// The definitions of the units `names`, in the order of [`UNITS`] then [`MORE_UNITS`].
+/// The definitions of the units `names`, in the order of [`UNITS`].
 pub fn units_named(names: &[&str]) -> Vec<&'static UnitDef> {
-    UNITS
-        .iter()
-        .chain(MORE_UNITS.iter())
-        .filter(|u| names.contains(&u.name))
-        .collect()
+    UNITS.iter().filter(|u| names.contains(&u.name)).collect()
 }
 
 #[cfg(test)]

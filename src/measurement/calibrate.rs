@@ -21,7 +21,7 @@ use super::screen;
 use super::warnings::Warning;
 
 /// What a round did.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, schemars::JsonSchema)]
 #[serde(rename_all = "kebab-case")]
 pub enum Action {
     /// Round 0: the model as given (its core fitted, for a rig that has one).
@@ -33,7 +33,7 @@ pub enum Action {
 }
 
 /// One round of the calibrate loop.
-#[derive(Clone, Debug, Serialize)]
+#[derive(Clone, Debug, Serialize, schemars::JsonSchema)]
 pub struct Round {
     pub round: usize,
     pub action: Action,
@@ -83,7 +83,7 @@ fn short(name: &str) -> String {
 #[derive(Debug)]
 pub struct Calibration {
     pub rounds: Vec<Round>,
-    /// The effects switched on (physical or `sensor.*`), in order; never a refit.
+    /// The effects switched on (physical or `sensor_*`), in order; never a refit.
     pub added: Vec<String>,
     pub model: Box<dyn ModelUnderTest>,
     pub final_diagnosis: Diagnosis,

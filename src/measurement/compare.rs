@@ -11,7 +11,7 @@ use super::model::{Drive, ModelUnderTest, Prediction, RegimeFamily};
 use super::regimes::{ErrorStats, RegimeError, Window, breakdown, worst_windows};
 
 /// How far the model is from a record, overall and by regime.
-#[derive(Clone, Debug, Serialize)]
+#[derive(Clone, Debug, Serialize, schemars::JsonSchema)]
 pub struct Comparison {
     pub source: String,
     pub drive: String,

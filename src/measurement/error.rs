@@ -32,8 +32,9 @@ pub enum MeasurementError {
         name: String,
         known: String,
     },
-    #[error("unknown effect parameter `{name}`; known: {known}")]
-    UnknownParameter { name: String, known: String },
+    /// A parameter name the registry does not have; the reason says what was meant.
+    #[error("{reason}")]
+    UnknownParameter { reason: String },
     /// A command-line option (or what stands for one) with a value that cannot work.
     #[error("{option}: {message}")]
     Option { option: String, message: String },

@@ -20,7 +20,7 @@ use super::parallel;
 use super::warnings::{self, Warning, WarningKind};
 
 /// Residual weights: the residual of a channel is divided by its noise level.
-#[derive(Clone, Copy, Debug, Serialize)]
+#[derive(Clone, Copy, Debug, Serialize, schemars::JsonSchema)]
 pub struct Weights {
     /// Force sensor noise, N.
     pub force_sigma: f64,
@@ -121,7 +121,7 @@ pub struct Problem<'a> {
 }
 
 /// A fitted parameter with its standard error (physical units).
-#[derive(Clone, Debug, Serialize)]
+#[derive(Clone, Debug, Serialize, schemars::JsonSchema)]
 pub struct FittedParam {
     pub name: &'static str,
     pub unit: &'static str,
@@ -147,7 +147,7 @@ impl FittedParam {
     }
 }
 
-#[derive(Clone, Debug, Serialize)]
+#[derive(Clone, Debug, Serialize, schemars::JsonSchema)]
 pub struct FitOutcome {
     pub params: Vec<FittedParam>,
     /// Weighted cost ½Σr² before and after.

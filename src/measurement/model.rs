@@ -23,6 +23,8 @@ pub struct Channels {
     pub command: &'static str,
     /// The imposed motion.
     pub displacement: &'static str,
+    /// The motion's velocity, when a record may carry it measured.
+    pub velocity: Option<&'static str>,
 }
 
 /// An effect of the rig's catalogue: its index in [`ModelUnderTest::effects`].
@@ -38,7 +40,7 @@ pub struct ParamId(pub usize);
 pub enum EffectKind {
     /// A physical effect of the rig (spring, command lag, ...).
     Physical,
-    /// A fault of a sensor (offset, gain), named `sensor.*`: off, the sensor reads true.
+    /// A fault of a sensor (offset, gain), named `sensor_*`: off, the sensor reads true.
     Sensor,
 }
 
@@ -73,7 +75,7 @@ pub enum SensorShape {
 /// One switchable effect of a rig's catalogue.
 #[derive(Clone, Copy, Debug)]
 pub struct EffectInfo {
-    /// Name on the command line and in reports, e.g. `coil_lag`, `sensor.force_offset`.
+    /// Name on the command line and in reports, e.g. `coil_lag`, `sensor_force_offset`.
     pub name: &'static str,
     /// One line of physics.
     pub description: &'static str,

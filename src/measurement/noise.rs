@@ -23,7 +23,7 @@ const MAD_NORMAL: f64 = 0.674_49;
 const BLOCKS: usize = 10;
 
 /// A noise level with its standard error.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, schemars::JsonSchema)]
 pub struct NoiseEstimate {
     /// Standard deviation of the white noise, in the signal's unit.
     pub sigma: f64,
@@ -137,7 +137,7 @@ pub fn spikes(y: &[f64], sigma: f64) -> Vec<usize> {
 
 /// A channel that sits on a limit: readings exactly at its largest (or
 /// smallest) value, more than noise would ever repeat.
-#[derive(Clone, Debug, PartialEq, Serialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, schemars::JsonSchema)]
 pub struct Clipping {
     /// The value the readings stick to.
     pub level: f64,

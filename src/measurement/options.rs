@@ -21,11 +21,11 @@ pub struct ModelOptions {
     #[arg(long, value_name = "A|V")]
     pub command_unit: Option<String>,
     /// Physical effects the model has switched on, comma-separated (`none`, `all`); default:
-    /// the rig's start. Sensor faults (`sensor.*`) named here are switched on too.
+    /// the rig's start. Sensor faults (`sensor_*`) named here are switched on too.
     #[arg(long)]
     pub effects: Option<String>,
-    /// Pedal rig: controller mode the rig ran (open-loop, rtzrc, pid, rtz-only, tracking-only).
-    #[arg(long)]
+    /// Pedal rig: controller mode the rig ran.
+    #[arg(long, value_parser = crate::cli::controller_names())]
     pub controller: Option<String>,
     /// Drive the plant with the measured command instead of the model's controller.
     #[arg(long)]
@@ -39,7 +39,7 @@ pub struct ModelOptions {
     /// Unit of a column in the file, e.g. `pedal_displacement=cm` (repeatable).
     #[arg(long = "unit", value_name = "NAME=UNIT")]
     pub units: Vec<String>,
-    /// Start with the force-sensor offset (`sensor.force_offset`) switched on.
+    /// Start with the force-sensor offset (`sensor_force_offset`) switched on.
     #[arg(long)]
     pub offset: bool,
     /// Maximum Levenberg–Marquardt iterations per fit.

@@ -62,7 +62,7 @@ pub fn classify(
 }
 
 /// Error statistics of a residual, N (or A for current).
-#[derive(Clone, Copy, Debug, Default, Serialize)]
+#[derive(Clone, Copy, Debug, Default, Serialize, schemars::JsonSchema)]
 pub struct ErrorStats {
     pub mae: f64,
     pub rmse: f64,
@@ -106,7 +106,7 @@ impl ErrorStats {
 }
 
 /// The error within one regime.
-#[derive(Clone, Debug, Serialize)]
+#[derive(Clone, Debug, Serialize, schemars::JsonSchema)]
 pub struct RegimeError {
     pub family: String,
     pub regime: String,
@@ -142,7 +142,7 @@ pub fn breakdown(
 }
 
 /// A stretch of the record where the model is worst.
-#[derive(Clone, Debug, Serialize)]
+#[derive(Clone, Debug, Serialize, schemars::JsonSchema)]
 pub struct Window {
     /// s
     pub start: f64,

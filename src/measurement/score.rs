@@ -1,5 +1,5 @@
 //! Scoring a change to the model against a reference: a candidate effect
-//! (physical or `sensor.*`) switched on, or a parameter already in refitted.
+//! (physical or `sensor_*`) switched on, or a parameter already in refitted.
 //!
 //! The reference is the model whose *free* parameters (those earlier rounds
 //! claimed, and a rig's core) are fitted to the record; every other
@@ -58,7 +58,7 @@ pub enum Change {
 }
 
 /// The verdict on one change.
-#[derive(Clone, Debug, Serialize)]
+#[derive(Clone, Debug, Serialize, schemars::JsonSchema)]
 pub struct Candidate {
     /// The effect's name (`a+b` for a pair), or the refitted parameter's path.
     pub effect: String,
@@ -915,7 +915,7 @@ impl Reference<'_> {
     }
 }
 
-#[derive(Clone, Debug, Serialize)]
+#[derive(Clone, Debug, Serialize, schemars::JsonSchema)]
 pub struct PairFinding {
     pub effects: [String; 2],
     #[serde(skip)]
@@ -925,7 +925,7 @@ pub struct PairFinding {
 }
 
 /// A parameter a fit moved.
-#[derive(Clone, Debug, Serialize)]
+#[derive(Clone, Debug, Serialize, schemars::JsonSchema)]
 pub struct Moved {
     pub name: &'static str,
     pub unit: &'static str,

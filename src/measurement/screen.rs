@@ -23,7 +23,7 @@ use super::warnings::{Warning, WarningKind};
 const NOTEWORTHY_START: f64 = 1.0;
 
 /// What screening found and did.
-#[derive(Clone, Debug, Default, Serialize)]
+#[derive(Clone, Debug, Default, Serialize, schemars::JsonSchema)]
 pub struct Screening {
     /// White noise of the force channel (outliers and clipped readings left out).
     pub force_noise: NoiseEstimate,
@@ -46,13 +46,13 @@ pub struct Screening {
 }
 
 /// One spike: when, and how far it stands out, in the channel's unit.
-#[derive(Clone, Copy, Debug, Serialize)]
+#[derive(Clone, Copy, Debug, Serialize, schemars::JsonSchema)]
 pub struct Outlier {
     pub time: f64,
     pub size: f64,
 }
 
-#[derive(Clone, Debug, Serialize)]
+#[derive(Clone, Debug, Serialize, schemars::JsonSchema)]
 pub struct Clipped {
     pub channel: String,
     pub level: f64,
@@ -61,7 +61,7 @@ pub struct Clipped {
 }
 
 /// Events of one kind (e.g. `release onset`) and the samples they set apart.
-#[derive(Clone, Debug, Serialize)]
+#[derive(Clone, Debug, Serialize, schemars::JsonSchema)]
 pub struct EventSummary {
     pub kind: &'static str,
     pub count: usize,
@@ -71,7 +71,7 @@ pub struct EventSummary {
 }
 
 /// Whether the motion can show what the model says.
-#[derive(Clone, Debug, Default, Serialize)]
+#[derive(Clone, Debug, Default, Serialize, schemars::JsonSchema)]
 pub struct Excitation {
     pub excited: bool,
     /// Spread of the imposed motion, SI.
@@ -254,7 +254,7 @@ pub fn time_base(
 
 /// The fastest motion the record shows, m/s: the 99th percentile of the
 /// local slope over ±5 samples (encoder steps and noise averaged out).
-fn fastest(data: &Measurement, channels: &Channels) -> Option<f64> {
+pub(crate) fn fastest(data: &Measurement, channels: &Channels) -> Option<f64> {
     let x = data.channel(channels.displacement)?;
     let n = x.len();
     if n < 20 {
@@ -512,7 +512,7 @@ fn timing(
 /// kept if it beats the grid at 0 by a χ² of 10.8 (p = 0.001 for one number).
 /// A model that is still wrong (a coil lag off by 20 %) moves a phase found
 /// by fit alone; the kinks do not move.
-#[derive(Clone, Copy, Debug, Serialize)]
+#[derive(Clone, Copy, Debug, Serialize, schemars::JsonSchema)]
 pub struct ControlPhase {
     pub phase: f64,
     pub period: f64,

@@ -39,7 +39,7 @@ pub fn chi2_threshold(q: usize) -> f64 {
 }
 
 /// A noise level and its standard error, in a channel's unit.
-#[derive(Clone, Copy, Debug, Default, Serialize)]
+#[derive(Clone, Copy, Debug, Default, Serialize, schemars::JsonSchema)]
 pub struct Floor {
     pub sigma: f64,
     pub std_error: f64,
@@ -75,7 +75,7 @@ pub struct Fitted {
 }
 
 /// The statistics that decide whether a change is a finding.
-#[derive(Clone, Copy, Debug, Default, Serialize)]
+#[derive(Clone, Copy, Debug, Default, Serialize, schemars::JsonSchema)]
 pub struct Evidence {
     /// The weighted cost the change removes (½Σr², residuals over their noise).
     pub gain: f64,

@@ -26,7 +26,7 @@ use super::select::{Floor, chi2_threshold};
 pub const NAMED_SHARE: f64 = 0.5;
 
 /// One signature fitted to the residual.
-#[derive(Clone, Debug, Serialize)]
+#[derive(Clone, Debug, Serialize, schemars::JsonSchema)]
 pub struct Signature {
     /// `delay`, `low-pass`, `drift`, `play`, `outliers`, `clipping`.
     pub name: &'static str,
@@ -56,7 +56,7 @@ impl Signature {
 }
 
 /// The signatures of a residual and the one it is named by, if any.
-#[derive(Clone, Debug, Default, Serialize)]
+#[derive(Clone, Debug, Default, Serialize, schemars::JsonSchema)]
 pub struct Signatures {
     pub all: Vec<Signature>,
     pub named: Option<Signature>,

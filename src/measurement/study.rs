@@ -4,19 +4,30 @@
 
 use std::path::Path;
 
-use serde_json::{Value, json};
+use std::collections::BTreeMap;
+
+use schemars::JsonSchema;
+use serde::Serialize;
+
+use crate::versioned::Document;
 
 use super::adequacy::{self, Adequacy};
+use super::calibrate::Action;
 use super::calibrate::Calibration;
 use super::compare::{self, Comparison, Validation};
+use super::data::Apart;
 use super::data::{self, Measurement, ReadOptions};
+use super::diagnose::Baseline;
 use super::diagnose::Diagnosis;
 use super::error::{MeasurementError, Result};
 use super::fit::{FitOutcome, FittedParam, Options};
+use super::guard;
 use super::model::{Drive, EffectId, EffectKind, ModelUnderTest};
 use super::options::{ModelOptions, ValidationOptions};
+use super::regimes::{ErrorStats, RegimeError, Window};
 use super::rigs;
 use super::sanity;
+use super::score::{Candidate, Moved, PairFinding};
 use super::screen::{self, Prepared, Screening};
 use super::warnings::Warning;
 
@@ -47,7 +58,7 @@ impl Study {
             switch_exactly(model.as_mut(), list)?;
         }
         if options.offset {
-            let offset = model.effect("sensor.force_offset")?;
+            let offset = model.effect("sensor_force_offset")?;
             model.set_enabled(offset, true);
         }
         let drives = model.drives();
@@ -62,6 +73,7 @@ impl Study {
                 format!("the {} rig is not driven that way", model.rig()),
             ));
         }
+        guard::refuse(&data, model.as_ref(), &read.units)?;
         let time_unit = read.units.get("time").map(String::as_str);
         let Prepared {
             screening,
@@ -95,6 +107,7 @@ impl Study {
     /// Another record read, its time base and samples set apart as this one's.
     fn read_other(&self, path: &Path) -> Result<Measurement> {
         let mut data = data::read_csv(path, &self.read)?;
+        guard::refuse(&data, self.model.as_ref(), &self.read.units)?;
         screen::time_base(
             &mut data,
             self.model.as_ref(),
@@ -175,30 +188,77 @@ fn hold_out(data: &Measurement, fraction: f64) -> Result<usize> {
     Ok(cut)
 }
 
-fn stats_json(c: &Comparison) -> Value {
-    json!({
-        "mae_force": c.force.mae,
-        "rmse_force": c.force.rmse,
-        "max_force": c.force.max_abs,
-        "mae_current": c.current.map(|s| s.mae),
-        "regimes": c.regimes,
-    })
+/// The force (and current) error of a comparison, as `before` and `after` in the JSON.
+#[derive(Clone, Debug, Serialize, JsonSchema)]
+pub struct Stats {
+    /// Mean absolute force error, N.
+    pub mae_force: f64,
+    /// Root-mean-square force error, N.
+    pub rmse_force: f64,
+    /// Largest absolute force error, N.
+    pub max_force: f64,
+    /// Closed loop: mean absolute coil-current error, A.
+    pub mae_current: Option<f64>,
+    pub regimes: Vec<RegimeError>,
 }
 
-fn params_json(params: &[FittedParam]) -> Value {
-    let mut m = serde_json::Map::new();
-    for p in params {
-        m.insert(
-            p.name.to_string(),
-            json!({"value": p.value, "std_error": p.std_error, "unit": p.unit, "start": p.start, "effect": p.effect}),
-        );
+impl Stats {
+    fn of(c: &Comparison) -> Self {
+        Self {
+            mae_force: c.force.mae,
+            rmse_force: c.force.rmse,
+            max_force: c.force.max_abs,
+            mae_current: c.current.map(|s| s.mae),
+            regimes: c.regimes.clone(),
+        }
     }
-    Value::Object(m)
 }
 
-/// The verdict as the JSON's `adequacy` object.
-fn adequacy_json(a: &Adequacy) -> Value {
-    serde_json::to_value(a).unwrap_or(Value::Null)
+/// A fitted parameter in the JSON, under its name.
+#[derive(Clone, Debug, Serialize, JsonSchema)]
+pub struct ParamValue {
+    pub value: f64,
+    /// One standard error from the fit's Jacobian (same unit).
+    pub std_error: f64,
+    pub unit: &'static str,
+    /// The value the fit started from.
+    pub start: f64,
+    /// The effect the parameter belongs to (a physical effect or a sensor fault).
+    pub effect: Option<&'static str>,
+}
+
+/// Fitted parameters by name.
+pub type ParamValues = BTreeMap<&'static str, ParamValue>;
+
+fn param_values(params: &[FittedParam]) -> ParamValues {
+    (params.iter())
+        .map(|p| {
+            let value = ParamValue {
+                value: p.value,
+                std_error: p.std_error,
+                unit: p.unit,
+                start: p.start,
+                effect: p.effect,
+            };
+            (p.name, value)
+        })
+        .collect()
+}
+
+/// A run of samples set apart by the screening: first, last (inclusive) and why.
+pub type ApartRange = (usize, usize, Apart);
+
+/// What screening found and set apart, as every command's JSON has it.
+#[derive(Clone, Debug, Serialize, JsonSchema)]
+pub struct ScreeningSummary {
+    pub found: Screening,
+    pub set_apart: Vec<ApartRange>,
+    /// Runs of samples whose command reading is set apart (open loop), first and last.
+    pub command_set_apart: Vec<(usize, usize)>,
+    /// Where the controller's updates fall on the record's clock, s past each PWM period.
+    pub control_phase: f64,
+    /// Whether the model's controller reads the record's current at its updates.
+    pub feedback_from_record: bool,
 }
 
 /// What a command ran on: the rig, the record, the effects the model had.
@@ -207,23 +267,19 @@ pub struct Subject {
     pub rig: &'static str,
     pub source: String,
     pub effects: Vec<&'static str>,
-    /// The screening's JSON: noise, samples set apart, the controller's timing.
-    pub screening: Value,
+    /// Noise, samples set apart, the controller's timing.
+    pub screening: ScreeningSummary,
 }
 
 impl Study {
-    /// What screening found and set apart, as every command's JSON has it.
-    fn screening_json(&self) -> Value {
-        let ranges: Vec<Value> = (self.data.apart_ranges().into_iter())
-            .map(|(from, to, why)| json!([from, to, why]))
-            .collect();
-        json!({
-            "found": self.screening,
-            "set_apart": ranges,
-            "command_set_apart": self.data.command_apart_ranges(),
-            "control_phase": self.model.control_phase(),
-            "feedback_from_record": self.model.feedback_from_record(),
-        })
+    fn screening_summary(&self) -> ScreeningSummary {
+        ScreeningSummary {
+            found: self.screening.clone(),
+            set_apart: self.data.apart_ranges(),
+            command_set_apart: self.data.command_apart_ranges(),
+            control_phase: self.model.control_phase(),
+            feedback_from_record: self.model.feedback_from_record(),
+        }
     }
 
     pub fn subject(&self) -> Subject {
@@ -231,7 +287,7 @@ impl Study {
             rig: self.model.rig(),
             source: self.data.source.clone(),
             effects: self.model.enabled_names(),
-            screening: self.screening_json(),
+            screening: self.screening_summary(),
         }
     }
 }
@@ -245,19 +301,58 @@ pub struct CompareOutcome {
     pub warnings: Vec<Warning>,
 }
 
+/// `mrpedal compare --json`.
+#[derive(Serialize, JsonSchema)]
+pub struct CompareDocument {
+    pub rig: &'static str,
+    /// The record's path.
+    pub source: String,
+    /// How the model was driven: closed loop or open loop.
+    pub drive: String,
+    pub effects: Vec<&'static str>,
+    pub samples: usize,
+    /// Mean absolute force error, N.
+    pub mae_force: f64,
+    /// Root-mean-square force error, N.
+    pub rmse_force: f64,
+    /// Largest absolute force error, N.
+    pub max_force: f64,
+    /// Closed loop only: the coil current error, A.
+    pub current: Option<ErrorStats>,
+    /// Force sensor noise estimated from the record, N.
+    pub estimated_force_noise: f64,
+    pub regimes: Vec<RegimeError>,
+    pub worst_windows: Vec<Window>,
+    pub adequacy: Adequacy,
+    pub warnings: Vec<Warning>,
+    pub screening: ScreeningSummary,
+}
+
+impl Document for CompareDocument {
+    const FORMAT: &'static str = "mrpedal-compare";
+    const VERSION: u32 = 1;
+}
+
 impl CompareOutcome {
-    pub fn to_json(&self) -> Value {
+    pub fn document(&self) -> CompareDocument {
         let c = &self.comparison;
-        json!({
-            "rig": self.subject.rig, "source": c.source, "drive": c.drive, "effects": self.subject.effects,
-            "samples": c.samples,
-            "mae_force": c.force.mae, "rmse_force": c.force.rmse, "max_force": c.force.max_abs,
-            "current": c.current, "estimated_force_noise": c.estimated_force_noise,
-            "regimes": c.regimes, "worst_windows": c.worst_windows,
-            "adequacy": adequacy_json(&self.adequacy),
-            "warnings": self.warnings,
-            "screening": self.subject.screening,
-        })
+        CompareDocument {
+            rig: self.subject.rig,
+            source: c.source.clone(),
+            drive: c.drive.clone(),
+            effects: self.subject.effects.clone(),
+            samples: c.samples,
+            mae_force: c.force.mae,
+            rmse_force: c.force.rmse,
+            max_force: c.force.max_abs,
+            current: c.current,
+            estimated_force_noise: c.estimated_force_noise,
+            regimes: c.regimes.clone(),
+            worst_windows: c.worst_windows.clone(),
+            adequacy: self.adequacy.clone(),
+            warnings: self.warnings.clone(),
+            screening: self.subject.screening.clone(),
+        }
     }
 }
 
@@ -269,21 +364,50 @@ pub struct DiagnoseOutcome {
     pub warnings: Vec<Warning>,
 }
 
+/// The reference model's fitted core in `diagnose`'s JSON.
+#[derive(Serialize, JsonSchema)]
+pub struct Reference {
+    pub parameters: ParamValues,
+}
+
+/// `mrpedal diagnose --json`.
+#[derive(Serialize, JsonSchema)]
+pub struct DiagnoseDocument {
+    pub rig: &'static str,
+    pub baseline: Baseline,
+    pub reference: Reference,
+    pub ranking: Vec<Candidate>,
+    pub pairs: Vec<PairFinding>,
+    /// What the ranking decides (the effect to add), if anything.
+    pub decision: Option<String>,
+    pub summary: String,
+    pub adequacy: Adequacy,
+    pub warnings: Vec<Warning>,
+    pub screening: ScreeningSummary,
+}
+
+impl Document for DiagnoseDocument {
+    const FORMAT: &'static str = "mrpedal-diagnose";
+    const VERSION: u32 = 1;
+}
+
 impl DiagnoseOutcome {
-    pub fn to_json(&self) -> Value {
+    pub fn document(&self) -> DiagnoseDocument {
         let d = &self.diagnosis;
-        json!({
-            "rig": self.subject.rig,
-            "baseline": {"mae_force": d.baseline.mae_force, "rmse_force": d.baseline.rmse_force},
-            "reference": {"parameters": params_json(&d.reference_parameters)},
-            "ranking": d.ranking,
-            "pairs": d.pairs,
-            "decision": d.decision,
-            "summary": d.summary,
-            "adequacy": adequacy_json(&d.adequacy),
-            "warnings": self.warnings,
-            "screening": self.subject.screening,
-        })
+        DiagnoseDocument {
+            rig: self.subject.rig,
+            baseline: d.baseline,
+            reference: Reference {
+                parameters: param_values(&d.reference_parameters),
+            },
+            ranking: d.ranking.clone(),
+            pairs: d.pairs.clone(),
+            decision: d.decision.clone(),
+            summary: d.summary.clone(),
+            adequacy: d.adequacy.clone(),
+            warnings: self.warnings.clone(),
+            screening: self.subject.screening.clone(),
+        }
     }
 }
 
@@ -299,20 +423,41 @@ pub struct FitReport {
     pub warnings: Vec<Warning>,
 }
 
+/// `mrpedal fit --json`.
+#[derive(Serialize, JsonSchema)]
+pub struct FitDocument {
+    pub rig: &'static str,
+    pub before: Stats,
+    pub after: Stats,
+    /// The effects `--add` switched on.
+    pub added: Vec<&'static str>,
+    pub parameters: ParamValues,
+    pub warnings: Vec<Warning>,
+    pub adequacy: Adequacy,
+    pub iterations: usize,
+    pub simulations: usize,
+    pub screening: ScreeningSummary,
+}
+
+impl Document for FitDocument {
+    const FORMAT: &'static str = "mrpedal-fit";
+    const VERSION: u32 = 1;
+}
+
 impl FitReport {
-    pub fn to_json(&self) -> Value {
-        json!({
-            "rig": self.subject.rig,
-            "before": stats_json(&self.before),
-            "after": stats_json(&self.after),
-            "added": self.added,
-            "parameters": params_json(&self.outcome.params),
-            "warnings": self.warnings,
-            "adequacy": adequacy_json(&self.adequacy),
-            "iterations": self.outcome.iterations,
-            "simulations": self.outcome.simulations,
-            "screening": self.subject.screening,
-        })
+    pub fn document(&self) -> FitDocument {
+        FitDocument {
+            rig: self.subject.rig,
+            before: Stats::of(&self.before),
+            after: Stats::of(&self.after),
+            added: self.added.clone(),
+            parameters: param_values(&self.outcome.params),
+            warnings: self.warnings.clone(),
+            adequacy: self.adequacy.clone(),
+            iterations: self.outcome.iterations,
+            simulations: self.outcome.simulations,
+            screening: self.subject.screening.clone(),
+        }
     }
 }
 
@@ -329,41 +474,88 @@ pub struct CalibrateOutcome {
     pub warnings: Vec<Warning>,
 }
 
+/// One round of `calibrate` in its JSON.
+#[derive(Serialize, JsonSchema)]
+pub struct RoundSummary {
+    pub round: usize,
+    pub action: Action,
+    pub added: Option<String>,
+    pub refitted: Option<&'static str>,
+    pub why: String,
+    pub moved: Vec<Moved>,
+    pub mae_force: f64,
+    pub rmse_force: f64,
+    pub validation_mae_force: Option<f64>,
+    pub validation_rmse_force: Option<f64>,
+}
+
+/// The calibrated model's error on the held-out data, N.
+#[derive(Serialize, JsonSchema)]
+pub struct HeldOut {
+    pub mae_force: f64,
+    pub rmse_force: f64,
+}
+
+/// `mrpedal calibrate --json`.
+#[derive(Serialize, JsonSchema)]
+pub struct CalibrateDocument {
+    pub rig: &'static str,
+    pub before: Stats,
+    pub after: Stats,
+    /// The effects switched on, in order (physical or `sensor_*`).
+    pub added: Vec<String>,
+    /// The last round's fitted parameters.
+    pub parameters: ParamValues,
+    pub rounds: Vec<RoundSummary>,
+    pub validation: Option<HeldOut>,
+    /// What the final diagnosis says is left.
+    pub remaining: String,
+    pub summary: String,
+    pub adequacy: Adequacy,
+    pub warnings: Vec<Warning>,
+    pub screening: ScreeningSummary,
+}
+
+impl Document for CalibrateDocument {
+    const FORMAT: &'static str = "mrpedal-calibrate";
+    const VERSION: u32 = 1;
+}
+
 impl CalibrateOutcome {
-    pub fn to_json(&self) -> Value {
+    pub fn document(&self) -> CalibrateDocument {
         let c = &self.calibration;
-        let rounds: Vec<Value> = c
-            .rounds
-            .iter()
-            .map(|r| {
-                json!({
-                    "round": r.round, "action": r.action, "added": r.added, "refitted": r.refitted, "why": r.why,
-                    "moved": r.moved,
-                    "mae_force": r.mae_force, "rmse_force": r.rmse_force,
-                    "validation_mae_force": r.validation_mae_force,
-                    "validation_rmse_force": r.validation_rmse_force,
-                })
+        let rounds = (c.rounds.iter())
+            .map(|r| RoundSummary {
+                round: r.round,
+                action: r.action,
+                added: r.added.clone(),
+                refitted: r.refitted,
+                why: r.why.clone(),
+                moved: r.moved.clone(),
+                mae_force: r.mae_force,
+                rmse_force: r.rmse_force,
+                validation_mae_force: r.validation_mae_force,
+                validation_rmse_force: r.validation_rmse_force,
             })
             .collect();
-        let last = c
-            .rounds
-            .last()
-            .map(|r| r.parameters.as_slice())
-            .unwrap_or(&[]);
-        json!({
-            "rig": self.subject.rig,
-            "before": stats_json(&self.before),
-            "after": stats_json(&self.after),
-            "added": c.added,
-            "parameters": params_json(last),
-            "rounds": rounds,
-            "validation": self.validation.as_ref().map(|v| json!({"mae_force": v.force.mae, "rmse_force": v.force.rmse})),
-            "remaining": c.final_diagnosis.summary,
-            "summary": summary(c),
-            "adequacy": adequacy_json(&c.adequacy),
-            "warnings": self.warnings,
-            "screening": self.subject.screening,
-        })
+        let last = (c.rounds.last()).map_or(&[][..], |r| r.parameters.as_slice());
+        CalibrateDocument {
+            rig: self.subject.rig,
+            before: Stats::of(&self.before),
+            after: Stats::of(&self.after),
+            added: c.added.clone(),
+            parameters: param_values(last),
+            rounds,
+            validation: (self.validation.as_ref()).map(|v| HeldOut {
+                mae_force: v.force.mae,
+                rmse_force: v.force.rmse,
+            }),
+            remaining: c.final_diagnosis.summary.clone(),
+            summary: summary(c),
+            adequacy: c.adequacy.clone(),
+            warnings: self.warnings.clone(),
+            screening: self.subject.screening.clone(),
+        }
     }
 }
 
@@ -375,9 +567,11 @@ pub fn summary(c: &Calibration) -> String {
         return d.summary.clone();
     }
     match c.adequacy.verdict {
-        adequacy::Verdict::AtNoise => {
-            format!("nothing significant is missing: {}", c.adequacy.message)
-        }
+        adequacy::Verdict::AtNoise => format!(
+            "{}: {}",
+            c.adequacy.standing().nothing_left(),
+            c.adequacy.message
+        ),
         adequacy::Verdict::Unexplained => format!(
             "{}; no effect of the catalogue explains it",
             c.adequacy.message

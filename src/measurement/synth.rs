@@ -47,8 +47,8 @@ impl SynthSpec {
         all.extend(self.hidden.iter().copied());
         model.params.plant.effects = crate::params::EffectSwitches::only(&all);
         model.params.controller.mode = self.controller;
-        for (path, value) in &self.effect_params {
-            model.set_by_path(path, *value)?;
+        for (name, value) in &self.effect_params {
+            model.set_by_name(name, *value)?;
         }
         model.params.noise = self.noise;
         model.params.validate()?;
@@ -56,9 +56,15 @@ impl SynthSpec {
     }
 }
 
+/// Scenarios only `synth` makes, beside [`scenario::CATALOGUE`]: name, description.
+pub const EXTRA_SCENARIOS: [(&str, &str); 1] = [(
+    "long-intermittent",
+    "60 s of intermittent cycles (the measurement benchmarks' record)",
+)];
+
 /// Runs the truth on the scenario and records what the rig's sensors read.
 pub fn synthesize(spec: &SynthSpec) -> Result<Measurement> {
-    if spec.scenario == "long-intermittent" {
+    if spec.scenario == EXTRA_SCENARIOS[0].0 {
         return synthesize_scenario(spec, &long_scenario(60.0));
     }
     let sc = scenario::by_name(&spec.scenario, 0).ok_or_else(|| {

@@ -8,7 +8,7 @@ use serde::Serialize;
 use super::model::ParamInfo;
 
 /// What a warning is about.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, schemars::JsonSchema)]
 #[serde(rename_all = "kebab-case")]
 pub enum WarningKind {
     /// A fitted parameter ended on a bound of the physics (a mass at 0 kg).
@@ -40,7 +40,7 @@ pub enum WarningKind {
 }
 
 /// One warning, with the parameter or column it concerns when there is one.
-#[derive(Clone, Debug, PartialEq, Serialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, schemars::JsonSchema)]
 pub struct Warning {
     pub kind: WarningKind,
     pub message: String,

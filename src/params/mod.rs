@@ -12,7 +12,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::controller::ControllerMode;
 use crate::effects::Effect;
-use crate::versioned::{FileFormat, VersionedFile, VersionedFileError};
+use crate::versioned::{FileFormat, JsonMap, VersionedFile, VersionedFileError};
 
 /// Pedal geometry and transmission (docs/model.md §1, Eq. 1–2).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
@@ -435,6 +435,11 @@ pub fn shown(x: f64) -> String {
     }
 }
 
+/// The name of the parameter at `location` in [`SystemParams`].
+fn named(location: &str) -> &'static str {
+    &registry::at(location).name
+}
+
 fn require(name: &str, value: f64, ok: bool, reason: &str) -> Result<(), ParamError> {
     if ok {
         Ok(())
@@ -456,15 +461,18 @@ impl SystemParams {
         }
         let d = &self.plant.damper;
         require(
-            "plant.damper.outer_radius",
+            named("plant.damper.outer_radius"),
             d.outer_radius,
             d.outer_radius > d.inner_radius,
-            "must be greater than plant.damper.inner_radius",
+            &format!(
+                "must be greater than {}",
+                named("plant.damper.inner_radius")
+            ),
         )?;
         let bpcc = &self.controller.bpcc;
         for k in 1..BPCC_POINTS {
             require(
-                &format!("controller.bpcc.displacement[{k}]"),
+                named(&format!("controller.bpcc.displacement[{k}]")),
                 bpcc.displacement[k],
                 bpcc.displacement[k] > bpcc.displacement[k - 1],
                 "breakpoints must be strictly increasing",
@@ -472,14 +480,17 @@ impl SystemParams {
         }
         let demand = &self.controller.brake_demand;
         require(
-            "controller.brake_demand.full",
+            named("controller.brake_demand.full"),
             demand.full,
             demand.full > demand.start,
-            "must be greater than controller.brake_demand.start",
+            &format!(
+                "must be greater than {}",
+                named("controller.brake_demand.start")
+            ),
         )?;
         let counts = self.controller.encoder_counts_per_rev;
         require(
-            "controller.encoder_counts_per_rev",
+            named("controller.encoder_counts_per_rev"),
             counts,
             counts == 0.0 || counts >= 1.0,
             "must be 0 (ideal encoder) or at least 1 count per revolution",
@@ -500,7 +511,7 @@ impl SystemParams {
             1.0
         };
         require(
-            "plant.thermal.initial_temperature_rise",
+            named("plant.thermal.initial_temperature_rise"),
             p.thermal.initial_temperature_rise,
             coldest >= 0.1,
             "makes the coil resistance (nearly) vanish with this temperature_coefficient",
@@ -509,14 +520,14 @@ impl SystemParams {
         // What the current sensor can read: the largest current plus its offset.
         let current = p.coil.supply_voltage / resistance + self.noise.current_offset.abs();
         require(
-            "plant.coil.supply_voltage",
+            named("plant.coil.supply_voltage"),
             p.coil.supply_voltage,
             current <= limits::CURRENT,
             "drives more than the coil_current range (100 A) through the coil resistance",
         )?;
         let heating = p.coil.supply_voltage.powi(2) / resistance * p.thermal.thermal_resistance;
         require(
-            "plant.thermal.thermal_resistance",
+            named("plant.thermal.thermal_resistance"),
             p.thermal.thermal_resistance,
             !thermal || heating <= limits::TEMPERATURE_RISE.1,
             "lets the coil heat beyond 1000 K at full duty",
@@ -526,7 +537,7 @@ impl SystemParams {
             * self.noise.force_gain
             + self.noise.force_offset.abs();
         require(
-            "plant.damper.outer_radius",
+            named("plant.damper.outer_radius"),
             p.damper.outer_radius,
             force <= limits::FORCE,
             "with this geometry and flux the yield force can exceed the pedal_force range (1e9 N)",
@@ -545,23 +556,73 @@ pub mod limits {
     pub const TEMPERATURE_RISE: (f64, f64) = (-200.0, 1000.0);
 }
 
-/// The body of a parameter file,
-/// `{"format": "mrpedal-parameters", "version": 1, "comment": "...", "parameters": {...}}`.
+/// The body of a parameter file, `{"format": "mrpedal-parameters",
+/// "version": 2, "comment": "...", "parameters": {"friction_force": 6.6, ...}}`:
+/// one entry per registry parameter, under its one name.
 ///
-/// Every field of `parameters` is optional: what is missing keeps its registry default.
+/// Every entry of `parameters` is optional: what is missing keeps its
+/// registry default. Version 1 nested the same values by their place in
+/// [`SystemParams`] (`{"plant": {"friction": {"force": 6.6}}}`); it is still read.
 #[derive(Clone, Debug, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Parameters {
-    #[serde(deserialize_with = "over_defaults")]
+    #[serde(serialize_with = "by_name::write", deserialize_with = "by_name::read")]
     pub parameters: SystemParams,
 }
 
 impl FileFormat for Parameters {
     const FORMAT: &'static str = "mrpedal-parameters";
-    const VERSION: u32 = 1;
+    const VERSION: u32 = 2;
 
     fn validate(&self) -> Result<(), Box<dyn std::error::Error + Send + Sync>> {
         Ok(self.parameters.validate()?)
+    }
+
+    fn upgrade(version: u32, mut body: JsonMap) -> Result<JsonMap, String> {
+        if version == 1
+            && let Some(tree) = body.remove("parameters")
+        {
+            let params = over_defaults(tree).map_err(|e| e.to_string())?;
+            body.insert("parameters".into(), by_name::values(&params).into());
+        }
+        Ok(body)
+    }
+}
+
+/// The `parameters` object of a version-2 file: registry names to values.
+mod by_name {
+    use serde::de::Error as _;
+    use serde::ser::SerializeMap;
+    use serde::{Deserialize, Deserializer, Serializer};
+
+    use super::SystemParams;
+    use super::registry::{self, ParamValue};
+    use crate::versioned::JsonMap;
+
+    /// Every parameter of `p` by name, in registry order.
+    pub fn values(p: &SystemParams) -> JsonMap {
+        (registry::registry().iter())
+            .map(|param| (param.name.clone(), param.value(p).to_json()))
+            .collect()
+    }
+
+    pub fn write<S: Serializer>(p: &SystemParams, serializer: S) -> Result<S::Ok, S::Error> {
+        let mut map = serializer.serialize_map(Some(registry::registry().len()))?;
+        for param in registry::registry() {
+            map.serialize_entry(&param.name, &param.value(p).to_json())?;
+        }
+        map.end()
+    }
+
+    pub fn read<'de, D: Deserializer<'de>>(d: D) -> Result<SystemParams, D::Error> {
+        let given = JsonMap::deserialize(d)?;
+        let mut p = SystemParams::default();
+        for (name, json) in &given {
+            let param = registry::lookup(name).map_err(D::Error::custom)?;
+            let value = ParamValue::from_json(param, json).map_err(D::Error::custom)?;
+            param.set_value(&mut p, value).map_err(D::Error::custom)?;
+        }
+        Ok(p)
     }
 }
 
@@ -581,12 +642,11 @@ pub fn parameter_file_json(params: SystemParams, comment: Option<String>) -> Str
         .expect("parameters always serialize")
 }
 
-/// Deserializes a (partial) parameter tree merged over the registry's defaults.
-fn over_defaults<'de, D: serde::Deserializer<'de>>(d: D) -> Result<SystemParams, D::Error> {
-    let given = serde_json::Value::deserialize(d)?;
+/// A version-1 (nested, partial) parameter tree merged over the registry's defaults.
+fn over_defaults(given: serde_json::Value) -> Result<SystemParams, serde_json::Error> {
     let mut tree = registry::default_tree().clone();
     merge(&mut tree, given);
-    SystemParams::deserialize(tree).map_err(serde::de::Error::custom)
+    SystemParams::deserialize(tree)
 }
 
 /// Overlays `given` on `base`: objects key by key, anything else replaces.
@@ -639,10 +699,7 @@ mod tests {
         let bad = r#"{"format":"mrpedal-parameters","version":1,
             "parameters":{"plant":{"coil":{"resistance":-1.0}}}}"#;
         let e = parse(bad).unwrap_err().to_string();
-        assert!(
-            e.contains("p.json") && e.contains("plant.coil.resistance"),
-            "{e}"
-        );
+        assert!(e.contains("p.json") && e.contains("coil_resistance"), "{e}");
         let unknown = r#"{"format":"mrpedal-parameters","version":1,
             "parameters":{"plant":{"coil":{"resistence":1.0}}}}"#;
         let e = parse(unknown).unwrap_err().to_string();
@@ -652,5 +709,56 @@ mod tests {
             parse(newer),
             Err(VersionedFileError::Version { .. })
         ));
+    }
+
+    #[test]
+    fn version_2_files_use_the_one_name_and_say_what_was_meant() {
+        let mut p = SystemParams::default();
+        p.plant.friction.force = 6.639;
+        p.plant.effects.set(Effect::Thermal, true);
+        p.controller.mode = ControllerMode::Pid;
+        let text = parameter_file_json(p, None);
+        let json: serde_json::Value = serde_json::from_str(&text).unwrap();
+        assert_eq!(json["version"], 2);
+        assert_eq!(json["parameters"]["friction_force"], 6.639);
+        assert_eq!(json["parameters"]["enable_thermal"], true);
+        assert_eq!(json["parameters"]["controller_mode"], "pid");
+        assert_eq!(
+            json["parameters"].as_object().unwrap().len(),
+            registry::registry().len()
+        );
+        let v2 = |body: &str| {
+            parse(&format!(
+                r#"{{"format":"mrpedal-parameters","version":2,"parameters":{body}}}"#
+            ))
+        };
+        assert_eq!(
+            v2(r#"{"friction_force": 12}"#)
+                .unwrap()
+                .plant
+                .friction
+                .force,
+            12.0
+        );
+        let e = v2(r#"{"plant.friction.force": 12}"#)
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("called `friction_force`"), "{e}");
+        let e = v2(r#"{"friction_forc": 12}"#).unwrap_err().to_string();
+        assert!(e.contains("did you mean `friction_force`"), "{e}");
+        let e = v2(r#"{"enable_thermal": 1}"#).unwrap_err().to_string();
+        assert!(
+            e.contains("enable_thermal") && e.contains("true or false"),
+            "{e}"
+        );
+        let e = v2(r#"{"controller_mode": "fast"}"#)
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("rtzrc-learned-map"), "{e}");
+        let e = v2(r#"{"coil_resistance": -1}"#).unwrap_err().to_string();
+        assert!(
+            e.contains("coil_resistance") && e.contains("must be in"),
+            "{e}"
+        );
     }
 }

@@ -1,5 +1,6 @@
 //! The parameter registry: every parameter of [`SystemParams`] declared once,
-//! with its path in parameter files, its FMI variable name, unit, default,
+//! with its one name (parameter files, command line, JSON and FMU alike),
+//! where it sits in the struct tree, its unit, default,
 //! accepted (physical) range, fit bounds, tunability, the effect it belongs
 //! to and its description.
 //!
@@ -71,10 +72,14 @@ pub enum Kind {
 
 /// One parameter.
 pub struct Param {
-    /// Path in parameter files, e.g. `plant.spring.stiffness`.
-    pub path: String,
-    /// FMI variable name, e.g. `spring_stiffness`.
-    pub fmi_name: String,
+    /// Its one name: in parameter files, on the command line, in JSON output
+    /// and as the FMU variable, e.g. `spring_stiffness`.
+    pub name: String,
+    /// Where the value sits in [`SystemParams`], e.g. `plant.spring.stiffness`
+    /// (the serde tree; parameter files of version 1 used it as the name).
+    pub location: String,
+    /// Position in [`registry`] (the FMU's value-reference order of parameters).
+    pub index: usize,
     pub kind: Kind,
     /// May change between communication steps of a running simulation.
     pub tunable: bool,
@@ -85,7 +90,7 @@ pub struct Param {
 
 impl std::fmt::Debug for Param {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        write!(f, "Param({})", self.path)
+        write!(f, "Param({})", self.name)
     }
 }
 
@@ -138,13 +143,62 @@ impl Param {
         }
     }
 
-    /// The default as JSON, for building the default parameter tree.
-    fn default_json(&self) -> Value {
+    /// The value this parameter has in `p`, whatever its kind.
+    pub fn value(&self, p: &SystemParams) -> ParamValue {
         match self.kind {
-            Kind::Real { default, .. } => Value::from(default),
-            Kind::Switch { default } => Value::from(default),
-            Kind::Mode { default } => Value::from(default.name()),
-            Kind::Seed { default, .. } => Value::from(default),
+            Kind::Real { field, .. } => ParamValue::Real((field.get)(p)),
+            Kind::Switch { .. } => ParamValue::Switch(p.plant.effects.get(self.switched())),
+            Kind::Mode { .. } => ParamValue::Mode(p.controller.mode),
+            Kind::Seed { .. } => ParamValue::Seed(p.noise.seed),
+        }
+    }
+
+    /// Writes `value` into `p`; an error if it is of another kind (unchecked
+    /// against the range: [`SystemParams::validate`] does that).
+    pub fn set_value(&self, p: &mut SystemParams, value: ParamValue) -> Result<(), String> {
+        match (self.kind, value) {
+            (Kind::Real { field, .. }, ParamValue::Real(v)) => (field.set)(p, v),
+            (Kind::Switch { .. }, ParamValue::Switch(on)) => {
+                p.plant.effects.set(self.switched(), on)
+            }
+            (Kind::Mode { .. }, ParamValue::Mode(mode)) => p.controller.mode = mode,
+            (Kind::Seed { .. }, ParamValue::Seed(seed)) => p.noise.seed = seed,
+            _ => return Err(format!("`{}` takes {}", self.name, self.kind_text())),
+        }
+        Ok(())
+    }
+
+    /// Copies this parameter's value from `from` into `to`.
+    pub fn copy(&self, from: &SystemParams, to: &mut SystemParams) {
+        self.set_value(to, self.value(from))
+            .expect("a value has its own parameter's kind");
+    }
+
+    /// What a value of this parameter is, for messages and listings.
+    pub fn kind_text(&self) -> String {
+        match self.kind {
+            Kind::Real { unit, .. } => format!("a number in {unit}"),
+            Kind::Switch { .. } => "true or false".into(),
+            Kind::Mode { .. } => format!(
+                "a controller mode ({})",
+                ControllerMode::ALL.map(|m| m.name()).join(", ")
+            ),
+            Kind::Seed { max, .. } => format!("an integer in [0, {max}]"),
+        }
+    }
+
+    /// The effect a switch turns on.
+    fn switched(&self) -> Effect {
+        self.effect.expect("a switch belongs to its effect")
+    }
+
+    /// The default value.
+    pub fn default_value(&self) -> ParamValue {
+        match self.kind {
+            Kind::Real { default, .. } => ParamValue::Real(default),
+            Kind::Switch { default } => ParamValue::Switch(default),
+            Kind::Mode { default } => ParamValue::Mode(default),
+            Kind::Seed { default, .. } => ParamValue::Seed(default),
         }
     }
 
@@ -166,11 +220,46 @@ impl Param {
             Ok(())
         } else {
             Err(super::ParamError {
-                name: self.path.clone(),
+                name: self.name.clone(),
                 value,
                 reason,
             })
         }
+    }
+}
+
+/// A parameter's value, of whichever kind.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum ParamValue {
+    Real(f64),
+    Switch(bool),
+    Mode(ControllerMode),
+    Seed(u64),
+}
+
+impl ParamValue {
+    /// As written in parameter files and JSON output: a number, a boolean or a mode's name.
+    pub fn to_json(self) -> Value {
+        match self {
+            ParamValue::Real(v) => Value::from(v),
+            ParamValue::Switch(on) => Value::from(on),
+            ParamValue::Mode(mode) => Value::from(mode.name()),
+            ParamValue::Seed(seed) => Value::from(seed),
+        }
+    }
+
+    /// Reads `json` as a value of `param`; the error says what was expected.
+    pub fn from_json(param: &Param, json: &Value) -> Result<Self, String> {
+        let wrong = || format!("`{}` = {json} is not {}", param.name, param.kind_text());
+        match param.kind {
+            Kind::Real { .. } => json.as_f64().map(ParamValue::Real),
+            Kind::Switch { .. } => json.as_bool().map(ParamValue::Switch),
+            Kind::Mode { .. } => (json.as_str())
+                .and_then(ControllerMode::from_name)
+                .map(ParamValue::Mode),
+            Kind::Seed { .. } => json.as_u64().map(ParamValue::Seed),
+        }
+        .ok_or_else(wrong)
     }
 }
 
@@ -180,12 +269,40 @@ pub fn registry() -> &'static [Param] {
     &REGISTRY
 }
 
-/// A parameter by its path (`plant.spring.stiffness`) or FMI name (`spring_stiffness`).
+/// A parameter by its name (`spring_stiffness`).
 pub fn find(name: &str) -> Option<&'static Param> {
+    registry().iter().find(|p| p.name == name.trim())
+}
+
+/// A parameter by its name, or an error that says what was probably meant:
+/// the new name of a version-1 location (`plant.spring.stiffness`) or the
+/// closest name.
+pub fn lookup(name: &str) -> Result<&'static Param, String> {
+    if let Some(p) = find(name) {
+        return Ok(p);
+    }
     let name = name.trim();
-    registry()
+    if let Some(p) = registry().iter().find(|p| p.location == name) {
+        return Err(format!(
+            "unknown parameter `{name}`: it is called `{}` now (`mrpedal params` lists every name)",
+            p.name
+        ));
+    }
+    let closest = registry()
         .iter()
-        .find(|p| p.path == name || p.fmi_name == name)
+        .map(|p| (strsim::jaro_winkler(name, &p.name), p))
+        .max_by(|a, b| a.0.total_cmp(&b.0))
+        .filter(|(score, _)| *score > 0.85);
+    Err(match closest {
+        Some((_, p)) => format!("unknown parameter `{name}`; did you mean `{}`?", p.name),
+        None => format!("unknown parameter `{name}` (`mrpedal params` lists every name)"),
+    })
+}
+
+/// A parameter by where it sits in [`SystemParams`] (`plant.spring.stiffness`).
+pub fn at(location: &str) -> &'static Param {
+    (registry().iter().find(|p| p.location == location))
+        .unwrap_or_else(|| panic!("the registry declares `{location}`"))
 }
 
 /// The parameters of an effect (its switch excluded), in registry order.
@@ -201,7 +318,7 @@ pub(super) fn default_tree() -> &'static Value {
     static TREE: LazyLock<Value> = LazyLock::new(|| {
         let mut tree = Value::Object(Default::default());
         for p in registry() {
-            insert(&mut tree, &p.path, p.default_json());
+            insert(&mut tree, &p.location, p.default_value().to_json());
         }
         tree
     });
@@ -256,18 +373,19 @@ pub fn display_unit(unit: &str) -> Option<&'static str> {
     }
 }
 
-/// A real parameter; `fmi_name` is the FMU variable name.
+/// A real parameter called `name`, stored at `location`.
 fn real(
-    (path, field): (&str, Field),
-    fmi_name: &str,
+    (location, field): (&str, Field),
+    name: &str,
     unit: &'static str,
     default: f64,
     range: (f64, f64),
     description: &str,
 ) -> Param {
     Param {
-        path: path.to_string(),
-        fmi_name: fmi_name.to_string(),
+        name: name.to_string(),
+        location: location.to_string(),
+        index: 0,
         kind: Kind::Real {
             unit,
             display_unit: display_unit(unit),
@@ -319,8 +437,9 @@ impl Param {
 
 fn switch(effect: Effect, default: bool) -> Param {
     Param {
-        path: format!("plant.effects.{}", effect.name()),
-        fmi_name: format!("enable_{}", effect.name()),
+        name: format!("enable_{}", effect.name()),
+        location: format!("plant.effects.{}", effect.name()),
+        index: 0,
         kind: Kind::Switch { default },
         tunable: false,
         effect: Some(effect),
@@ -385,8 +504,9 @@ fn bpcc_entries() -> Vec<Param> {
 
 fn build() -> Vec<Param> {
     let mut r = vec![Param {
-        path: "controller.mode".into(),
-        fmi_name: "controller_mode".into(),
+        name: "controller_mode".into(),
+        location: "controller.mode".into(),
+        index: 0,
         kind: Kind::Mode {
             default: ControllerMode::Rtzrc,
         },
@@ -410,6 +530,9 @@ fn build() -> Vec<Param> {
     r.extend(sensor_faults());
     // The rtzrc-learned-map mode's tuning, appended so that earlier value references stay.
     r.extend(learned_map_entries());
+    for (index, p) in r.iter_mut().enumerate() {
+        p.index = index;
+    }
     r
 }
 
@@ -756,8 +879,9 @@ fn rig_noise() -> Vec<Param> {
             "correlation time of the friction fluctuation",
         ),
         Param {
-            path: "noise.seed".into(),
-            fmi_name: "noise_seed".into(),
+            name: "noise_seed".into(),
+            location: "noise.seed".into(),
+            index: 0,
             kind: Kind::Seed {
                 default: 1,
                 max: i32::MAX as u64,
@@ -772,7 +896,7 @@ fn rig_noise() -> Vec<Param> {
 // Sensor faults of the virtual rig, appended as one block after the first
 // edition (FMU value references of the earlier entries stay where they are).
 // Defaults: no offset, gain 1. The measurement workflow fits them as the
-// `sensor.*` candidates (docs/model.md §14).
+// `sensor_*` candidates (docs/model.md §14).
 fn sensor_faults() -> Vec<Param> {
     use Transform::Linear;
     vec![

@@ -82,7 +82,7 @@ def calibrate(path, *args):
 
 
 def physical(v):
-    return [a for a in v['added'] if not a.startswith('sensor.')]
+    return [a for a in v['added'] if not a.startswith('sensor_')]
 
 
 def test_a_wrong_spring_through_the_fmu_is_a_refit_round(model, unzipped, tmp_path):
@@ -91,7 +91,7 @@ def test_a_wrong_spring_through_the_fmu_is_a_refit_round(model, unzipped, tmp_pa
     v = calibrate(data)
     assert any(r['action'] == 'refit' for r in v['rounds']), v['rounds']
     assert physical(v) == [], v['added']
-    k = v['parameters']['plant.spring.stiffness']['value']
+    k = v['parameters']['spring_stiffness']['value']
     assert 225.0 < k < 275.0, k
     assert v['adequacy']['verdict'] == 'at-noise', v['adequacy']['message']
 
@@ -100,16 +100,16 @@ def test_a_load_cell_gain_through_the_fmu_is_a_sensor_fault(model, unzipped, tmp
     data = tmp_path / 'gain.csv'
     record(model, unzipped, data, gain=1.08)
     v = calibrate(data)
-    assert v['added'][0] == 'sensor.force_gain', v['added']
+    assert v['added'][0] == 'sensor_force_gain', v['added']
     assert physical(v) == [], v['added']
-    gain = v['parameters']['noise.force_gain']['value']
+    gain = v['parameters']['sensor_force_gain']['value']
     assert 1.06 < gain < 1.10, gain
     # The calibrated file carries the gain into the FMU: the fitted error is reproduced there.
     params = tmp_path / 'p.json'
     subprocess.run([MRPEDAL, 'calibrate', str(data), '--out', str(params)], check=True,
                    capture_output=True)
     saved = json.loads(params.read_text())
-    assert abs(saved['parameters']['noise']['force_gain'] - gain) < 1e-9
+    assert abs(saved['parameters']['sensor_force_gain'] - gain) < 1e-9
 
 
 def test_play_through_the_fmu_is_unexplained(model, unzipped, tmp_path):

@@ -26,7 +26,7 @@ def read_record(path):
 def test_calibrated_file_in_the_fmu_reproduces_the_cli_error(model, unzipped, tmp_path):
     data, params = tmp_path / 'd.csv', tmp_path / 'p.json'
     subprocess.run([MRPEDAL, 'synth', '--scenario', 'ramp-high', '--hidden', 'friction',
-                    '--effect-param', 'friction.force=20', '--out', str(data)], check=True)
+                    '--effect-param', 'friction_force=20', '--out', str(data)], check=True)
     out = subprocess.run([MRPEDAL, 'fit', str(data), '--effects',
                           'spring,viscous,coil_lag,hysteresis,inertia', '--add', 'friction',
                           '--feedback', 'own', '--out', str(params), '--json'],

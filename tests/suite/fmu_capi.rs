@@ -203,7 +203,7 @@ fn bad_arguments_are_refused_with_a_message() {
         ),
         ("outside its range", Box::new(|f| f.set_real("pid_kp", 1e9))),
         (
-            "fixed parameter",
+            "is fixed after initialization; set it before fmi2ExitInitializationMode",
             Box::new(|f| f.set_integer("controller_mode", 3)),
         ),
         ("must be finite and > 0", Box::new(|f| f.step(0.0))),
@@ -226,11 +226,11 @@ fn bad_arguments_are_refused_with_a_message() {
             Box::new(|f| f.set_real("pedal_force", 1.0)),
         ),
         (
-            "fixed parameter",
+            "is fixed after initialization; set it before fmi2ExitInitializationMode",
             Box::new(|f| f.set_real("pwm_period", 0.01)),
         ),
         (
-            "fixed parameter",
+            "is fixed after initialization; set it before fmi2ExitInitializationMode",
             Box::new(|f| f.set_bool("enable_spring", false)),
         ),
         (
@@ -282,7 +282,7 @@ fn bad_arguments_are_refused_with_a_message() {
     // Before initialization a fixed parameter is checked against its range.
     let mut g = Fmu::instantiate(false);
     assert_eq!(g.set_integer("controller_mode", 9), fmi2Error);
-    assert!(g.log.last().contains("outside its range"));
+    assert!(g.log.last().contains("not a controller mode"));
     // A displacement outside the stroke is clamped, with fmi2OK and a logged warning.
     assert_eq!(f.set_real("pedal_displacement", 0.2), fmi2OK);
     assert_eq!(f.get_real("pedal_displacement"), 0.120);
@@ -576,6 +576,41 @@ fn a_parameter_file_loads_into_the_fmu() {
         fmi2Error
     );
     assert!(g.log.last().contains("not found"));
+}
+
+/// Sets `parameter_file` to `path` and answers the status.
+fn set_parameter_file(f: &Fmu, path: &std::path::Path) -> fmi2Status {
+    let name = std::ffi::CString::new(path.to_str().unwrap()).unwrap();
+    let value = name.as_ptr();
+    unsafe { fmi2SetString(f.c, &vr("parameter_file"), 1, &value) }
+}
+
+#[test]
+fn explicit_start_values_win_over_the_parameter_file_in_either_order() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut p = SystemParams::default();
+    p.plant.friction.force = 6.639;
+    p.controller.pid.kp = 2.0;
+    let path = dir.path().join("cal.json");
+    std::fs::write(&path, parameter_file_json(p, None)).unwrap();
+    for file_first in [true, false] {
+        let mut f = Fmu::instantiate(false);
+        if file_first {
+            assert_eq!(set_parameter_file(&f, &path), fmi2OK, "{}", f.log.last());
+        }
+        assert_eq!(f.set_real("friction_force", 20.0), fmi2OK);
+        if !file_first {
+            assert_eq!(set_parameter_file(&f, &path), fmi2OK, "{}", f.log.last());
+        }
+        f.init();
+        assert_eq!(
+            f.get_real("friction_force"),
+            20.0,
+            "file first: {file_first}"
+        );
+        // What was not set explicitly comes from the file.
+        assert_eq!(f.get_real("pid_kp"), 2.0, "file first: {file_first}");
+    }
 }
 
 #[test]

@@ -11,6 +11,7 @@
 mod common;
 
 mod cli;
+mod cli_help;
 mod controller_breakdown;
 mod controller_learned_map;
 mod controller_robustness;
@@ -18,10 +19,13 @@ mod core_physics;
 mod damper_dyke;
 mod diagnosis_foreign;
 mod fmu_capi;
+mod fmu_description_units;
 mod fmu_hardening;
 mod fmu_import;
+mod fmu_logging;
 mod fmu_model_description;
 mod fmu_models;
+mod fmu_refusals;
 mod measurement_cli;
 mod measurement_hidden;
 mod measurement_report;

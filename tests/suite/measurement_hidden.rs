@@ -111,22 +111,22 @@ fn check_detectable(hidden: Effect, truth: &[(&str, f64)]) {
 
 #[test]
 fn hidden_spring_is_found_and_fitted() {
-    check_detectable(Effect::Spring, &[("spring.stiffness", 150.0)]);
+    check_detectable(Effect::Spring, &[("spring_stiffness", 150.0)]);
 }
 
 #[test]
 fn hidden_friction_is_found_and_fitted() {
-    check_detectable(Effect::Friction, &[("friction.force", 20.0)]);
+    check_detectable(Effect::Friction, &[("friction_force", 20.0)]);
 }
 
 #[test]
 fn hidden_coil_lag_is_found_and_fitted() {
-    check_detectable(Effect::CoilLag, &[("coil.inductance", 1.1)]);
+    check_detectable(Effect::CoilLag, &[("coil_inductance", 1.1)]);
 }
 
 #[test]
 fn hidden_hysteresis_is_found_and_fitted() {
-    check_detectable(Effect::Hysteresis, &[("hysteresis.weight", 0.08)]);
+    check_detectable(Effect::Hysteresis, &[("hysteresis_weight", 0.08)]);
 }
 
 /// A fit handed the prediction and finite-difference columns at its start
@@ -137,7 +137,7 @@ fn a_fit_from_known_columns_is_the_same_fit() {
     let (m, _) = data(
         "intermittent",
         &[Effect::Spring],
-        &[("spring.stiffness", 150.0)],
+        &[("spring_stiffness", 150.0)],
         7,
     );
     let model = model_with(&as_built_without(&[]));
@@ -244,7 +244,7 @@ fn spring_on_a_pedal_that_never_moves_cannot_be_told() {
 fn two_hidden_effects_found_in_two_rounds() {
     let spring_and_hysteresis = (
         [Effect::Spring, Effect::Hysteresis],
-        [("spring.stiffness", 150.0), ("hysteresis.weight", 0.08)],
+        [("spring_stiffness", 150.0), ("hysteresis_weight", 0.08)],
     );
     // On 60 s the spring alone fits 0 N/m (implausible) standing in for the
     // hysteresis: found as a pair.
@@ -255,7 +255,7 @@ fn two_hidden_effects_found_in_two_rounds() {
             "intermittent",
             (
                 [Effect::Friction, Effect::CoilLag],
-                [("friction.force", 20.0), ("coil.inductance", 1.1)],
+                [("friction_force", 20.0), ("coil_inductance", 1.1)],
             ),
         ),
     ] {

@@ -75,7 +75,7 @@ fn build(options: &RigOptions, _record: Option<&Measurement>) -> Result<Box<dyn 
 }
 
 /// What the command is: a coil current or a driver voltage.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, schemars::JsonSchema)]
 pub enum CommandUnit {
     #[serde(rename = "A")]
     Ampere,
@@ -111,7 +111,7 @@ impl CommandUnit {
 }
 
 /// Every number of the damper model, SI; the command `u` in A or V.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(default, deny_unknown_fields)]
 pub struct DamperRigParams {
     pub effects: DamperEffects,
@@ -140,13 +140,13 @@ pub struct DamperRigParams {
     pub accumulator_force: f64,
     /// Moving mass, kg.
     pub moving_mass: f64,
-    /// The machine's sensors, as the `sensor.*` candidates fit them.
+    /// The machine's sensors, as the `sensor_*` candidates fit them.
     pub sensor: DamperSensors,
 }
 
 /// What the machine's sensors add to the record: `F_read = gain·F + offset`,
 /// the displacement and the command read with a zero offset each.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(default, deny_unknown_fields)]
 pub struct DamperSensors {
     /// Force reading at zero force, N.
@@ -220,7 +220,7 @@ impl DamperEffect {
 }
 
 /// The effect switches as the parameter file stores them.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(default, deny_unknown_fields)]
 pub struct DamperEffects {
     pub preyield_hysteresis: bool,
@@ -276,10 +276,10 @@ static EFFECTS: [EffectInfo; DamperEffect::ALL.len() + SENSORS] = [
     ),
     EffectInfo::physical("accumulator", "gas accumulator: stiffness and pre-charge force"),
     EffectInfo::physical("inertia", "moving mass of rod and piston"),
-    EffectInfo::sensor("sensor.force_offset", "load cell zero offset", SensorShape::Offset(Reading::Force)),
-    EffectInfo::sensor("sensor.force_gain", "load cell gain (calibration) error", SensorShape::Gain(Reading::Force)),
-    EffectInfo::sensor("sensor.displacement_offset", "displacement transducer zero offset", SensorShape::Offset(Reading::Displacement)),
-    EffectInfo::sensor("sensor.command_offset", "command reading zero offset", SensorShape::Offset(Reading::Command)),
+    EffectInfo::sensor("sensor_force_offset", "load cell zero offset", SensorShape::Offset(Reading::Force)),
+    EffectInfo::sensor("sensor_force_gain", "load cell gain (calibration) error", SensorShape::Gain(Reading::Force)),
+    EffectInfo::sensor("sensor_displacement_offset", "displacement transducer zero offset", SensorShape::Offset(Reading::Displacement)),
+    EffectInfo::sensor("sensor_command_offset", "command reading zero offset", SensorShape::Offset(Reading::Command)),
 ];
 
 /// The fitted parameters, in catalogue order: the Bingham core, then the effects'.
@@ -382,10 +382,10 @@ const fn catalogue(volts: bool) -> [ParamInfo; 16] {
         info("accumulator_stiffness", "N/m", Effect(E::Accumulator), Linear, ((2000.0, -1e6, 1e6), POSITIVE, (0.0, 1e5))),
         info("accumulator_force", "N", Effect(E::Accumulator), Linear, ((100.0, -1e5, 1e5), ANY, (-2e3, 2e3))),
         info("moving_mass", "kg", Effect(E::Inertia), Linear, ((1.0, -100.0, 1000.0), POSITIVE, (0.0, 20.0))),
-        info("sensor.force_offset", "N", Sensor(0), Linear, ((1.0, -1e4, 1e4), ANY, (-50.0, 50.0))),
-        info("sensor.force_gain", "1", Sensor(1), Linear, ((0.05, 0.2, 5.0), POSITIVE, (0.9, 1.1))),
-        info("sensor.displacement_offset", "m", Sensor(2), Linear, ((1e-3, -0.1, 0.1), ANY, (-5e-3, 5e-3))),
-        info("sensor.command_offset", per(volts, "A", "V"), Sensor(3), Linear, ((0.05, -5.0, 5.0), ANY, (-0.1, 0.1))),
+        info("sensor_force_offset", "N", Sensor(0), Linear, ((1.0, -1e4, 1e4), ANY, (-50.0, 50.0))),
+        info("sensor_force_gain", "1", Sensor(1), Linear, ((0.05, 0.2, 5.0), POSITIVE, (0.9, 1.1))),
+        info("sensor_displacement_offset", "m", Sensor(2), Linear, ((1e-3, -0.1, 0.1), ANY, (-5e-3, 5e-3))),
+        info("sensor_command_offset", per(volts, "A", "V"), Sensor(3), Linear, ((0.05, -5.0, 5.0), ANY, (-0.1, 0.1))),
     ]
 }
 
@@ -413,7 +413,7 @@ fn columns(unit: CommandUnit) -> Vec<ColumnDef> {
 }
 
 /// The damper's parameter file (`mrpedal-damper-parameters`, version 1).
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct DamperFile {
     /// What the command was when the parameters were fitted.
@@ -616,6 +616,7 @@ impl ModelUnderTest for DamperRigModel {
             force: "force",
             command: "command",
             displacement: "displacement",
+            velocity: Some("velocity"),
         }
     }
 
@@ -838,10 +839,12 @@ mod tests {
         assert!(back.params.effects.command_lag);
         assert_eq!(back.command_unit, CommandUnit::Volt);
         assert!(CommandUnit::parse("W").is_err());
-        // The catalogue's names are the file's field paths (`sensor.force_offset`: nested).
+        // The catalogue's names are the file's field paths, but for the
+        // sensors, nested in the file (`sensor_force_offset` at `sensor.force_offset`).
         let value: serde_json::Value = serde_json::from_str(&text).unwrap();
-        let at = |path: &str| {
-            path.split('.')
+        let at = |name: &str| {
+            name.replacen("sensor_", "sensor.", 1)
+                .split('.')
                 .fold(&value["parameters"], |node, key| &node[key])
                 .clone()
         };
@@ -876,8 +879,8 @@ mod tests {
         // Off, the faults are ignored; on, the load cell reads 1.1·F + 5.
         let off = m.simulate(&data, Drive::OpenLoop).unwrap().force;
         assert_eq!(off, truth);
-        m.set_enabled(m.effect("sensor.force_gain").unwrap(), true);
-        m.set_enabled(m.effect("sensor.force_offset").unwrap(), true);
+        m.set_enabled(m.effect("sensor_force_gain").unwrap(), true);
+        m.set_enabled(m.effect("sensor_force_offset").unwrap(), true);
         let on = m.simulate(&data, Drive::OpenLoop).unwrap().force;
         assert!((on[0] - (1.1 * truth[0] + 5.0)).abs() < 1e-9);
         let text = m.parameter_file(None).unwrap();

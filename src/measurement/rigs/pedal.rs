@@ -76,7 +76,8 @@ pub struct PedalModel {
 
 /// The columns of a pedal record (docs/model.md §10).
 /// Plausible spreads: a stroke of millimetres to a metre (120 mm full), a
-/// force of at least a newton, a coil current below 20 A.
+/// force of at least a newton, a coil current below 20 A; above the most,
+/// refused. Where the displacement can be at all: [`PedalModel`]'s `columns`.
 pub const PEDAL_COLUMNS: [ColumnDef; 7] = [
     ColumnDef::required("pedal_displacement", Quantity::Length).spanning(1e-3, 0.1, 1.0),
     ColumnDef::required("pedal_force", Quantity::Force).spanning(1.0, 300.0, 1e5),
@@ -205,8 +206,8 @@ fn interpolate(knots: &[(f64, f64)], time: &[f64]) -> Vec<f64> {
 /// Velocity below this counts as holding, m/s.
 const HOLD_VELOCITY: f64 = 2e-3;
 
-/// A sensor fault of the pedal rig: a candidate of its own (`sensor.*`)
-/// with one registry parameter; off, the parameter keeps its default.
+/// A sensor fault of the pedal rig: a candidate of its own (`sensor_*`)
+/// with one registry parameter of the same name; off, the parameter keeps its default.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum SensorFault {
     ForceOffset,
@@ -226,20 +227,10 @@ impl SensorFault {
     /// The candidate's name.
     pub const fn name(self) -> &'static str {
         match self {
-            Self::ForceOffset => "sensor.force_offset",
-            Self::ForceGain => "sensor.force_gain",
-            Self::DisplacementOffset => "sensor.displacement_offset",
-            Self::CurrentOffset => "sensor.current_offset",
-        }
-    }
-
-    /// Its parameter's path in the registry (and the parameter file).
-    pub const fn path(self) -> &'static str {
-        match self {
-            Self::ForceOffset => "noise.force_offset",
-            Self::ForceGain => "noise.force_gain",
-            Self::DisplacementOffset => "controller.displacement_offset",
-            Self::CurrentOffset => "noise.current_offset",
+            Self::ForceOffset => "sensor_force_offset",
+            Self::ForceGain => "sensor_force_gain",
+            Self::DisplacementOffset => "sensor_displacement_offset",
+            Self::CurrentOffset => "sensor_current_offset",
         }
     }
 
@@ -263,7 +254,7 @@ impl SensorFault {
     }
 
     fn param(self) -> &'static Param {
-        registry::find(self.path()).expect("the registry declares every sensor fault")
+        registry::find(self.name()).expect("a sensor fault is named after its registry parameter")
     }
 
     /// The value that means "no fault".
@@ -294,7 +285,7 @@ struct Catalogue {
 fn param_info(p: &'static Param, fit: Fit, effect: EffectId) -> ParamInfo {
     let physical = p.range().unwrap_or((f64::NEG_INFINITY, f64::INFINITY));
     ParamInfo {
-        name: p.path.as_str(),
+        name: p.name.as_str(),
         unit: p.unit(),
         effect: Some(effect),
         transform: fit.transform,
@@ -378,25 +369,14 @@ impl PedalModel {
         params
     }
 
-    /// Sets a real parameter by its path (`plant.spring.stiffness`, or
-    /// `spring.stiffness`) or FMI name, as `--effect-param` does.
-    pub fn set_by_path(&mut self, path: &str, value: f64) -> Result<()> {
-        let fault = SensorFault::ALL.into_iter().find(|f| f.name() == path.trim());
-        let param = fault
-            .map(SensorFault::param)
-            .or_else(|| registry::find(path))
-            .or_else(|| registry::find(&format!("plant.{path}")))
-            .filter(|p| p.get(&self.params).is_some())
-            .ok_or_else(|| MeasurementError::UnknownParameter {
-                name: path.to_string(),
-                known: Effect::ALL
-                    .iter()
-                    .flat_map(|e| e.parameters())
-                    .map(|p| p.path.as_str())
-                    .chain(SensorFault::ALL.map(SensorFault::name))
-                    .collect::<Vec<_>>()
-                    .join(", "),
-            })?;
+    /// Sets a real parameter by its name (`spring_stiffness`), as `--effect-param` does.
+    pub fn set_by_name(&mut self, name: &str, value: f64) -> Result<()> {
+        let param = registry::lookup(name)
+            .and_then(|p| match p.get(&self.params) {
+                Some(_) => Ok(p),
+                None => Err(format!("`{name}` is not a real-valued parameter")),
+            })
+            .map_err(|reason| MeasurementError::UnknownParameter { reason })?;
         param.set(&mut self.params, value);
         *self = Self {
             control_phase: self.control_phase,
@@ -575,8 +555,22 @@ impl ModelUnderTest for PedalModel {
         RIG.name
     }
 
+    /// [`PEDAL_COLUMNS`], the displacement within the pedal's travel: from
+    /// its stop at 0 to its full stroke, read with an encoder offset the fit
+    /// can still take (`sensor_displacement_offset`'s fit bounds).
     fn columns(&self) -> Vec<ColumnDef> {
-        PEDAL_COLUMNS.to_vec()
+        let stroke = self.params.plant.kinematics.max_displacement;
+        let offset = SensorFault::DisplacementOffset
+            .param()
+            .fit()
+            .map_or((0.0, 0.0), |f| (f.lower, f.upper));
+        PEDAL_COLUMNS
+            .iter()
+            .map(|c| match c.name {
+                "pedal_displacement" => c.within(offset.0, stroke + offset.1),
+                _ => *c,
+            })
+            .collect()
     }
 
     fn channels(&self) -> Channels {
@@ -584,6 +578,7 @@ impl ModelUnderTest for PedalModel {
             force: "pedal_force",
             command: "coil_current",
             displacement: "pedal_displacement",
+            velocity: Some("pedal_velocity"),
         }
     }
 

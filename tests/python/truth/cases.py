@@ -10,7 +10,7 @@ them the record can show (`required`, from the signal each one leaves
 against the noise), which values the record determines, the verdicts that
 are honest, and the signature an out-of-catalogue case should be named by.
 
-Claims are written `add:<effect>` (a physical effect or a `sensor.*` fault
+Claims are written `add:<effect>` (a physical effect or a `sensor_*` fault
 switched on) and `refit:<parameter file path>` (a parameter already in,
 moved by more than 10 %).
 """
@@ -22,26 +22,15 @@ import numpy as np
 from . import drives, fmu, pedal
 from .logger import Logger
 
-# FMU name -> parameter-file path, for the parameters a case changes.
-PATHS = {
-    'spring_stiffness': 'plant.spring.stiffness',
-    'spring_preload': 'plant.spring.preload',
-    'friction_force': 'plant.friction.force',
-    'viscosity': 'plant.viscous.viscosity',
-    'coil_inductance': 'plant.coil.inductance',
-    'hysteresis_weight': 'plant.hysteresis.weight',
-    'hysteresis_rate': 'plant.hysteresis.rate',
-    'initial_temperature_rise': 'plant.thermal.initial_temperature_rise',
-    'pedal_mass': 'plant.inertia.pedal_mass',
-    'rotor_mass': 'plant.inertia.rotor_mass',
-    'heat_capacity': 'plant.thermal.heat_capacity',
-}
-SENSOR_PATHS = {
-    'force_offset': ('sensor.force_offset', 'noise.force_offset'),
-    'force_gain': ('sensor.force_gain', 'noise.force_gain'),
-    'displacement_offset': ('sensor.displacement_offset', 'controller.displacement_offset'),
-    'current_offset': ('sensor.current_offset', 'noise.current_offset'),
-}
+# The parameters a case changes, under their one name (the FMU's, the
+# parameter file's and the measurement JSON's: `mrpedal params`).
+PATHS = {name: name for name in (
+    'spring_stiffness', 'spring_preload', 'friction_force', 'viscosity', 'coil_inductance',
+    'hysteresis_weight', 'hysteresis_rate', 'initial_temperature_rise', 'pedal_mass',
+    'rotor_mass', 'heat_capacity')}
+# Sensor fault -> (its candidate, its parameter): the same name.
+SENSOR_PATHS = {fault: (f'sensor_{fault}',) * 2
+                for fault in ('force_offset', 'force_gain', 'displacement_offset', 'current_offset')}
 DEFAULT_EFFECTS = pedal.DEFAULT_EFFECTS
 
 # A hidden effect's parameters drawn from plausible magnitudes (FMU names);
@@ -436,8 +425,8 @@ def _label(case, truth):
 
 def _without(case, kind, what):
     """(changes to the case, logger) that remove one truth element."""
-    if kind == 'add' and what.startswith('sensor.'):
-        fault = what.split('.', 1)[1]
+    if kind == 'add' and what.startswith('sensor_'):
+        fault = what.split('_', 1)[1]
         params = {k: v for k, v in case.truth_params.items() if k != f'sensor_{fault}'}
         if fault == 'displacement_offset':
             # A model without the fault takes the reading for the truth: it is

@@ -16,6 +16,7 @@ What counts (rules fixed with the cases, before any result):
 - *floor*: the estimated force noise within ±25 % of the noise added.
 """
 
+import functools
 import json
 import os
 import subprocess
@@ -124,6 +125,13 @@ def _found(claim, made, result, e):
     return claim in made
 
 
+@functools.cache
+def effect_parameters():
+    """Each effect's parameter names, from the tool's own catalogue."""
+    done = subprocess.run([MRPEDAL, 'effects', '--json'], capture_output=True, text=True, check=True)
+    return {e['effect']: {p['name'] for p in e['parameters']} for e in json.loads(done.stdout)['effects']}
+
+
 def _claimed_path(path, made, e):
     """Whether the answer has the element a value belongs to (a wrong
     magnitude is found by its value: `found` checks it)."""
@@ -133,13 +141,10 @@ def _claimed_path(path, made, e):
             return True
         if kind == 'add':
             effect = what
-            owner = {'spring': 'plant.spring.', 'friction': 'plant.friction.', 'viscous': 'plant.viscous.',
-                     'coil_lag': 'plant.coil.', 'hysteresis': 'plant.hysteresis.',
-                     'thermal': 'plant.thermal.', 'inertia': 'plant.inertia.'}.get(effect)
-            if owner and path.startswith(owner):
+            if path in effect_parameters().get(effect, ()):
                 return True
-            if effect.startswith('sensor.'):
-                fault = effect.split('.', 1)[1]
+            if effect.startswith('sensor_'):
+                fault = effect.split('_', 1)[1]
                 if cases_mod.SENSOR_PATHS[fault][1] == path:
                     return True
     return False
