@@ -125,3 +125,46 @@ fn fail_on_unexplained_sets_exit_status_3_only_when_unexplained() {
         super::cli::stderr(&clean)
     );
 }
+
+/// The README's path.
+fn readme() -> String {
+    std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/README.md")).unwrap()
+}
+
+#[test]
+fn the_readme_is_a_front_page_whose_numbers_are_the_fmus() {
+    let text = readme();
+    let lines = text.lines().count();
+    assert!(
+        lines <= 250,
+        "README.md has {lines} lines; reference material goes to docs/"
+    );
+    // The two commands come first, in the first code block.
+    let first_block = text.split("```").nth(1).unwrap();
+    assert!(
+        first_block.contains("cargo run --release -- paper"),
+        "{first_block}"
+    );
+    assert!(first_block.contains("tests/run_all.sh"), "{first_block}");
+    // No lab notebook: commit hashes and timings by commit belong in commits.
+    let hash = text.split(|c: char| !c.is_ascii_alphanumeric()).find(|w| {
+        w.len() >= 7
+            && w.chars().all(|c| c.is_ascii_hexdigit())
+            && w.chars().any(|c| c.is_ascii_digit())
+            && w.chars().any(|c| c.is_ascii_alphabetic())
+    });
+    assert_eq!(hash, None, "a commit hash in README.md");
+    // The variable counts it gives are the FMU's.
+    use mrpedal::fmi::variables::{Causality, table};
+    let count = |c: Causality| table().iter().filter(|v| v.causality() == c).count();
+    let claim = format!(
+        "{} variables: {} input, {} outputs",
+        table().len(),
+        count(Causality::Input),
+        count(Causality::Output)
+    );
+    assert!(
+        text.replace('\n', " ").contains(&claim),
+        "README.md should say `{claim}`"
+    );
+}
