@@ -246,8 +246,8 @@ pub fn wrap(text: &str, font_px: f64, max_width: f64, max_lines: usize) -> Vec<S
         .collect()
 }
 
-/// Text made safe for SVG.
-fn escape(text: &str) -> String {
+/// Text made safe for SVG and HTML.
+pub fn escape(text: &str) -> String {
     let mut out = String::with_capacity(text.len());
     for c in text.chars() {
         match c {
