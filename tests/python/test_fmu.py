@@ -194,3 +194,17 @@ def test_parameter_file(new_pedal, tmp_path):
                     '"parameters": {"plant": {"friction": {"force": 11.0}}}}')
     p = new_pedal(start_values={'parameter_file': str(path)})
     assert p.get('friction_force') == 11.0
+
+
+def test_start_values_win_over_the_parameter_file_in_either_order(fmu, tmp_path):
+    """fmpy applies `start_values` in dict order: an explicit value beats the
+    parameter file whichever comes first, and the file gives the rest."""
+    path = tmp_path / 'cal.json'
+    path.write_text('{"format": "mrpedal-parameters", "version": 2,'
+                    ' "parameters": {"friction_force": 6.639, "pid_kp": 2.5}}')
+    for start in ({'friction_force': 20.0, 'parameter_file': str(path)},
+                  {'parameter_file': str(path), 'friction_force': 20.0}):
+        r = simulate_fmu(fmu, stop_time=0.02, step_size=0.01, start_values=start,
+                         output=['friction_force', 'pid_kp'])
+        assert r['friction_force'][-1] == 20.0, list(start)
+        assert r['pid_kp'][-1] == 2.5, list(start)
