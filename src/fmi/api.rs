@@ -719,7 +719,7 @@ pub unsafe extern "C" fn fmi2SerializeFMUstate(
             }
             let out = unsafe { slice_mut(serializedState as *mut u8, bytes.len()) }
                 .ok_or_else(|| null(function, "serializedState"))?;
-            out.copy_from_slice(&bytes);
+            out.copy_from_slice(bytes);
             Ok(fmi2OK)
         },
     )

@@ -62,7 +62,7 @@ pub struct Instance<M: FmuModel> {
     pub host: Host,
     pub model: M,
     /// The FMU states this instance handed out and has not freed, by handle.
-    states: BTreeMap<usize, M::Snapshot>,
+    states: BTreeMap<usize, Stored<M::Snapshot>>,
 }
 
 impl<M: FmuModel> Instance<M> {
@@ -74,7 +74,11 @@ impl<M: FmuModel> Instance<M> {
         }
     }
 
-    fn owned(&mut self, function: &str, handle: usize) -> Result<&mut M::Snapshot, Refusal> {
+    fn owned(
+        &mut self,
+        function: &str,
+        handle: usize,
+    ) -> Result<&mut Stored<M::Snapshot>, Refusal> {
         self.states.get_mut(&handle).ok_or_else(|| {
             Refusal(format!(
                 "{function}: FMUstate {handle:#x} was not created by this instance (or was freed)"
@@ -92,13 +96,28 @@ impl<M: FmuModel> Instance<M> {
         match into {
             None => {
                 let handle = super::api::new_handle();
-                self.states.insert(handle, snapshot);
+                self.states.insert(handle, Stored::new(snapshot));
                 Ok(handle)
             }
             Some(handle) => {
-                *self.owned(function, handle)? = snapshot;
+                *self.owned(function, handle)? = Stored::new(snapshot);
                 Ok(handle)
             }
+        }
+    }
+}
+
+/// A saved FMU state and, once asked for, its serialized form.
+pub struct Stored<S> {
+    snapshot: S,
+    bytes: std::sync::OnceLock<Vec<u8>>,
+}
+
+impl<S> Stored<S> {
+    fn new(snapshot: S) -> Self {
+        Self {
+            snapshot,
+            bytes: std::sync::OnceLock::new(),
         }
     }
 }
@@ -163,7 +182,9 @@ pub trait Component {
     fn save_state(&mut self, function: &str, into: Option<usize>) -> Result<usize, Refusal>;
     fn restore_state(&mut self, function: &str, handle: usize) -> Answer;
     fn free_state(&mut self, function: &str, handle: usize) -> Answer;
-    fn serialized_state(&mut self, function: &str, handle: usize) -> Result<Vec<u8>, Refusal>;
+    /// The state's serialized bytes, made once per state: a master asks the
+    /// size, then the bytes.
+    fn serialized_state(&mut self, function: &str, handle: usize) -> Result<&[u8], Refusal>;
     fn deserialize_state(
         &mut self,
         function: &str,
@@ -269,7 +290,7 @@ impl<M: FmuModel> Component for Instance<M> {
     }
 
     fn restore_state(&mut self, function: &str, handle: usize) -> Answer {
-        let snapshot = self.owned(function, handle)?.clone();
+        let snapshot = self.owned(function, handle)?.snapshot.clone();
         self.host.machine = self.model.restore(&snapshot);
         Ok(fmi2OK)
     }
@@ -280,8 +301,11 @@ impl<M: FmuModel> Component for Instance<M> {
         Ok(fmi2OK)
     }
 
-    fn serialized_state(&mut self, function: &str, handle: usize) -> Result<Vec<u8>, Refusal> {
-        Ok(serialize::<M>(self.owned(function, handle)?))
+    fn serialized_state(&mut self, function: &str, handle: usize) -> Result<&[u8], Refusal> {
+        let stored = self.owned(function, handle)?;
+        Ok(stored
+            .bytes
+            .get_or_init(|| serialize::<M>(&stored.snapshot)))
     }
 
     fn deserialize_state(

@@ -392,7 +392,9 @@ impl FmuModel for Pedal {
     }
 
     fn set_real(&mut self, host: &mut Host, vrs: &[u32], values: &[f64]) -> Answer {
-        let mut params = self.params;
+        // The parameters are copied only if a parameter is set: setting the
+        // input alone, as every step does, touches the input only.
+        let mut params: Option<SystemParams> = None;
         let mut input = None;
         for (&vr, &value) in vrs.iter().zip(values) {
             let var = Self::info("fmi2SetReal", vr)?;
@@ -410,7 +412,7 @@ impl FmuModel for Pedal {
             match var {
                 Var::Input => input = Some(value),
                 Var::Param(param) if (min..=max).contains(&value) => {
-                    param.set(&mut params, value);
+                    param.set(params.get_or_insert(self.params), value);
                 }
                 _ => {
                     return refuse(format!(
@@ -423,7 +425,9 @@ impl FmuModel for Pedal {
                 }
             }
         }
-        self.apply_explicit(host.machine, "fmi2SetReal", params, vrs)?;
+        if let Some(params) = params {
+            self.apply_explicit(host.machine, "fmi2SetReal", params, vrs)?;
+        }
         Ok(match input {
             Some(s) => self.set_input(host, s),
             None => fmi2OK,

@@ -229,13 +229,17 @@ pub fn output_out_of_range(o: &Outputs) -> Option<(&'static str, f64, (f64, f64)
     })
 }
 
-/// The input's declared range: the pedal's stroke.
+/// The input's declared range: the pedal's stroke (looked up once: every
+/// fmi2SetReal of the input checks it).
 pub fn input_range() -> (f64, f64) {
-    let stroke = registry::find("max_displacement").expect("in the registry");
-    let default = stroke
-        .get(&SystemParams::default())
-        .expect("a real parameter");
-    (0.0, default)
+    static RANGE: LazyLock<(f64, f64)> = LazyLock::new(|| {
+        let stroke = registry::find("max_displacement").expect("in the registry");
+        let default = stroke
+            .get(&SystemParams::default())
+            .expect("a real parameter");
+        (0.0, default)
+    });
+    *RANGE
 }
 
 impl Var {

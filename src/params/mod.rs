@@ -440,16 +440,22 @@ fn named(location: &str) -> &'static str {
     &registry::at(location).name
 }
 
-fn require(name: &str, value: f64, ok: bool, reason: &str) -> Result<(), ParamError> {
+/// Ok if `ok`; else the error `what` names: the parameter's location in
+/// [`SystemParams`] and the reason (both only looked up and formatted on failure).
+fn require<L: AsRef<str>>(
+    ok: bool,
+    value: f64,
+    what: impl FnOnce() -> (L, String),
+) -> Result<(), ParamError> {
     if ok {
-        Ok(())
-    } else {
-        Err(ParamError {
-            name: name.to_string(),
-            value,
-            reason: reason.to_string(),
-        })
+        return Ok(());
     }
+    let (location, reason) = what();
+    Err(ParamError {
+        name: named(location.as_ref()).to_string(),
+        value,
+        reason,
+    })
 }
 
 impl SystemParams {
@@ -460,41 +466,45 @@ impl SystemParams {
             param.check(self)?;
         }
         let d = &self.plant.damper;
-        require(
-            named("plant.damper.outer_radius"),
-            d.outer_radius,
-            d.outer_radius > d.inner_radius,
-            &format!(
-                "must be greater than {}",
-                named("plant.damper.inner_radius")
-            ),
-        )?;
+        require(d.outer_radius > d.inner_radius, d.outer_radius, || {
+            (
+                "plant.damper.outer_radius",
+                format!(
+                    "must be greater than {}",
+                    named("plant.damper.inner_radius")
+                ),
+            )
+        })?;
         let bpcc = &self.controller.bpcc;
         for k in 1..BPCC_POINTS {
             require(
-                named(&format!("controller.bpcc.displacement[{k}]")),
-                bpcc.displacement[k],
                 bpcc.displacement[k] > bpcc.displacement[k - 1],
-                "breakpoints must be strictly increasing",
+                bpcc.displacement[k],
+                || {
+                    (
+                        format!("controller.bpcc.displacement[{k}]"),
+                        "breakpoints must be strictly increasing".into(),
+                    )
+                },
             )?;
         }
         let demand = &self.controller.brake_demand;
-        require(
-            named("controller.brake_demand.full"),
-            demand.full,
-            demand.full > demand.start,
-            &format!(
-                "must be greater than {}",
-                named("controller.brake_demand.start")
-            ),
-        )?;
+        require(demand.full > demand.start, demand.full, || {
+            (
+                "controller.brake_demand.full",
+                format!(
+                    "must be greater than {}",
+                    named("controller.brake_demand.start")
+                ),
+            )
+        })?;
         let counts = self.controller.encoder_counts_per_rev;
-        require(
-            named("controller.encoder_counts_per_rev"),
-            counts,
-            counts == 0.0 || counts >= 1.0,
-            "must be 0 (ideal encoder) or at least 1 count per revolution",
-        )?;
+        require(counts == 0.0 || counts >= 1.0, counts, || {
+            (
+                "controller.encoder_counts_per_rev",
+                "must be 0 (ideal encoder) or at least 1 count per revolution".into(),
+            )
+        })?;
         self.check_output_limits()
     }
 
@@ -510,38 +520,41 @@ impl SystemParams {
         } else {
             1.0
         };
-        require(
-            named("plant.thermal.initial_temperature_rise"),
-            p.thermal.initial_temperature_rise,
-            coldest >= 0.1,
-            "makes the coil resistance (nearly) vanish with this temperature_coefficient",
-        )?;
+        require(coldest >= 0.1, p.thermal.initial_temperature_rise, || {
+            (
+                "plant.thermal.initial_temperature_rise",
+                "makes the coil resistance (nearly) vanish with this temperature_coefficient"
+                    .into(),
+            )
+        })?;
         let resistance = p.coil.resistance * coldest;
         // What the current sensor can read: the largest current plus its offset.
         let current = p.coil.supply_voltage / resistance + self.noise.current_offset.abs();
-        require(
-            named("plant.coil.supply_voltage"),
-            p.coil.supply_voltage,
-            current <= limits::CURRENT,
-            "drives more than the coil_current range (100 A) through the coil resistance",
-        )?;
+        require(current <= limits::CURRENT, p.coil.supply_voltage, || {
+            (
+                "plant.coil.supply_voltage",
+                "drives more than the coil_current range (100 A) through the coil resistance"
+                    .into(),
+            )
+        })?;
         let heating = p.coil.supply_voltage.powi(2) / resistance * p.thermal.thermal_resistance;
         require(
-            named("plant.thermal.thermal_resistance"),
-            p.thermal.thermal_resistance,
             !thermal || heating <= limits::TEMPERATURE_RISE.1,
-            "lets the coil heat beyond 1000 K at full duty",
+            p.thermal.thermal_resistance,
+            || {
+                (
+                    "plant.thermal.thermal_resistance",
+                    "lets the coil heat beyond 1000 K at full duty".into(),
+                )
+            },
         )?;
         // What the force sensor can read: the largest yield force through its gain and offset.
         let force = crate::plant::damper::yield_force_bound(&p.damper, &p.kinematics)
             * self.noise.force_gain
             + self.noise.force_offset.abs();
-        require(
-            named("plant.damper.outer_radius"),
-            p.damper.outer_radius,
-            force <= limits::FORCE,
-            "with this geometry and flux the yield force can exceed the pedal_force range (1e9 N)",
-        )
+        require(force <= limits::FORCE, p.damper.outer_radius, || {
+            ("plant.damper.outer_radius", "with this geometry and flux the yield force can exceed the pedal_force range (1e9 N)".into())
+        })
     }
 }
 

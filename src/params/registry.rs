@@ -202,29 +202,31 @@ impl Param {
         }
     }
 
-    /// Checks the value this parameter has in `p` against its range.
+    /// Checks the value this parameter has in `p` against its range; the
+    /// message is formatted only when the check fails (instantiation and
+    /// state loading check every parameter).
     pub fn check(&self, p: &SystemParams) -> Result<(), super::ParamError> {
-        let (value, ok, reason) = match self.kind {
+        let (value, ok) = match self.kind {
             Kind::Real { field, range, .. } => {
                 let v = (field.get)(p);
-                let ok = v.is_finite() && range.0 <= v && v <= range.1;
-                (v, ok, format!("must be in [{}, {}]", range.0, range.1))
+                (v, v.is_finite() && range.0 <= v && v <= range.1)
             }
-            Kind::Seed { max, .. } => {
-                let seed = p.noise.seed;
-                (seed as f64, seed <= max, format!("must be in [0, {max}]"))
-            }
+            Kind::Seed { max, .. } => (p.noise.seed as f64, p.noise.seed <= max),
             Kind::Switch { .. } | Kind::Mode { .. } => return Ok(()),
         };
         if ok {
-            Ok(())
-        } else {
-            Err(super::ParamError {
-                name: self.name.clone(),
-                value,
-                reason,
-            })
+            return Ok(());
         }
+        let reason = match self.kind {
+            Kind::Real { range, .. } => format!("must be in [{}, {}]", range.0, range.1),
+            Kind::Seed { max, .. } => format!("must be in [0, {max}]"),
+            Kind::Switch { .. } | Kind::Mode { .. } => unreachable!("always valid"),
+        };
+        Err(super::ParamError {
+            name: self.name.clone(),
+            value,
+            reason,
+        })
     }
 }
 
