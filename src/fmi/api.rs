@@ -569,7 +569,16 @@ pub unsafe extern "C" fn fmi2SetBoolean(
             let vrs = unsafe { slice(vr, nvr) }.ok_or_else(|| null("fmi2SetBoolean", "vr"))?;
             let values =
                 unsafe { slice(value, nvr) }.ok_or_else(|| null("fmi2SetBoolean", "value"))?;
-            let values: Vec<bool> = values.iter().map(|&b| b != fmi2False).collect();
+            // fmi2Boolean has two values (FMI 2.0 §2.1.2); anything else is
+            // a master's bug, not a true.
+            if let Some((k, b)) =
+                (values.iter().enumerate()).find(|(_, b)| **b != fmi2True && **b != fmi2False)
+            {
+                return Err(Refusal(format!(
+                    "fmi2SetBoolean: value[{k}] = {b} is neither fmi2True (1) nor fmi2False (0)"
+                )));
+            }
+            let values: Vec<bool> = values.iter().map(|&b| b == fmi2True).collect();
             inst.set_boolean(vrs, &values)
         },
     )

@@ -205,3 +205,37 @@ fn a_refused_set_in_a_batch_sets_none_of_it() {
     );
     assert_eq!(f.step(0.001), fmi2OK, "{}", f.log.last());
 }
+
+#[test]
+fn a_boolean_that_is_neither_true_nor_false_is_refused() {
+    let switch = vr("enable_thermal");
+    let get = |f: &Fmu| {
+        let mut on = fmi2False;
+        assert_eq!(unsafe { fmi2GetBoolean(f.c, &switch, 1, &mut on) }, fmi2OK);
+        on
+    };
+    let mut f = Fmu::instantiate(false);
+    for bad in [2, -1, 255] {
+        assert_eq!(
+            unsafe { fmi2SetBoolean(f.c, &switch, 1, &bad) },
+            fmi2Error,
+            "{bad}"
+        );
+        assert!(
+            f.log.last().contains("neither fmi2True"),
+            "{}",
+            f.log.last()
+        );
+    }
+    f.init();
+    assert_eq!(get(&f), fmi2False, "a refused value set nothing");
+    let mut g = Fmu::instantiate(false);
+    assert_eq!(
+        unsafe { fmi2SetBoolean(g.c, &switch, 1, &fmi2True) },
+        fmi2OK,
+        "{}",
+        g.log.last()
+    );
+    g.init();
+    assert_eq!(get(&g), fmi2True);
+}
