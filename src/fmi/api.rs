@@ -398,34 +398,58 @@ pub unsafe extern "C" fn fmi2Reset(c: fmi2Component) -> fmi2Status {
 
 // ---------------------------------------------------------------- get / set
 
-macro_rules! getter {
-    ($fname:ident, $t:ty, $method:ident, $conv:expr, $inner:ty) => {
-        #[unsafe(no_mangle)]
-        pub unsafe extern "C" fn $fname(
-            c: fmi2Component,
-            vr: *const fmi2ValueReference,
-            nvr: usize,
-            value: *mut $t,
-        ) -> fmi2Status {
-            with_instance(
-                c,
-                Function::$fname,
-                || unsafe { format!("vr={}", array(vr, nvr, debug)) },
-                |inst| {
-                    let vrs =
-                        unsafe { slice(vr, nvr) }.ok_or_else(|| null(stringify!($fname), "vr"))?;
-                    let out = unsafe { slice_mut(value, nvr) }
-                        .ok_or_else(|| null(stringify!($fname), "value"))?;
-                    let mut buffer: Vec<$inner> = vec![Default::default(); nvr];
-                    let status = inst.$method(vrs, &mut buffer)?;
-                    for (o, b) in out.iter_mut().zip(buffer) {
-                        *o = $conv(b);
-                    }
-                    Ok(status)
-                },
+/// A typed get: `vr` and `value` checked, then `get` on the instance.
+///
+/// # Safety
+/// As for the FMI call: `nvr` elements at `vr` and at `value`.
+unsafe fn get_values<T>(
+    c: fmi2Component,
+    function: Function,
+    (vr, nvr, value): (*const fmi2ValueReference, usize, *mut T),
+    get: impl FnOnce(&mut dyn Component, &[fmi2ValueReference], &mut [T]) -> Answer,
+) -> fmi2Status {
+    with_instance(
+        c,
+        function,
+        || unsafe { format!("vr={}", array(vr, nvr, debug)) },
+        |inst| {
+            let vrs = unsafe { slice(vr, nvr) }.ok_or_else(|| null(function.name(), "vr"))?;
+            let out =
+                unsafe { slice_mut(value, nvr) }.ok_or_else(|| null(function.name(), "value"))?;
+            get(inst, vrs, out)
+        },
+    )
+}
+
+/// A typed set: `vr` and `value` checked (each value shown by `show`
+/// under `logCalls`), then `set` on the instance.
+///
+/// # Safety
+/// As for the FMI call: `nvr` elements at `vr` and at `value`.
+unsafe fn set_values<T: Copy>(
+    c: fmi2Component,
+    function: Function,
+    (vr, nvr, value): (*const fmi2ValueReference, usize, *const T),
+    show: impl Fn(T) -> String,
+    set: impl FnOnce(&mut dyn Component, &[fmi2ValueReference], &[T]) -> Answer,
+) -> fmi2Status {
+    with_instance(
+        c,
+        function,
+        || unsafe {
+            format!(
+                "vr={}, value={}",
+                array(vr, nvr, debug),
+                array(value, nvr, show)
             )
-        }
-    };
+        },
+        |inst| {
+            let vrs = unsafe { slice(vr, nvr) }.ok_or_else(|| null(function.name(), "vr"))?;
+            let values =
+                unsafe { slice(value, nvr) }.ok_or_else(|| null(function.name(), "value"))?;
+            set(inst, vrs, values)
+        },
+    )
 }
 
 #[unsafe(no_mangle)]
@@ -435,17 +459,8 @@ pub unsafe extern "C" fn fmi2GetReal(
     nvr: usize,
     value: *mut fmi2Real,
 ) -> fmi2Status {
-    with_instance(
-        c,
-        Function::fmi2GetReal,
-        || unsafe { format!("vr={}", array(vr, nvr, debug)) },
-        |inst| {
-            let vrs = unsafe { slice(vr, nvr) }.ok_or_else(|| null("fmi2GetReal", "vr"))?;
-            let out =
-                unsafe { slice_mut(value, nvr) }.ok_or_else(|| null("fmi2GetReal", "value"))?;
-            inst.get_real(vrs, out)
-        },
-    )
+    let call = (vr, nvr, value);
+    unsafe { get_values(c, Function::fmi2GetReal, call, |i, v, o| i.get_real(v, o)) }
 }
 
 #[unsafe(no_mangle)]
@@ -455,26 +470,32 @@ pub unsafe extern "C" fn fmi2GetInteger(
     nvr: usize,
     value: *mut fmi2Integer,
 ) -> fmi2Status {
-    with_instance(
-        c,
-        Function::fmi2GetInteger,
-        || unsafe { format!("vr={}", array(vr, nvr, debug)) },
-        |inst| {
-            let vrs = unsafe { slice(vr, nvr) }.ok_or_else(|| null("fmi2GetInteger", "vr"))?;
-            let out =
-                unsafe { slice_mut(value, nvr) }.ok_or_else(|| null("fmi2GetInteger", "value"))?;
-            inst.get_integer(vrs, out)
-        },
-    )
+    let call = (vr, nvr, value);
+    unsafe {
+        get_values(c, Function::fmi2GetInteger, call, |i, v, o| {
+            i.get_integer(v, o)
+        })
+    }
 }
 
-getter!(
-    fmi2GetBoolean,
-    fmi2Boolean,
-    get_boolean,
-    |b: bool| if b { fmi2True } else { fmi2False },
-    bool
-);
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2GetBoolean(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *mut fmi2Boolean,
+) -> fmi2Status {
+    let call = (vr, nvr, value);
+    let get = |inst: &mut dyn Component, vrs: &[fmi2ValueReference], out: &mut [fmi2Boolean]| {
+        let mut read = vec![false; vrs.len()];
+        let status = inst.get_boolean(vrs, &mut read)?;
+        for (o, b) in out.iter_mut().zip(read) {
+            *o = if b { fmi2True } else { fmi2False };
+        }
+        Ok(status)
+    };
+    unsafe { get_values(c, Function::fmi2GetBoolean, call, get) }
+}
 
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2GetString(
@@ -483,17 +504,12 @@ pub unsafe extern "C" fn fmi2GetString(
     nvr: usize,
     value: *mut fmi2String,
 ) -> fmi2Status {
-    with_instance(
-        c,
-        Function::fmi2GetString,
-        || unsafe { format!("vr={}", array(vr, nvr, debug)) },
-        |inst| {
-            let vrs = unsafe { slice(vr, nvr) }.ok_or_else(|| null("fmi2GetString", "vr"))?;
-            let out =
-                unsafe { slice_mut(value, nvr) }.ok_or_else(|| null("fmi2GetString", "value"))?;
-            inst.get_string(vrs, out)
-        },
-    )
+    let call = (vr, nvr, value);
+    unsafe {
+        get_values(c, Function::fmi2GetString, call, |i, v, o| {
+            i.get_string(v, o)
+        })
+    }
 }
 
 #[unsafe(no_mangle)]
@@ -503,23 +519,12 @@ pub unsafe extern "C" fn fmi2SetReal(
     nvr: usize,
     value: *const fmi2Real,
 ) -> fmi2Status {
-    with_instance(
-        c,
-        Function::fmi2SetReal,
-        || unsafe {
-            format!(
-                "vr={}, value={}",
-                array(vr, nvr, debug),
-                array(value, nvr, debug)
-            )
-        },
-        |inst| {
-            let vrs = unsafe { slice(vr, nvr) }.ok_or_else(|| null("fmi2SetReal", "vr"))?;
-            let values =
-                unsafe { slice(value, nvr) }.ok_or_else(|| null("fmi2SetReal", "value"))?;
-            inst.set_real(vrs, values)
-        },
-    )
+    let call = (vr, nvr, value);
+    unsafe {
+        set_values(c, Function::fmi2SetReal, call, debug, |i, v, x| {
+            i.set_real(v, x)
+        })
+    }
 }
 
 #[unsafe(no_mangle)]
@@ -529,23 +534,12 @@ pub unsafe extern "C" fn fmi2SetInteger(
     nvr: usize,
     value: *const fmi2Integer,
 ) -> fmi2Status {
-    with_instance(
-        c,
-        Function::fmi2SetInteger,
-        || unsafe {
-            format!(
-                "vr={}, value={}",
-                array(vr, nvr, debug),
-                array(value, nvr, debug)
-            )
-        },
-        |inst| {
-            let vrs = unsafe { slice(vr, nvr) }.ok_or_else(|| null("fmi2SetInteger", "vr"))?;
-            let values =
-                unsafe { slice(value, nvr) }.ok_or_else(|| null("fmi2SetInteger", "value"))?;
-            inst.set_integer(vrs, values)
-        },
-    )
+    let call = (vr, nvr, value);
+    unsafe {
+        set_values(c, Function::fmi2SetInteger, call, debug, |i, v, x| {
+            i.set_integer(v, x)
+        })
+    }
 }
 
 #[unsafe(no_mangle)]
@@ -555,33 +549,21 @@ pub unsafe extern "C" fn fmi2SetBoolean(
     nvr: usize,
     value: *const fmi2Boolean,
 ) -> fmi2Status {
-    with_instance(
-        c,
-        Function::fmi2SetBoolean,
-        || unsafe {
-            format!(
-                "vr={}, value={}",
-                array(vr, nvr, debug),
-                array(value, nvr, boolean)
-            )
-        },
-        |inst| {
-            let vrs = unsafe { slice(vr, nvr) }.ok_or_else(|| null("fmi2SetBoolean", "vr"))?;
-            let values =
-                unsafe { slice(value, nvr) }.ok_or_else(|| null("fmi2SetBoolean", "value"))?;
-            // fmi2Boolean has two values (FMI 2.0 §2.1.2); anything else is
-            // a master's bug, not a true.
-            if let Some((k, b)) =
-                (values.iter().enumerate()).find(|(_, b)| **b != fmi2True && **b != fmi2False)
-            {
-                return Err(Refusal(format!(
-                    "fmi2SetBoolean: value[{k}] = {b} is neither fmi2True (1) nor fmi2False (0)"
-                )));
-            }
-            let values: Vec<bool> = values.iter().map(|&b| b == fmi2True).collect();
-            inst.set_boolean(vrs, &values)
-        },
-    )
+    let call = (vr, nvr, value);
+    let set = |inst: &mut dyn Component, vrs: &[fmi2ValueReference], values: &[fmi2Boolean]| {
+        // fmi2Boolean has two values (FMI 2.0 §2.1.2); anything else is
+        // a master's bug, not a true.
+        if let Some((k, b)) =
+            (values.iter().enumerate()).find(|(_, b)| **b != fmi2True && **b != fmi2False)
+        {
+            return Err(Refusal(format!(
+                "fmi2SetBoolean: value[{k}] = {b} is neither fmi2True (1) nor fmi2False (0)"
+            )));
+        }
+        let values: Vec<bool> = values.iter().map(|&b| b == fmi2True).collect();
+        inst.set_boolean(vrs, &values)
+    };
+    unsafe { set_values(c, Function::fmi2SetBoolean, call, boolean, set) }
 }
 
 #[unsafe(no_mangle)]
@@ -591,24 +573,13 @@ pub unsafe extern "C" fn fmi2SetString(
     nvr: usize,
     value: *const fmi2String,
 ) -> fmi2Status {
-    with_instance(
-        c,
-        Function::fmi2SetString,
-        || unsafe {
-            format!(
-                "vr={}, value={}",
-                array(vr, nvr, debug),
-                array(value, nvr, |p| string(p))
-            )
-        },
-        |inst| {
-            let vrs = unsafe { slice(vr, nvr) }.ok_or_else(|| null("fmi2SetString", "vr"))?;
-            let values =
-                unsafe { slice(value, nvr) }.ok_or_else(|| null("fmi2SetString", "value"))?;
-            let values: Vec<Option<&CStr>> = values.iter().map(|&p| unsafe { c_str(p) }).collect();
-            inst.set_string(vrs, &values)
-        },
-    )
+    let call = (vr, nvr, value);
+    let show = |p| unsafe { string(p) };
+    let set = |inst: &mut dyn Component, vrs: &[fmi2ValueReference], values: &[fmi2String]| {
+        let values: Vec<Option<&CStr>> = values.iter().map(|&p| unsafe { c_str(p) }).collect();
+        inst.set_string(vrs, &values)
+    };
+    unsafe { set_values(c, Function::fmi2SetString, call, show, set) }
 }
 
 // ---------------------------------------------------------------- FMU state
