@@ -25,7 +25,7 @@ use super::error::Result;
 use super::fit::{self, FitOutcome, FittedParam, Linearisation, Options, Problem, Weights};
 use super::model::{
     Drive, EffectId, EffectKind, ModelUnderTest, ParamId, Prediction, Reading, RegimeFamily,
-    SensorShape,
+    SensorShape, Transform,
 };
 use super::parallel;
 use super::regimes::ErrorStats;
@@ -45,6 +45,9 @@ const LOOK_ALIKE: f64 = 0.02;
 /// active-set LM a fit that matters converges in a handful; calibrate polishes
 /// the chosen one with the full cap.
 const SCREEN_ITERATIONS: usize = 10;
+
+/// Points of the coarse grid a change's main parameter is tried at before its fit.
+const GRID_POINTS: usize = 6;
 
 pub use super::select::chi2_threshold;
 
@@ -427,6 +430,66 @@ impl Reference<'_> {
         })
     }
 
+    /// The best start of a change's fit on a coarse grid of its main
+    /// parameter over the plausible range, if it beats the given start by
+    /// more than chance: Levenberg–Marquardt is local, and some costs are
+    /// not convex in one parameter (an encoder offset, read through the
+    /// encoder's counts, is flat at the scale of a finite difference).
+    fn grid_start(
+        &self,
+        with: &dyn ModelUnderTest,
+        on: &Prediction,
+        params: &[ParamId],
+    ) -> Result<Option<(Box<dyn ModelUnderTest>, Prediction)>> {
+        let Some(&main) = params.first() else {
+            return Ok(None);
+        };
+        let info = with.param(main);
+        let (a, b) = (
+            info.plausible.0.max(info.lower),
+            info.plausible.1.min(info.upper),
+        );
+        if !(a.is_finite() && b.is_finite() && a < b) {
+            return Ok(None);
+        }
+        let log = info.transform == Transform::Log && a > 0.0;
+        let points: Vec<f64> = (0..GRID_POINTS)
+            .map(|k| {
+                let u = (k as f64 + 0.5) / GRID_POINTS as f64;
+                if log {
+                    a * (b / a).powf(u)
+                } else {
+                    a + u * (b - a)
+                }
+            })
+            .collect();
+        let channels = with.channels();
+        let cost = |p: &Prediction| {
+            fit::weighted_cost(&fit::weighted_residual(
+                self.data,
+                p,
+                0.0,
+                &self.weights,
+                &channels,
+            ))
+        };
+        let tried = parallel::map(&points, "a grid start", |&v| {
+            let mut moved = with.clone_box();
+            moved.set(main, v);
+            let p = moved.simulate(self.data, self.options.drive)?;
+            Ok((cost(&p), moved, p))
+        });
+        let best = (tried.into_iter().filter_map(|t| t.ok()))
+            .filter(|(c, _, _)| c.is_finite())
+            .min_by(|x, y| x.0.total_cmp(&y.0));
+        // Better than the start by the χ² threshold of one parameter, in the
+        // residual's correlated units: a start, not a finding.
+        let margin = 0.5 * chi2_threshold(1) * self.outcome.correlation_time.max(1.0);
+        Ok(best
+            .filter(|(c, _, _)| *c < cost(on) - margin)
+            .map(|(_, m, p)| (m, p)))
+    }
+
     /// The reference with the change made (effects switched on at their values).
     fn with(&self, change: &Change) -> Box<dyn ModelUnderTest> {
         let mut with = self.model.clone_box();
@@ -466,6 +529,11 @@ impl Reference<'_> {
         if !told {
             return Ok(self.cannot_tell(change, &params, visible));
         }
+        // A start the grid moved is no longer where the known columns were taken.
+        let (with, on, columns, unchanged) = match self.grid_start(with.as_ref(), &on, &params)? {
+            Some((moved, p)) => (moved, p, None, false),
+            None => (with, on, columns, unchanged),
+        };
         let screen = self.screen(with.as_ref(), &on, &params, columns.clone())?;
         if !full(screen.predicted.max(screen.actual)) {
             return Ok(self.screened_out(change, &params, screen));

@@ -95,6 +95,10 @@ pub struct Evidence {
     /// The same for the current, A (closed loop).
     pub current_effect_size: Option<f64>,
     pub least_current_effect_size: Option<f64>,
+    /// RMS misfit beyond the noise floor before the change, N (and A):
+    /// a channel already at its floor has nothing for a change to explain.
+    pub force_misfit: f64,
+    pub current_misfit: Option<f64>,
     /// The largest rise of a time block's cost, and which block (0-based).
     pub worst_block_rise: f64,
     pub worst_block: usize,
@@ -149,15 +153,23 @@ impl Evidence {
                 .zip(after.current_mse)
                 .map(|(a, b)| rms_change(a, b)),
             least_current_effect_size: before.current_mse.map(|_| s.current.least_change()),
+            force_misfit: rms_change(before.force_mse, s.force.sigma.powi(2)),
+            current_misfit: before
+                .current_mse
+                .map(|m| rms_change(m, s.current.sigma.powi(2))),
         }
     }
 
+    /// Whether a channel resolves the change: it moves the prediction by
+    /// more than the floor's uncertainty, and the channel's misfit before
+    /// it was beyond the floor by as much (a change that takes a channel
+    /// below its floor fits the noise).
     fn told(&self) -> bool {
-        let current = self
-            .current_effect_size
+        let resolves = |effect: f64, misfit: f64, least: f64| effect >= least && misfit >= least;
+        let current = (self.current_effect_size.zip(self.current_misfit))
             .zip(self.least_current_effect_size)
-            .is_some_and(|(e, least)| e >= least);
-        self.effect_size >= self.least_effect_size || current
+            .is_some_and(|((e, m), least)| resolves(e, m, least));
+        resolves(self.effect_size, self.force_misfit, self.least_effect_size) || current
     }
 
     /// Why the change is not a finding, if it is not.
@@ -165,6 +177,11 @@ impl Evidence {
         let (chi2, threshold) = (self.chi2, self.chi2_threshold);
         if chi2 <= threshold {
             Some(format!("χ² {chi2:.1} ≤ {threshold:.1} at p = 0.001"))
+        } else if !self.told() && self.effect_size >= self.least_effect_size {
+            Some(format!(
+                "the model before it is already at the noise floor (misfit beyond the noise {:.3} N RMS, less than the {:.3} N the floor's uncertainty resolves): it would fit the noise",
+                self.force_misfit, self.least_effect_size
+            ))
         } else if !self.told() {
             Some(format!(
                 "it changes the force by {:.3} N RMS, less than the {:.3} N the noise floor's uncertainty resolves",
@@ -263,5 +280,20 @@ mod tests {
         let after = fitted(5000.0, 5000.0, 1.0);
         let e = Evidence::between(&before, &after, &setting());
         assert!(e.refusal().unwrap().contains("resolves"), "{e:?}");
+    }
+
+    #[test]
+    fn a_change_below_the_floor_of_a_model_already_at_it_is_not() {
+        // At the floor within its uncertainty (misfit 0.06 N against the 0.2 N
+        // it resolves), a change taking 0.21 N RMS off fits the noise: the
+        // pedal mass refitted beside the coil of a learned-map record.
+        let before = fitted(0.5 * 10_000.0 * 1.004, 0.5 * 10_000.0 * 1.004, 1.004);
+        let after = fitted(0.5 * 10_000.0 * 0.96, 0.5 * 10_000.0 * 0.96, 0.96);
+        let e = Evidence::between(&before, &after, &setting());
+        assert!(e.effect_size > e.least_effect_size, "{e:?}");
+        assert!(
+            e.refusal().unwrap().contains("already at the noise floor"),
+            "{e:?}"
+        );
     }
 }

@@ -88,6 +88,7 @@ pub fn synthesize_scenario(spec: &SynthSpec, sc: &scenario::Scenario) -> Result<
         ));
     }
     let params = spec.truth()?;
+    let encoder_offset = params.controller.displacement_offset;
     let mut options = RunOptions::new(params);
     options.step = spec.step;
     options.vehicle = sc
@@ -99,6 +100,10 @@ pub fn synthesize_scenario(spec: &SynthSpec, sc: &scenario::Scenario) -> Result<
     // What a rig's sensors read, not the truth's internal signals.
     m.channels
         .retain(|name, _| PEDAL_ORDER.contains(&name.as_str()));
+    // The encoder's reading, as a rig logs it: the travel plus its zero offset.
+    if let Some(s) = m.channels.get_mut("pedal_displacement") {
+        s.iter_mut().for_each(|s| *s += encoder_offset);
+    }
     let names = |v: &[Effect]| {
         if v.is_empty() {
             "none".to_string()

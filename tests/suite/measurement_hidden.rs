@@ -287,3 +287,46 @@ fn two_hidden_effects_found_in_two_rounds() {
         assert!(maes[rounds - 1] <= 1.3 * floor, "{maes:?} vs floor {floor}");
     }
 }
+
+/// An encoder's zero offset larger than a millimetre: on the stop the model
+/// pedal rests below its travel, so the cost is flat on one side of the
+/// truth and Levenberg–Marquardt from 0 stalls short of it (issue 19: −1.7 mm
+/// fitted as −0.2 mm, "unexplained"). The coarse start on the offset's
+/// plausible range reaches it; a smaller one the grid misses is left
+/// unexplained, never put on another effect.
+#[test]
+fn an_encoder_offset_beyond_the_fits_reach_is_found() {
+    for (offset, found) in [
+        (-1.7e-3, true),
+        (1.3e-3, true),
+        (-2.5e-3, true),
+        (-1.1e-3, false),
+    ] {
+        let truth = [("sensor_displacement_offset", offset)];
+        let (mut m, _) = data("ramp-medium", &[], &truth, 3);
+        let mut model = model_with(&as_built_without(&[]));
+        let o = prepared(&mut model, &mut m);
+        let cal = calibrate(&model, &m, None, &o, 3, None, |_| {}).unwrap();
+        let summary = &cal.rounds.last().unwrap().why;
+        if found {
+            assert_eq!(
+                cal.added,
+                ["sensor_displacement_offset"],
+                "{offset}: {summary}"
+            );
+            let fitted = (cal.rounds[1].parameters.iter())
+                .find(|p| p.name == "sensor_displacement_offset")
+                .map_or(f64::NAN, |p| p.value);
+            assert!(
+                (fitted - offset).abs() <= 0.1 * offset.abs(),
+                "{offset}: fitted {fitted}"
+            );
+        } else {
+            assert!(
+                cal.added.iter().all(|a| a == "sensor_displacement_offset"),
+                "{offset}: {:?}",
+                cal.added
+            );
+        }
+    }
+}
