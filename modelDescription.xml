@@ -2,8 +2,8 @@
 <fmiModelDescription
   fmiVersion="2.0"
   modelName="MRBrakePedal"
-  guid="{4c9b00c5-0b9b-3f8b-dc44-36b86bba6926}"
-  description="Magnetorheological-damper brake pedal simulator for brake-by-wire cars (Wang et al.): pedal, gears, overrunning clutch, disk MR damper, PWM-driven coil, sensors and the RTZRC controller with its comparison modes"
+  guid="{d6b3b036-c192-6771-c3c3-50d541099aea}"
+  description="Magnetorheological-damper brake pedal simulator for brake-by-wire cars (Wang et al.): pedal, gears, overrunning clutch, disk MR damper, PWM-driven coil, sensors and the RTZRC controller with its comparison modes. A step spans at most 10^6 control updates (n x pwm_period). Times (startTime, stopTime, the FMU's time) lie within +-1e9 s; times closer than 1e-9 x max(1 s, |t|) are one instant: a step is at least that long, currentCommunicationPoint matches the FMU's time within it, and a step that ends within it past stopTime ends at stopTime."
   author="mrpedal developers"
   version="0.1.0"
   license="MIT"
@@ -156,12 +156,12 @@
     </SimpleType>
   </TypeDefinitions>
   <LogCategories>
-    <Category name="logStatusWarning" description="calls answered fmi2Warning (e.g. an input clamped to its range)"/>
+    <Category name="logStatusWarning" description="calls answered fmi2Warning"/>
     <Category name="logStatusDiscard" description="calls answered fmi2Discard"/>
     <Category name="logStatusError" description="calls answered fmi2Error: bad arguments, wrong call sequence"/>
     <Category name="logStatusFatal" description="calls answered fmi2Fatal"/>
     <Category name="logCalls" description="every FMI function call with its arguments (verbose)"/>
-    <Category name="logEvents" description="what the model did on its own: rtzrc-learned-map falling back to RTZRC on an absent or implausible force reading, and back"/>
+    <Category name="logEvents" description="what the model did on its own: an input clamped to its range (the call answers fmi2OK), rtzrc-learned-map falling back to RTZRC on an absent or implausible force reading, and back"/>
   </LogCategories>
   <DefaultExperiment startTime="0" stopTime="10" stepSize="0.001"/>
   <ModelVariables>
@@ -169,7 +169,7 @@
     <ScalarVariable
       name="pedal_displacement"
       valueReference="0"
-      description="pedal displacement at the force point (arc length), held from the time it is set; values outside [0, max_displacement] are clamped with a warning"
+      description="pedal displacement at the force point (arc length), held from the time it is set; values outside [0, max_displacement] are clamped to it (fmi2OK, logged once per excursion under logEvents); a change faster than pedal_velocity's range (100 m/s) since the previous sample is refused at the next read or step"
       causality="input"
       variability="continuous">
       <Real declaredType="Length" unit="m" displayUnit="mm" start="0" min="0" max="0.12"/>
@@ -250,10 +250,10 @@
     <ScalarVariable
       name="pedal_velocity"
       valueReference="9"
-      description="true pedal velocity (backward difference of the input samples)"
+      description="true pedal velocity (backward difference of the input samples); an input that moves faster is refused"
       causality="output"
       variability="continuous">
-      <Real declaredType="Velocity" unit="m/s" displayUnit="mm/s" min="-1000000000" max="1000000000"/>
+      <Real declaredType="Velocity" unit="m/s" displayUnit="mm/s" min="-100" max="100"/>
     </ScalarVariable>
     <!-- index 11 -->
     <ScalarVariable
@@ -565,7 +565,7 @@
     <ScalarVariable
       name="encoder_counts_per_rev"
       valueReference="44"
-      description="encoder counts per pedal-shaft revolution after quadrature; 0 = ideal encoder"
+      description="encoder counts per pedal-shaft revolution after quadrature; 0 = ideal encoder, else at least 1 (values in (0, 1) are refused)"
       causality="parameter"
       variability="fixed">
       <Real declaredType="DimensionlessRatio" unit="1" start="10000" min="0" max="1000000000"/>
@@ -583,7 +583,7 @@
     <ScalarVariable
       name="brake_demand_full"
       valueReference="46"
-      description="pedal displacement of full brake demand"
+      description="pedal displacement of full brake demand; greater than brake_demand_start"
       causality="parameter"
       variability="fixed">
       <Real declaredType="Length" unit="m" displayUnit="mm" start="0.12" min="0.000001" max="1"/>
@@ -628,7 +628,7 @@
     <ScalarVariable
       name="damper_outer_radius"
       valueReference="51"
-      description="effective outer radius R2 of the MR damper working gap (Eq. 3)"
+      description="effective outer radius R2 of the MR damper working gap (Eq. 3); greater than damper_inner_radius, and the largest yield force (through the force sensor's gain and offset) within the 1e9 N of pedal_force"
       causality="parameter"
       variability="fixed">
       <Real declaredType="Length" unit="m" displayUnit="mm" start="0.0553" min="0.000001" max="10"/>
@@ -691,7 +691,7 @@
     <ScalarVariable
       name="supply_voltage"
       valueReference="58"
-      description="supply voltage U of the coil driver (Eq. 9)"
+      description="supply voltage U of the coil driver (Eq. 9); U over the coldest coil_resistance, plus |sensor_current_offset|, must stay within the 100 A of coil_current"
       causality="parameter"
       variability="fixed">
       <Real declaredType="Voltage" unit="V" start="24" min="0.001" max="10000"/>
@@ -844,7 +844,7 @@
     <ScalarVariable
       name="thermal_resistance"
       valueReference="75"
-      description="thermal resistance coil to ambient (thermal effect)"
+      description="thermal resistance coil to ambient (thermal effect); with the effect on, supply_voltage^2 / coil_resistance times this must stay within 1000 K"
       causality="parameter"
       variability="tunable">
       <Real declaredType="ThermalResistance" unit="K/W" start="5" min="0.000001" max="1000000"/>
@@ -871,7 +871,7 @@
     <ScalarVariable
       name="pedal_mass"
       valueReference="78"
-      description="pedal arm and shaft as an equivalent mass at the force point (inertia effect)"
+      description="pedal arm and shaft as an equivalent mass at the force point (inertia effect); a moving mass below 1e-6 kg counts as none"
       causality="parameter"
       variability="tunable">
       <Real declaredType="Mass" unit="kg" start="0.22" min="0" max="1000"/>
@@ -880,7 +880,7 @@
     <ScalarVariable
       name="rotor_mass"
       valueReference="79"
-      description="rotor and gears as an equivalent mass at the force point while the clutch is engaged (inertia effect)"
+      description="rotor and gears as an equivalent mass at the force point while the clutch is engaged (inertia effect); a moving mass below 1e-6 kg counts as none"
       causality="parameter"
       variability="tunable">
       <Real declaredType="Mass" unit="kg" start="0.33" min="0" max="1000"/>
@@ -889,7 +889,7 @@
     <ScalarVariable
       name="noise_force"
       valueReference="80"
-      description="standard deviation of the force sensor noise of the virtual rig (0 = off)"
+      description="standard deviation of the force sensor noise of the virtual rig (0 = off); the reading saturates at the sensor's full scale, +-1e9 N"
       causality="parameter"
       variability="fixed">
       <Real declaredType="Force" unit="N" start="0" min="0" max="10000"/>
@@ -898,7 +898,7 @@
     <ScalarVariable
       name="noise_current"
       valueReference="81"
-      description="standard deviation of the current sensor noise of the virtual rig (0 = off)"
+      description="standard deviation of the current sensor noise of the virtual rig (0 = off); the reading saturates at the sensor's full scale, +-100 A"
       causality="parameter"
       variability="fixed">
       <Real declaredType="ElectricCurrent" unit="A" start="0" min="0" max="100"/>

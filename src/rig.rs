@@ -10,7 +10,7 @@ use rand_chacha::rand_core::SeedableRng;
 use rand_distr::{Distribution, StandardNormal};
 use serde::{Deserialize, Serialize};
 
-use crate::params::RigNoise;
+use crate::params::{RigNoise, limits};
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Rig {
@@ -47,15 +47,20 @@ impl Rig {
     }
 
     /// What the force sensor reads for a true force, N: through its gain and offset.
+    /// A sensor saturates at its full scale, [`limits::FORCE`].
     pub fn force_reading(&mut self, force: f64) -> f64 {
-        self.noise.force_gain * force
+        let reading = self.noise.force_gain * force
             + self.noise.force_offset
-            + self.gaussian(self.noise.force_noise)
+            + self.gaussian(self.noise.force_noise);
+        reading.clamp(-limits::FORCE, limits::FORCE)
     }
 
-    /// What the current sensor reads for a true current, A (its offset included).
+    /// What the current sensor reads for a true current, A (its offset
+    /// included), saturating at its full scale [`limits::CURRENT`]: noise of
+    /// 30 A and more would otherwise read beyond it.
     pub fn current_reading(&mut self, current: f64) -> f64 {
-        current + self.noise.current_offset + self.gaussian(self.noise.current_noise)
+        let reading = current + self.noise.current_offset + self.gaussian(self.noise.current_noise);
+        reading.clamp(-limits::CURRENT, limits::CURRENT)
     }
 
     /// Advances the friction fluctuation by `dt` (exact OU update) and

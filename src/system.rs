@@ -191,11 +191,22 @@ impl PedalSystem {
         &self.params
     }
 
+    /// The time the system started at (or restarts at on [`Self::reset`]), s.
+    pub fn start_time(&self) -> f64 {
+        self.start_time
+    }
+
     /// Whether a state restored from outside (an FMU state's bytes) is one
     /// this model can be in: valid parameters shared by all parts, finite
     /// times, and a plant state inside its physical bounds.
     pub fn check_state(&self) -> Result<(), String> {
         self.params.validate().map_err(|e| e.to_string())?;
+        self.check_state_given_valid_params()
+    }
+
+    /// [`Self::check_state`] for a system whose parameters were validated
+    /// already (an FMU state checks them once, as the instance's).
+    pub fn check_state_given_valid_params(&self) -> Result<(), String> {
         if self.plant.params != self.params.plant
             || self.controller.params != self.params.controller
             || self.rig.noise != self.params.noise
@@ -203,10 +214,23 @@ impl PedalSystem {
             return Err("its parts disagree about the parameters".into());
         }
         let period = self.params.controller.pwm_period;
+        // Control instants are n·T with n ≥ 0: before t = 0 (a negative
+        // start time) the first one, at 0, is further ahead than a period.
+        let next = self.control_time(self.next_control);
+        let control_ok = if self.next_control == 0 {
+            self.time <= period * (1.0 + 1e-6)
+        } else {
+            (next - self.time).abs() <= period * (1.0 + 1e-6)
+        };
+        let pending_ok = self
+            .pending_input
+            .is_none_or(|s| (0.0..=self.params.plant.kinematics.max_displacement).contains(&s));
         let times_ok = self.time.abs() <= MAX_TIME
+            && self.start_time.abs() <= MAX_TIME
+            && self.start_time <= self.input_time
             && self.input_time <= self.time
-            && self.input_time.abs() <= MAX_TIME
-            && (self.control_time(self.next_control) - self.time).abs() <= period * (1.0 + 1e-6);
+            && control_ok
+            && pending_ok;
         if !times_ok {
             return Err(format!(
                 "its times (t = {}, control update {}) are inconsistent",
@@ -458,6 +482,11 @@ impl PedalSystem {
             copy.settle();
             copy.current_outputs()
         }
+    }
+
+    /// The outputs as last computed, without settling: what a saved state holds.
+    pub fn last_outputs(&self) -> Outputs {
+        self.current_outputs()
     }
 
     fn current_outputs(&self) -> Outputs {

@@ -91,7 +91,7 @@ fn forge(bytes: &mut [u8], g: &mut Gen) {
     if bytes.len() > HEADER {
         let at = HEADER + g.below(bytes.len() - HEADER);
         bytes[at] ^= 1 << g.below(8);
-        let sum = mrpedal::fmi::xml::fnv1a64(1, &bytes[HEADER..]);
+        let sum = mrpedal::fmi::component::checksum(&bytes[HEADER..]);
         bytes[28..36].copy_from_slice(&sum.to_le_bytes());
     }
 }

@@ -43,11 +43,32 @@ pub(crate) fn new_handle() -> usize {
     NEXT.fetch_add(1, Ordering::Relaxed) << 4
 }
 
+/// How many instances were freed so far: a thread's last lookup stays valid
+/// while this is unchanged (handles are never reused).
+static FREED: AtomicUsize = AtomicUsize::new(0);
+
+thread_local! {
+    /// The last instance this thread reached: (handle, `FREED` then, pointer).
+    /// A master calls one instance many times in a row; the lock is then skipped.
+    static LAST: Cell<Option<(usize, usize, *mut dyn Component)>> = const { Cell::new(None) };
+}
+
 fn live(c: fmi2Component) -> Option<*mut dyn Component> {
-    LIVE.read()
+    let handle = c as usize;
+    let freed = FREED.load(Ordering::SeqCst);
+    if let Some((h, f, p)) = LAST.get()
+        && h == handle
+        && f == freed
+    {
+        return Some(p);
+    }
+    let p = LIVE
+        .read()
         .unwrap_or_else(|e| e.into_inner())
-        .get(&(c as usize))
-        .map(|owned| owned.0)
+        .get(&handle)
+        .map(|owned| owned.0)?;
+    LAST.set(Some((handle, freed, p)));
+    Some(p)
 }
 
 /// Number of live instances (for the tests: nothing leaks).
@@ -325,6 +346,8 @@ pub unsafe extern "C" fn fmi2FreeInstance(c: fmi2Component) {
             .unwrap_or_else(|e| e.into_inner())
             .remove(&(c as usize));
         if let Some(Owned(p)) = removed {
+            // Every thread's cached lookup of it is stale from here on.
+            FREED.fetch_add(1, Ordering::SeqCst);
             // SAFETY: created by Box::into_raw in fmi2Instantiate, now unregistered.
             let mut inst = unsafe { Box::from_raw(p) };
             let host = inst.host();

@@ -16,7 +16,7 @@ use crate::vehicle::{MrBrake, Vehicle, VehicleKind};
 pub const HEADER: Header = Header {
     name: "MRBrakeBench",
     title: "MR brake on the flywheel bench or a quarter-car",
-    description: "Braking side of brake-by-wire (Wang et al.): MR brake (240.3 N m, 50 ms coil lag) on the flywheel test bench of Table 1 or on a quarter-car with load transfer, driven by the pedal simulator's brake demand",
+    description: "Braking side of brake-by-wire (Wang et al.): MR brake (240.3 N m, 50 ms coil lag) on the flywheel test bench of Table 1 or on a quarter-car with load transfer, driven by the pedal simulator's brake demand. A step is at most 50 s long",
     source: "src/fmi/bench.rs",
     default_experiment: (0.0, 8.0, 0.001),
 };
@@ -54,7 +54,7 @@ pub static VARIABLES: [TableVar; 9] = [
         0.0,
         1.0,
         0.0,
-        "brake-by-wire demand from 0 to 1 (the pedal's brake_demand); the MR brake's torque command is demand x 240.3 N m, held from the time it is set, which the brake's coil follows with a 50 ms first-order lag"
+        "brake-by-wire demand from 0 to 1 (the pedal's brake_demand); the MR brake's torque command is demand x 240.3 N m, held from the time it is set, which the brake's coil follows with a 50 ms first-order lag; values outside [0, 1] are clamped to it (fmi2OK, logged once per excursion under logEvents)"
     ),
     real!(
         "vehicle_speed",
@@ -178,6 +178,8 @@ pub struct Bench {
     initial_speed: f64,
     /// Standstill ends the run (`end_at_standstill`).
     end_at_standstill: bool,
+    /// `fmi2SetupExperiment`'s startTime: the distance is travelled since then.
+    start_time: f64,
     time: f64,
     vehicle: Vehicle,
 }
@@ -189,6 +191,7 @@ impl Default for Bench {
             vehicle_code: 1,
             initial_speed: BRAKING_INITIAL_SPEED,
             end_at_standstill: true,
+            start_time: 0.0,
             time: 0.0,
             vehicle: Vehicle::new(
                 VehicleKind::from_code(1).expect("code 1"),
@@ -260,6 +263,7 @@ impl TableModel for Bench {
     }
 
     fn set_time(&mut self, t: f64) {
+        self.start_time = t;
         self.time = t;
     }
 
@@ -277,20 +281,38 @@ impl TableModel for Bench {
         (self.end_at_standstill && self.stopped()).then_some("the vehicle has stopped")
     }
 
+    /// A state a braking run reaches: the vehicle of its parameters, never
+    /// faster than it started, its wheel turning with it (the flywheel
+    /// exactly, the braked wheel at most as fast as it rolls), and no
+    /// farther than the initial speed covers since the start.
     fn check(&self) -> Result<(), String> {
         let v = &self.vehicle;
-        let kind_ok = self.kind() == Some(v.kind) && v.brake == MrBrake::default();
-        let finite = [v.speed, v.wheel_speed, v.brake_torque, v.distance]
-            .iter()
-            .all(|x| x.is_finite() && *x >= 0.0);
-        let in_range = v.speed <= self.initial_speed.max(MAX_SPEED)
-            && v.brake_torque <= v.brake.max_torque
-            && self.time.is_finite()
-            && self.time.abs() <= MAX_TIME;
-        if kind_ok && finite && in_range {
-            Ok(())
+        if self.kind() != Some(v.kind) || v.brake != MrBrake::default() {
+            return Err("the vehicle is not the one its parameters name".into());
+        }
+        let rolling = match v.kind {
+            VehicleKind::Bench(b) => {
+                (v.wheel_speed * b.rolling_radius - v.speed).abs() <= 1e-9 * self.initial_speed
+            }
+            VehicleKind::QuarterCar(q) => {
+                v.wheel_speed * q.rolling_radius <= self.initial_speed * (1.0 + 1e-6)
+            }
+        };
+        let elapsed = self.time - self.start_time;
+        let times = self.time.abs() <= MAX_TIME && self.start_time.abs() <= MAX_TIME;
+        let physical = v.speed >= 0.0
+            && v.speed <= self.initial_speed
+            && v.wheel_speed >= 0.0
+            && (0.0..=v.brake.max_torque).contains(&v.brake_torque)
+            && elapsed >= 0.0
+            && v.distance >= 0.0
+            && v.distance <= self.initial_speed * elapsed * (1.0 + 1e-9) + 1e-9;
+        if !times {
+            Err("its times are not representable".into())
+        } else if !(rolling && physical) {
+            Err("the vehicle's speeds, torque or distance are not a braking run's from its initial speed".into())
         } else {
-            Err("the vehicle's state is not a physical one for its parameters".into())
+            Ok(())
         }
     }
 }

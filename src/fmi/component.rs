@@ -61,8 +61,9 @@ pub trait FmuModel: 'static {
 pub struct Instance<M: FmuModel> {
     pub host: Host,
     pub model: M,
-    /// The FMU states this instance handed out and has not freed, by handle.
-    states: BTreeMap<usize, Stored<M::Snapshot>>,
+    /// The FMU states this instance handed out and has not freed, by handle
+    /// (boxed: a snapshot is kilobytes, which the map's nodes would move).
+    states: BTreeMap<usize, Box<Stored<M::Snapshot>>>,
 }
 
 impl<M: FmuModel> Instance<M> {
@@ -78,7 +79,7 @@ impl<M: FmuModel> Instance<M> {
         &mut self,
         function: &str,
         handle: usize,
-    ) -> Result<&mut Stored<M::Snapshot>, Refusal> {
+    ) -> Result<&mut Box<Stored<M::Snapshot>>, Refusal> {
         self.states.get_mut(&handle).ok_or_else(|| {
             Refusal(format!(
                 "{function}: FMUstate {handle:#x} was not created by this instance (or was freed)"
@@ -96,11 +97,11 @@ impl<M: FmuModel> Instance<M> {
         match into {
             None => {
                 let handle = super::api::new_handle();
-                self.states.insert(handle, Stored::new(snapshot));
+                self.states.insert(handle, Box::new(Stored::new(snapshot)));
                 Ok(handle)
             }
             Some(handle) => {
-                *self.owned(function, handle)? = Stored::new(snapshot);
+                **self.owned(function, handle)? = Stored::new(snapshot);
                 Ok(handle)
             }
         }
@@ -122,39 +123,93 @@ impl<S> Stored<S> {
     }
 }
 
-/// Checks shared by every model's `fmi2DoStep`: the step is positive, the
-/// master's time is the model's, and the step ends before `stopTime`.
-pub fn check_step_times(now: f64, t: f64, h: f64, stop: Option<f64>) -> Result<(), Refusal> {
+/// Times closer than this fraction of `max(1 s, |t|)` are one instant: the
+/// tolerance of `currentCommunicationPoint` against the FMU's time (a
+/// master's summed steps drift), the shortest step, and how far a step may
+/// end past `stopTime` (fmpy's `isclose` lets a step end that far past it).
+pub const TIME_RESOLUTION: f64 = 1e-9;
+
+/// The resolution at time `t`, s.
+pub fn resolution_at(t: f64) -> f64 {
+    TIME_RESOLUTION * t.abs().max(1.0)
+}
+
+/// Checks shared by every model's `fmi2DoStep`: the step is positive and
+/// resolved, the master's time is the model's, and the step ends by
+/// `stopTime`. Returns the step to take: one that ends within the
+/// resolution past `stopTime` ends at `stopTime`, so time never passes it.
+pub fn check_step_times(now: f64, t: f64, h: f64, stop: Option<f64>) -> Result<f64, Refusal> {
     if !(h.is_finite() && h > 0.0) {
         return refuse(format!(
             "fmi2DoStep: communicationStepSize = {} s must be finite and > 0",
             shown(h)
         ));
     }
-    if now + h > MAX_TIME || now + h == now {
+    if now + h > MAX_TIME {
         return refuse(format!(
-            "fmi2DoStep: a step of {} s from {} s is beyond what the model's clock represents",
+            "fmi2DoStep: a step of {} s from {} s ends beyond the {} s the model's clock represents",
             shown(h),
-            shown(now)
+            shown(now),
+            shown(MAX_TIME)
         ));
     }
-    if !(t.is_finite() && (t - now).abs() <= 1e-9 * now.abs().max(1.0)) {
+    if h < resolution_at(now) {
+        return refuse(format!(
+            "fmi2DoStep: communicationStepSize = {} s is below the time resolution at t = {} s \
+             ({TIME_RESOLUTION:e} x max(1 s, |t|) = {} s); use a longer step",
+            shown(h),
+            shown(now),
+            shown(resolution_at(now))
+        ));
+    }
+    if !(t.is_finite() && (t - now).abs() <= resolution_at(now)) {
         return refuse(format!(
             "fmi2DoStep: currentCommunicationPoint = {} does not match the FMU's time {}",
             shown(t),
             shown(now)
         ));
     }
-    if let Some(stop) = stop
-        && now + h > stop + 1e-9 * stop.abs().max(1.0)
-    {
-        return refuse(format!(
-            "fmi2DoStep: the step would end at {} s, past the stopTime {} s of fmi2SetupExperiment",
-            shown(now + h),
-            shown(stop)
-        ));
+    match stop {
+        Some(stop) if now + h > stop + resolution_at(stop) || stop - now < resolution_at(now) => {
+            refuse(format!(
+                "fmi2DoStep: the step would end at {} s, past the stopTime {} s of fmi2SetupExperiment",
+                shown(now + h),
+                shown(stop)
+            ))
+        }
+        Some(stop) if now + h > stop => Ok(stop - now),
+        _ => Ok(h),
     }
-    Ok(())
+}
+
+/// The one policy for an input outside its declared range, in every model:
+/// the value is clamped to the range and the call answers fmi2OK (a driver
+/// that overshoots the stroke a little is no error, and OMSimulator aborts
+/// on an fmi2Warning from fmi2SetReal). The clamp is logged with the same
+/// status, fmi2OK, under `logEvents`, once per excursion: `clamped` says
+/// whether the previous value was clamped too.
+pub fn clamp_input(
+    host: &mut Host,
+    name: &str,
+    value: f64,
+    (min, max): (f64, f64),
+    clamped: &mut bool,
+) -> f64 {
+    let within = value.clamp(min, max);
+    let outside = within != value;
+    if outside && !*clamped && host.logs(Category::Events) {
+        let text = format!(
+            "fmi2SetReal: input `{name}` = {} is outside its range [{}, {}], clamped to {}; \
+             further values are clamped without a message until the input is back in range",
+            shown(value),
+            shown(min),
+            shown(max),
+            shown(within)
+        );
+        host.log(fmi2OK, Category::Events, &text);
+    }
+    *clamped = outside;
+    within
 }
 
 /// What `api.rs` calls on an instance, whatever its model.
@@ -290,8 +345,9 @@ impl<M: FmuModel> Component for Instance<M> {
     }
 
     fn restore_state(&mut self, function: &str, handle: usize) -> Answer {
-        let snapshot = self.owned(function, handle)?.snapshot.clone();
-        self.host.machine = self.model.restore(&snapshot);
+        self.owned(function, handle)?;
+        let stored = &self.states[&handle];
+        self.host.machine = self.model.restore(&stored.snapshot);
         Ok(fmi2OK)
     }
 
@@ -353,23 +409,40 @@ fn check_experiment(tolerance: Option<f64>, start: f64, stop: Option<f64>) -> Re
 /// Serialized FMU state: magic, format version, GUID hash, payload length,
 /// payload checksum, payload (bincode of the model's snapshot; floats bit-exact).
 pub const STATE_MAGIC: &[u8; 8] = b"MRPEDAL\x01";
-pub const STATE_FORMAT_VERSION: u32 = 2;
+pub const STATE_FORMAT_VERSION: u32 = 3;
 const HEADER: usize = 8 + 4 + 8 + 8 + 8;
+
+/// The payload's checksum, eight bytes at a time: it only catches accidents
+/// (the content is validated anyway), and FNV-1a byte by byte took 4 µs of
+/// a 3 kB state's round trip.
+pub fn checksum(payload: &[u8]) -> u64 {
+    let mut words = payload.chunks_exact(8);
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325 ^ payload.len() as u64;
+    for w in &mut words {
+        let w = u64::from_le_bytes(w.try_into().expect("8 bytes"));
+        h = (h ^ w).wrapping_mul(0x0000_0100_0000_01b3).rotate_left(29);
+    }
+    fnv1a64(h, words.remainder())
+}
 
 fn guid_hash<M: FmuModel>() -> u64 {
     fnv1a64(0xcbf2_9ce4_8422_2325, M::guid().as_bytes())
 }
 
 pub fn serialize<M: FmuModel>(s: &M::Snapshot) -> Vec<u8> {
-    let payload = bincode::serde::encode_to_vec(s, bincode::config::standard())
-        .expect("a snapshot always serializes");
-    let mut out = Vec::with_capacity(HEADER + payload.len());
+    // The payload is encoded in place behind the header, which is filled in
+    // after: no second buffer, no copy (a pedal state is about 3 kB).
+    let mut out = Vec::with_capacity(4096);
     out.extend_from_slice(STATE_MAGIC);
     out.extend_from_slice(&STATE_FORMAT_VERSION.to_le_bytes());
     out.extend_from_slice(&guid_hash::<M>().to_le_bytes());
-    out.extend_from_slice(&(payload.len() as u64).to_le_bytes());
-    out.extend_from_slice(&fnv1a64(1, &payload).to_le_bytes());
-    out.extend_from_slice(&payload);
+    out.resize(HEADER, 0);
+    bincode::serde::encode_into_std_write(s, &mut out, bincode::config::standard())
+        .expect("a snapshot always serializes");
+    let len = (out.len() - HEADER) as u64;
+    let sum = checksum(&out[HEADER..]);
+    out[20..28].copy_from_slice(&len.to_le_bytes());
+    out[28..36].copy_from_slice(&sum.to_le_bytes());
     out
 }
 
@@ -398,7 +471,7 @@ pub fn deserialize<M: FmuModel>(bytes: &[u8]) -> Result<M::Snapshot, String> {
         ));
     }
     let payload = &bytes[HEADER..];
-    if word(28) != fnv1a64(1, payload) {
+    if word(28) != checksum(payload) {
         return Err("serialized state checksum mismatch (corrupted bytes)".into());
     }
     let (snapshot, used): (M::Snapshot, usize) =

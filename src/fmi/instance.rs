@@ -11,13 +11,15 @@ use std::path::{Path, PathBuf};
 use serde::{Deserialize, Serialize};
 
 use super::component::{self, FmuModel};
+use super::finite::non_finite_field;
 use super::host::refuse;
 pub use super::host::{Answer, Category, Host, Logger, Machine, Refusal};
 use super::types::*;
 use super::variables::{
-    Causality, Var, Variability, fixed_after_initialization, output_out_of_range, table,
+    Causality, INPUT_NAME, MAX_PEDAL_SPEED, Var, Variability, fixed_after_initialization,
+    output_out_of_range, table,
 };
-use crate::params::{SystemParams, load_parameter_file, registry, shown};
+use crate::params::{ParameterFile, SystemParams, registry, shown};
 use crate::system::{MAX_TIME, Outputs, PedalSystem};
 
 /// Everything an FMU state holds: the whole instance but its logger and name.
@@ -51,6 +53,35 @@ pub struct Pedal {
     /// over a `parameter_file`, whichever comes first.
     explicit: Vec<bool>,
     outputs: Option<Outputs>,
+}
+
+/// The largest parameter file read, bytes: every parameter with a comment
+/// takes about 5 kB, and a bound keeps one fmi2SetString short.
+pub const MAX_PARAMETER_FILE: u64 = 1 << 20;
+
+/// The parameters of the file at `path`, read only up to [`MAX_PARAMETER_FILE`].
+fn read_parameter_file(path: &Path) -> Result<SystemParams, Refusal> {
+    use std::io::Read;
+    let failed = |e: &dyn std::fmt::Display| {
+        Refusal(format!(
+            "fmi2SetString: parameter_file `{}`: {e}",
+            path.display()
+        ))
+    };
+    let mut text = String::new();
+    std::fs::File::open(path)
+        .and_then(|f| f.take(MAX_PARAMETER_FILE + 1).read_to_string(&mut text))
+        .map_err(|e| failed(&e))?;
+    if text.len() as u64 > MAX_PARAMETER_FILE {
+        return Err(failed(&format_args!(
+            "larger than {MAX_PARAMETER_FILE} bytes, the most a parameter file has \
+             (all parameters take about 5 kB); is it the right file?"
+        )));
+    }
+    let name = path.display().to_string();
+    ParameterFile::parse(&text, &name)
+        .map(|file| file.body.parameters)
+        .map_err(|e| Refusal(format!("fmi2SetString: parameter_file: {e}")))
 }
 
 /// `file:` URI of the resources folder to a path.
@@ -141,15 +172,8 @@ impl Pedal {
             self.system.outputs()
         };
         // Never answer fmi2OK with a value the model description rules out.
-        if let Some((name, value, (min, max))) = output_out_of_range(&o) {
-            return refuse(format!(
-                "output `{name}` = {} is outside its declared range [{}, {}] at t = {} s: the input moved {} m in one step; use a longer step or a smoother input",
-                shown(value),
-                shown(min),
-                shown(max),
-                shown(o.time),
-                shown(self.input - o.pedal_displacement),
-            ));
+        if let Some(why) = unanswerable(&o) {
+            return refuse(why);
         }
         self.outputs = Some(o);
         Ok(o)
@@ -237,29 +261,11 @@ impl Pedal {
         Ok(())
     }
 
-    /// The pedal displacement from now on, clamped to the stroke.
-    ///
-    /// A driver model that overshoots the stroke a little is no error: the
-    /// call answers fmi2OK (OMSimulator aborts on an fmi2Warning from
-    /// fmi2SetReal), and one warning is logged per excursion, not per step.
+    /// The pedal displacement from now on, clamped to the stroke (the one
+    /// input policy of every model, `component::clamp_input`).
     fn set_input(&mut self, host: &mut Host, s: f64) -> fmi2Status {
-        let max = self.params.plant.kinematics.max_displacement;
-        let clamped = s.clamp(0.0, max);
-        let outside = clamped != s;
-        if outside && !self.input_clamped {
-            host.log(
-                fmi2Warning,
-                Category::Warning,
-                &format!(
-                    "fmi2SetReal: pedal_displacement = {} m is outside [0, {}] m, clamped to {}; \
-                     further values are clamped without a message until the input is back on the stroke",
-                    shown(s),
-                    shown(max),
-                    shown(clamped)
-                ),
-            );
-        }
-        self.input_clamped = outside;
+        let stroke = (0.0, self.params.plant.kinematics.max_displacement);
+        let clamped = component::clamp_input(host, INPUT_NAME, s, stroke, &mut self.input_clamped);
         self.input = clamped;
         if matches!(
             host.machine,
@@ -293,8 +299,7 @@ impl Pedal {
                     "fmi2SetString: parameter_file `{text}` not found (looked at {candidates:?})"
                 ))
             })?;
-            let mut params = load_parameter_file(found)
-                .map_err(|e| Refusal(format!("fmi2SetString: parameter_file: {e}")))?;
+            let mut params = read_parameter_file(found)?;
             for p in registry::registry()
                 .iter()
                 .filter(|p| self.explicit[p.index])
@@ -483,26 +488,11 @@ impl FmuModel for Pedal {
     }
 
     fn do_step(&mut self, t: f64, h: f64) -> Answer {
+        let now = self.system.time();
+        let h = component::check_step_times(now, t, h, self.stop_time)?;
         self.system
             .check_step(h)
             .map_err(|e| Refusal(format!("fmi2DoStep: communicationStepSize: {e}")))?;
-        let now = self.system.time();
-        if !(t.is_finite() && (t - now).abs() <= 1e-9 * now.abs().max(1.0)) {
-            return refuse(format!(
-                "fmi2DoStep: currentCommunicationPoint = {} does not match the FMU's time {}",
-                shown(t),
-                shown(now)
-            ));
-        }
-        if let Some(stop) = self.stop_time
-            && now + h > stop + 1e-9 * stop.abs().max(1.0)
-        {
-            return refuse(format!(
-                "fmi2DoStep: the step would end at {} s, past the stopTime {} s of fmi2SetupExperiment",
-                shown(now + h),
-                shown(stop)
-            ));
-        }
         // What the master could read now must be true before time moves on.
         self.current_outputs(Machine::StepComplete)?;
         self.system.do_step(h);
@@ -569,6 +559,31 @@ impl FmuModel for Pedal {
     }
 }
 
+/// Why the outputs `o` cannot be answered with fmi2OK: an output outside its
+/// declared range, and what most likely made it so.
+fn unanswerable(o: &Outputs) -> Option<String> {
+    let (name, value, (min, max)) = output_out_of_range(o)?;
+    // The input's speed first: a jump makes the forces leave their ranges too.
+    let cause = if o.pedal_velocity.is_nan() || o.pedal_velocity.abs() > MAX_PEDAL_SPEED {
+        format!(
+            "the input moved at {} m/s since its previous sample, faster than the {} m/s a \
+             pedal moves (pedal_velocity's range); use a longer step or a smoother input",
+            shown(o.pedal_velocity),
+            shown(MAX_PEDAL_SPEED)
+        )
+    } else {
+        "the parameters and the input drive it there; check the parameters the output depends on"
+            .to_string()
+    };
+    Some(format!(
+        "output `{name}` = {} is outside its declared range [{}, {}] at t = {} s: {cause}",
+        shown(value),
+        shown(min),
+        shown(max),
+        shown(o.time),
+    ))
+}
+
 /// A pedal state as `fmi2SerializeFMUstate` writes it (`component.rs`'s framing).
 pub fn serialize(s: &Snapshot) -> Vec<u8> {
     component::serialize::<Pedal>(s)
@@ -579,22 +594,53 @@ pub fn deserialize(bytes: &[u8]) -> Result<Snapshot, String> {
 }
 
 impl Snapshot {
-    /// The checks every other way into the instance makes: parameters in
-    /// their ranges, a consistent system, representable times, an input on the stroke.
+    /// The checks every other way into the instance makes, and that it is a
+    /// state the instance reaches: every number finite, parameters in their
+    /// ranges, a consistent system, consistent times, an input on the
+    /// stroke, and outputs in their declared ranges (but in the error state,
+    /// which a refused read leaves them outside of).
     fn check(&self) -> Result<(), String> {
+        if let Some(field) = non_finite_field(self) {
+            return Err(format!("`{field}` is not a finite number"));
+        }
         self.params.validate().map_err(|e| e.to_string())?;
         if self.explicit.len() != registry::registry().len() {
             return Err("the explicitly-set flags do not match the parameters".into());
         }
-        self.system.check_state()?;
+        // The system's parameters are the instance's but before the run
+        // (`dirty`), when they are rebuilt from the instance's.
+        if self.dirty {
+            self.system.check_state()?;
+        } else if self.system.params() == &self.params {
+            self.system.check_state_given_valid_params()?;
+        } else {
+            return Err("the system's parameters are not the instance's".into());
+        }
         let stroke = self.params.plant.kinematics.max_displacement;
-        let time_ok = |t: f64| t.is_finite() && t.abs() <= MAX_TIME;
         if !(0.0..=stroke).contains(&self.input) {
             return Err(format!("input {} m is off the stroke", shown(self.input)));
         }
-        if !(time_ok(self.start_time) && self.stop_time.is_none_or(time_ok)) {
-            return Err("start or stop time is not representable".into());
+        self.check_times()?;
+        if self.machine != Machine::Error
+            && let Some(why) = unanswerable(&self.system.last_outputs())
+        {
+            return Err(why);
         }
         Ok(())
+    }
+
+    fn check_times(&self) -> Result<(), String> {
+        let time_ok = |t: f64| t.abs() <= MAX_TIME;
+        let stop_ok = self.stop_time.is_none_or(|stop| {
+            time_ok(stop)
+                && stop >= self.start_time
+                && (self.dirty || self.system.time() <= stop + component::resolution_at(stop))
+        });
+        let start_ok = self.dirty || self.system.start_time() == self.start_time;
+        if time_ok(self.start_time) && stop_ok && start_ok {
+            Ok(())
+        } else {
+            Err("its start, stop and present times are inconsistent".into())
+        }
     }
 }

@@ -30,6 +30,7 @@ pub mod api;
 pub mod bench;
 pub mod component;
 pub mod driver;
+pub mod finite;
 pub mod host;
 pub mod instance;
 pub mod ssp;

@@ -9,7 +9,8 @@ use std::ffi::CStr;
 use serde::de::DeserializeOwned;
 use serde::{Deserialize, Serialize};
 
-use super::component::{FmuModel, check_step_times};
+use super::component::{FmuModel, check_step_times, clamp_input, resolution_at};
+use super::finite::non_finite_field;
 use super::host::{Answer, Host, Machine, Refusal, refuse};
 use super::types::*;
 use super::variables::{Causality, Type, Variability, fixed_after_initialization, listed_codes};
@@ -85,6 +86,9 @@ pub trait TableModel: Clone + Serialize + DeserializeOwned + Send + Default + 's
 pub struct Tabled<M> {
     pub model: M,
     stop_time: Option<f64>,
+    /// The last input was clamped to its range (its message is logged).
+    #[serde(skip)]
+    input_clamped: bool,
 }
 
 fn variable<M: TableModel>(function: &str, vr: u32) -> Result<&'static TableVar, Refusal> {
@@ -124,17 +128,34 @@ impl<M: TableModel> Tabled<M> {
         Ok(fmi2OK)
     }
 
-    /// Checks every value first, then writes them all: a refused call changes nothing.
-    fn set(&mut self, host: &Host, function: &str, vrs: &[u32], values: &[Scalar]) -> Answer {
+    /// Checks every value first, then writes them all: a refused call
+    /// changes nothing. Inputs outside their range are clamped (`clamp_input`).
+    fn set(&mut self, host: &mut Host, function: &str, vrs: &[u32], values: &[Scalar]) -> Answer {
         for (&vr, &value) in vrs.iter().zip(values) {
             let var = variable::<M>(function, vr)?;
             check_settable(host.machine, function, var)?;
-            check_value(function, var, value)?;
+            check_value(function, var, value, var.causality == Causality::Input)?;
         }
         for (&vr, &value) in vrs.iter().zip(values) {
+            let var = &M::VARIABLES[vr as usize];
+            let value = match (var.causality, var.kind, value) {
+                (Causality::Input, Kind::Real { min, max, .. }, Scalar::Real(v)) => {
+                    let clamped = &mut self.input_clamped;
+                    Scalar::Real(clamp_input(host, var.name, v, (min, max), clamped))
+                }
+                _ => value,
+            };
             self.model.write(vr as usize, value);
         }
         Ok(fmi2OK)
+    }
+
+    /// The first variable whose value is not finite or outside its declared range.
+    fn out_of_range(model: &M) -> Result<(), Refusal> {
+        for (vr, var) in M::VARIABLES.iter().enumerate() {
+            check_value("state", var, model.read(vr), false)?;
+        }
+        Ok(())
     }
 }
 
@@ -152,14 +173,21 @@ fn check_settable(machine: Machine, function: &str, var: &TableVar) -> Result<()
     }
 }
 
-fn check_value(function: &str, var: &TableVar, value: Scalar) -> Result<(), Refusal> {
+/// A value of the variable's type, finite, and in its range unless it is
+/// `clamped` there (an input).
+fn check_value(
+    function: &str,
+    var: &TableVar,
+    value: Scalar,
+    clamped: bool,
+) -> Result<(), Refusal> {
     let name = var.name;
     match (var.kind, value) {
         (Kind::Real { .. }, Scalar::Real(v)) if !v.is_finite() => refuse(format!(
             "{function}: `{name}` = {} is not a finite number",
             shown(v)
         )),
-        (Kind::Real { min, max, .. }, Scalar::Real(v)) if !(min..=max).contains(&v) => {
+        (Kind::Real { min, max, .. }, Scalar::Real(v)) if !clamped && !(min..=max).contains(&v) => {
             refuse(format!(
                 "{function}: `{name}` = {} is outside its range [{}, {}]",
                 shown(v),
@@ -281,7 +309,7 @@ impl<M: TableModel> FmuModel for Tabled<M> {
     }
 
     fn do_step(&mut self, t: f64, h: f64) -> Answer {
-        check_step_times(self.model.time(), t, h, self.stop_time)?;
+        let h = check_step_times(self.model.time(), t, h, self.stop_time)?;
         let max = self.model.max_step();
         if h > max {
             return refuse(format!(
@@ -291,6 +319,12 @@ impl<M: TableModel> FmuModel for Tabled<M> {
             ));
         }
         self.model.step(h);
+        // Never fmi2OK with a value the model description rules out.
+        Self::out_of_range(&self.model).map_err(|Refusal(m)| {
+            Refusal(format!(
+                "fmi2DoStep: the model left its declared ranges: {m}"
+            ))
+        })?;
         Ok(fmi2OK)
     }
 
@@ -311,12 +345,18 @@ impl<M: TableModel> FmuModel for Tabled<M> {
         snapshot.0
     }
 
+    /// Every number finite, every variable in its declared range, the
+    /// time by `stopTime`, and what the model itself requires.
     fn check(snapshot: &Self::Snapshot) -> Result<(), String> {
-        let model = &snapshot.1.model;
-        for (vr, var) in M::VARIABLES.iter().enumerate() {
-            if var.causality != Causality::Output {
-                check_value("state", var, model.read(vr)).map_err(|Refusal(m)| m)?;
-            }
+        if let Some(field) = non_finite_field(snapshot) {
+            return Err(format!("`{field}` is not a finite number"));
+        }
+        let Tabled {
+            model, stop_time, ..
+        } = &snapshot.1;
+        Self::out_of_range(model).map_err(|Refusal(m)| m)?;
+        if stop_time.is_some_and(|stop| model.time() > stop + resolution_at(stop)) {
+            return Err("its time is past its stopTime".into());
         }
         model.check()
     }

@@ -75,7 +75,7 @@ pub enum Var {
 
 /// The input's name and description.
 pub const INPUT_NAME: &str = "pedal_displacement";
-const INPUT_DESCRIPTION: &str = "pedal displacement at the force point (arc length), held from the time it is set; values outside [0, max_displacement] are clamped with a warning";
+const INPUT_DESCRIPTION: &str = "pedal displacement at the force point (arc length), held from the time it is set; values outside [0, max_displacement] are clamped to it (fmi2OK, logged once per excursion under logEvents); a change faster than pedal_velocity's range (100 m/s) since the previous sample is refused at the next read or step";
 const PARAMETER_FILE_DESCRIPTION: &str = "path of a parameter file (JSON, format mrpedal-parameters) whose values replace all parameters when set; relative paths are looked up in the FMU's resources folder, then the working directory; empty = none";
 
 /// How many registry entries and outputs the first edition of the FMU had.
@@ -83,6 +83,11 @@ pub const FIRST_EDITION_PARAMS: usize = 73;
 pub const FIRST_EDITION_OUTPUTS: usize = 11;
 
 const BIG: f64 = 1.0e9;
+
+/// The fastest a pedal moves, m/s: a hundred times a panic stop's press
+/// (0.12 m in 0.1 s), so only an input jump in a tiny step exceeds it, whose
+/// velocity (0.1 m in 1 µs: 1e5 m/s) would drive the forces to nonsense.
+pub const MAX_PEDAL_SPEED: f64 = 100.0;
 const FORCE: (f64, f64) = (-limits::FORCE, limits::FORCE);
 const CURRENT: (f64, f64) = (-limits::CURRENT, limits::CURRENT);
 
@@ -171,9 +176,9 @@ pub static OUTPUTS: [Output; 11] = [
         pedal_velocity,
         Continuous,
         "m/s",
-        (-BIG, BIG),
+        (-MAX_PEDAL_SPEED, MAX_PEDAL_SPEED),
         true,
-        "true pedal velocity (backward difference of the input samples)"
+        "true pedal velocity (backward difference of the input samples); an input that moves faster is refused"
     ),
     real_output!(
         true_coil_current,

@@ -23,15 +23,12 @@ pub const PEDAL_HEADER: Header = Header {
     source: "src/fmi/variables.rs",
     default_experiment: DEFAULT_EXPERIMENT,
 };
-const MODEL_DESCRIPTION: &str = "Magnetorheological-damper brake pedal simulator for brake-by-wire cars (Wang et al.): pedal, gears, overrunning clutch, disk MR damper, PWM-driven coil, sensors and the RTZRC controller with its comparison modes";
+const MODEL_DESCRIPTION: &str = "Magnetorheological-damper brake pedal simulator for brake-by-wire cars (Wang et al.): pedal, gears, overrunning clutch, disk MR damper, PWM-driven coil, sensors and the RTZRC controller with its comparison modes. A step spans at most 10^6 control updates (n x pwm_period)";
 const DEFAULT_EXPERIMENT: (f64, f64, f64) = (0.0, 10.0, 0.001);
 
 /// Log categories the FMU declares (and `fmi2SetDebugLogging` accepts).
 pub const LOG_CATEGORIES: [(&str, &str); 6] = [
-    (
-        "logStatusWarning",
-        "calls answered fmi2Warning (e.g. an input clamped to its range)",
-    ),
+    ("logStatusWarning", "calls answered fmi2Warning"),
     ("logStatusDiscard", "calls answered fmi2Discard"),
     (
         "logStatusError",
@@ -44,7 +41,7 @@ pub const LOG_CATEGORIES: [(&str, &str); 6] = [
     ),
     (
         "logEvents",
-        "what the model did on its own: rtzrc-learned-map falling back to RTZRC on an absent or implausible force reading, and back",
+        "what the model did on its own: an input clamped to its range (the call answers fmi2OK), rtzrc-learned-map falling back to RTZRC on an absent or implausible force reading, and back",
     ),
 ];
 
@@ -304,13 +301,18 @@ pub fn write_model_description(h: &Header, version: &str, vars: &[Declared]) -> 
     (x.replacen(GUID_PLACEHOLDER, &guid, 1), guid)
 }
 
+/// The time limits every model enforces, which FMI 2.0 has no attribute for
+/// (`component.rs`: `MAX_TIME`, `TIME_RESOLUTION`).
+pub const TIME_LIMITS: &str = "Times (startTime, stopTime, the FMU's time) lie within +-1e9 s; times closer than 1e-9 x max(1 s, |t|) are one instant: a step is at least that long, currentCommunicationPoint matches the FMU's time within it, and a step that ends within it past stopTime ends at stopTime";
+
 /// The root element's attributes and the capabilities.
 fn header(x: &mut String, h: &Header, version: &str) {
     let (name, source) = (h.name, h.source);
+    let description = format!("{}. {TIME_LIMITS}.", h.description);
     let _ = write!(
         x,
         "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<fmiModelDescription\n  fmiVersion=\"2.0\"\n  modelName=\"{name}\"\n  guid=\"{GUID_PLACEHOLDER}\"\n  description=\"{}\"\n  author=\"mrpedal developers\"\n  version=\"{version}\"\n  license=\"MIT\"\n  generationTool=\"mrpedal {version} (build.rs from {source})\"\n  variableNamingConvention=\"flat\"\n  numberOfEventIndicators=\"0\">\n",
-        escape(h.description)
+        escape(&description)
     );
     let _ = write!(
         x,

@@ -201,16 +201,35 @@ impl Serialize for EffectSwitches {
 
 impl<'de> Deserialize<'de> for EffectSwitches {
     fn deserialize<D: serde::Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
+        deserializer.deserialize_map(SwitchesVisitor)
+    }
+}
+
+/// Fills the switches entry by entry: no map is built (an FMU state loads
+/// them on every deserialization).
+struct SwitchesVisitor;
+
+impl<'de> serde::de::Visitor<'de> for SwitchesVisitor {
+    type Value = EffectSwitches;
+
+    fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+        f.write_str("a map from every effect to true or false")
+    }
+
+    fn visit_map<A: serde::de::MapAccess<'de>>(self, mut map: A) -> Result<Self::Value, A::Error> {
         use serde::de::Error;
-        let map = std::collections::BTreeMap::<Effect, bool>::deserialize(deserializer)?;
-        let mut switches = Self::none();
-        for effect in Effect::ALL {
-            let on = map
-                .get(&effect)
-                .ok_or_else(|| D::Error::custom(format!("missing effect switch `{effect}`")))?;
-            switches.set(effect, *on);
+        let mut switches = EffectSwitches::none();
+        let mut seen = [false; Effect::ALL.len()];
+        while let Some((effect, on)) = map.next_entry::<Effect, bool>()? {
+            switches.set(effect, on);
+            seen[effect as usize] = true;
         }
-        Ok(switches)
+        match Effect::ALL.into_iter().find(|&e| !seen[e as usize]) {
+            Some(effect) => Err(A::Error::custom(format!(
+                "missing effect switch `{effect}`"
+            ))),
+            None => Ok(switches),
+        }
     }
 }
 

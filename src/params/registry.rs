@@ -628,7 +628,7 @@ fn controller_hardware() -> Vec<Param> {
             "1",
             10_000.0,
             (0.0, 1.0e9),
-            "encoder counts per pedal-shaft revolution after quadrature; 0 = ideal encoder",
+            "encoder counts per pedal-shaft revolution after quadrature; 0 = ideal encoder, else at least 1 (values in (0, 1) are refused)",
         ),
         real(
             field!(controller.brake_demand.start),
@@ -644,7 +644,7 @@ fn controller_hardware() -> Vec<Param> {
             "m",
             0.120,
             (1.0e-6, 1.0),
-            "pedal displacement of full brake demand",
+            "pedal displacement of full brake demand; greater than brake_demand_start",
         ),
     ]
 }
@@ -691,7 +691,7 @@ fn plant_core() -> Vec<Param> {
             "m",
             0.0553,
             (1.0e-6, 10.0),
-            "effective outer radius R2 of the MR damper working gap (Eq. 3)",
+            "effective outer radius R2 of the MR damper working gap (Eq. 3); greater than damper_inner_radius, and the largest yield force (through the force sensor's gain and offset) within the 1e9 N of pedal_force",
         ),
         real(
             field!(plant.damper.gap),
@@ -751,7 +751,7 @@ fn plant_core() -> Vec<Param> {
             "V",
             24.0,
             (1.0e-3, 1.0e4),
-            "supply voltage U of the coil driver (Eq. 9)",
+            "supply voltage U of the coil driver (Eq. 9); U over the coldest coil_resistance, plus |sensor_current_offset|, must stay within the 100 A of coil_current",
         ),
         real(
             field!(plant.coil.resistance),
@@ -803,7 +803,7 @@ fn effect_magnitudes() -> Vec<Param> {
             (0.0, 0.01), "relative change of the coil resistance per kelvin (thermal effect)")
             .tunable().of(Thermal),
         real(field!(plant.thermal.thermal_resistance), "thermal_resistance", "K/W", 5.0, (1.0e-6, 1.0e6),
-            "thermal resistance coil to ambient (thermal effect)").tunable().of(Thermal),
+            "thermal resistance coil to ambient (thermal effect); with the effect on, supply_voltage^2 / coil_resistance times this must stay within 1000 K").tunable().of(Thermal),
         real(field!(plant.thermal.heat_capacity), "heat_capacity", "J/K", 60.0, (1.0e-6, 1.0e9),
             "heat capacity of the coil (thermal effect)").tunable().of(Thermal),
         // A record of seconds sees the coil warm or cold, hardly its heating.
@@ -811,11 +811,11 @@ fn effect_magnitudes() -> Vec<Param> {
             (-199.0, 1000.0), "coil temperature above the reference at the start (thermal effect)")
             .of(Thermal).fitted(Linear, 20.0, (-100.0, 300.0)).plausible_within(0.0, 80.0),
         real(field!(plant.inertia.pedal_mass), "pedal_mass", "kg", 0.22, (0.0, 1.0e3),
-            "pedal arm and shaft as an equivalent mass at the force point (inertia effect)")
+            "pedal arm and shaft as an equivalent mass at the force point (inertia effect); a moving mass below 1e-6 kg counts as none")
             .tunable().of(Inertia).fitted(Linear, 0.22, (0.0, 100.0)).plausible_within(0.02, 2.0),
         // Rotor J ≈ 4.6e-4 kg·m² times (i/r)².
         real(field!(plant.inertia.rotor_mass), "rotor_mass", "kg", 0.33, (0.0, 1.0e3),
-            "rotor and gears as an equivalent mass at the force point while the clutch is engaged (inertia effect)")
+            "rotor and gears as an equivalent mass at the force point while the clutch is engaged (inertia effect); a moving mass below 1e-6 kg counts as none")
             .tunable().of(Inertia).fitted(Linear, 0.33, (0.0, 100.0)).plausible_within(0.02, 3.0),
     ]
 }
@@ -854,7 +854,7 @@ fn rig_noise() -> Vec<Param> {
             "N",
             0.0,
             (0.0, 1.0e4),
-            "standard deviation of the force sensor noise of the virtual rig (0 = off)",
+            "standard deviation of the force sensor noise of the virtual rig (0 = off); the reading saturates at the sensor's full scale, +-1e9 N",
         ),
         real(
             field!(noise.current_noise),
@@ -862,7 +862,7 @@ fn rig_noise() -> Vec<Param> {
             "A",
             0.0,
             (0.0, 100.0),
-            "standard deviation of the current sensor noise of the virtual rig (0 = off)",
+            "standard deviation of the current sensor noise of the virtual rig (0 = off); the reading saturates at the sensor's full scale, +-100 A",
         ),
         real(
             field!(noise.friction_fluctuation),

@@ -28,6 +28,11 @@ pub const MOTION_THRESHOLD: f64 = 1e-12;
 /// Below this force the foot–pedal contact is at rest, N.
 const CONTACT_REST_FORCE: f64 = 1e-9;
 
+/// A moving mass below this (a milligram) is none, kg: its inertial force
+/// `m·a` is nothing a force sensor sees, and its contact's poles (`k/m`,
+/// `c/m`) would overflow to NaN for the tiniest masses the range admits.
+pub const MASSLESS: f64 = 1e-6;
+
 /// Everything that evolves in the plant.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct PlantState {
@@ -195,7 +200,7 @@ impl Plant {
         let mass = self.moving_mass();
         let inertia = self.params.inertia;
         let st = &mut self.state;
-        if !self.params.effects.get(Effect::Inertia) || mass <= 0.0 {
+        if !self.params.effects.get(Effect::Inertia) || mass < MASSLESS {
             st.acceleration = 0.0;
             st.contact_compression = 0.0;
             st.contact_compression_rate = 0.0;

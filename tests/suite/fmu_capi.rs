@@ -289,16 +289,17 @@ fn bad_arguments_are_refused_with_a_message() {
 }
 
 #[test]
-fn an_excursion_past_the_stroke_logs_one_warning_and_stops_no_master() {
+fn an_excursion_past_the_stroke_logs_one_message_and_stops_no_master() {
     let mut f = Fmu::instantiate(true);
     f.init();
+    // Logged with the status the call answers (fmi2OK), under logEvents.
     let warnings = |f: &Fmu| {
         f.log
             .messages
             .lock()
             .unwrap()
             .iter()
-            .filter(|m| m.0 == fmi2Warning)
+            .filter(|m| m.0 == fmi2OK && m.1 == "logEvents" && m.2.contains("clamped"))
             .count()
     };
     for k in 0..20 {

@@ -75,8 +75,10 @@ fn a_step_below_the_clock_resolution_is_refused() {
 fn a_jump_in_a_tiny_step_never_gives_non_finite_outputs_with_ok() {
     for h in [5e-324, 1e-12, 1e-6] {
         let mut f = Fmu::ready();
-        let _ = f.step(h);
-        assert_eq!(f.set_real("pedal_displacement", 0.1), fmi2OK);
+        // A step below the time resolution is refused, and then so is the set.
+        let stepped = f.step(h);
+        let set = if stepped == fmi2OK { fmi2OK } else { fmi2Error };
+        assert_eq!(f.set_real("pedal_displacement", 0.1), set);
         let _ = timed("step after jump", || f.step(0.001));
         assert_outputs_true(&mut f);
     }
