@@ -16,11 +16,19 @@
 //! build's `CARGO_*` variables except the job server's, and cargo decides
 //! itself what to rebuild: `rerun-if-changed` covers every input, so the FMU
 //! cannot be stale.
+//!
+//! With the cross toolchains that `.ci/cross/toolchains.sh` records in
+//! `target/cross-tools/` (`fmu/cross.rs`), the linux64 binary is built by
+//! cargo-zigbuild for a glibc floor of 2.17 and a win64 DLL is built beside it;
+//! without them the native binary alone, with a cargo warning.
 
 use std::ffi::{CStr, c_char, c_int};
 use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::process::Command;
+
+#[path = "fmu/cross.rs"]
+mod cross;
 
 const NESTED: &str = "MRPEDAL_FMU_NESTED";
 /// The physics reference every FMU carries in its `documentation/`.
@@ -51,14 +59,18 @@ fn main() {
         return;
     }
 
-    let library = nested_build(&manifest_dir, &target_dir.join("fmu-build"));
+    // Portable binaries (docs/fmu.md, "Platforms"): the toolchains that
+    // .ci/cross/toolchains.sh recorded, or the native build alone.
+    let cross = cross::Toolchains::recorded(&target_dir.join("cross-tools"));
+    let (library, win64) = cross::build_all(&manifest_dir, &target_dir, &cross);
     let (models, ssd) = texts_from(&library);
     let binary = std::fs::read(&library).expect("the nested build's cdylib");
+    let win64 = win64.map(|dll| std::fs::read(dll).expect("the nested win64 build's DLL"));
     let physics = std::fs::read(manifest_dir.join(PHYSICS)).expect("docs/model.md");
     std::fs::create_dir_all(&fmu_dir).expect("target/fmu");
     let mut fmus = Vec::new();
     for model in &models {
-        let archive = fmu_archive(model, &binary, &physics);
+        let archive = fmu_archive(model, &binary, win64.as_deref(), &physics);
         write_into_place(&fmu_dir, &format!("{}.fmu", model.identifier), &archive);
         fmus.push((format!("resources/{}.fmu", model.identifier), archive));
     }
@@ -101,11 +113,13 @@ fn target_dir(manifest_dir: &Path) -> PathBuf {
         .unwrap_or_else(|| manifest_dir.join("target"))
 }
 
-fn nested_build(manifest_dir: &Path, target: &Path) -> PathBuf {
-    let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
-    let mut command = Command::new(cargo);
+/// `cargo build --lib --release --no-default-features --offline` of this package into
+/// `target`, without the outer build's `CARGO_*` and `RUSTC_*` variables but the job
+/// server's: `program` is cargo, or `cargo-zigbuild` with `first` = `zigbuild`.
+fn nested_command(program: &Path, first: &str, manifest_dir: &Path, target: &Path) -> Command {
+    let mut command = Command::new(program);
     command
-        .arg("build")
+        .arg(first)
         .arg("--lib")
         .arg("--release")
         .arg("--no-default-features")
@@ -128,25 +142,26 @@ fn nested_build(manifest_dir: &Path, target: &Path) -> PathBuf {
         }
     }
     command.env(NESTED, "1");
-    let output = command.output().expect("run the nested cargo build");
+    command
+}
+
+/// Runs a nested build; panics with its output when it fails.
+fn run_nested(mut command: Command, what: &str) {
+    let output = command
+        .output()
+        .unwrap_or_else(|e| panic!("run the nested {what} build ({command:?}): {e}"));
     if !output.status.success() {
         panic!(
-            "nested FMU build failed ({}):\n{}",
+            "nested {what} FMU build failed ({}):\n{}",
             output.status,
             String::from_utf8_lossy(&output.stderr)
         );
     }
-    let library = target.join("release").join(format!(
-        "{}mrpedal{}",
-        std::env::consts::DLL_PREFIX,
-        std::env::consts::DLL_SUFFIX
-    ));
-    assert!(library.is_file(), "{} missing", library.display());
-    library
 }
 
 /// The FMU of one model: its XML, the shared binary under its identifier, its documentation.
-fn fmu_archive(model: &ModelTexts, binary: &[u8], physics: &[u8]) -> Vec<u8> {
+/// With `win64`, the Windows DLL beside it as `binaries/win64/<identifier>.dll`.
+fn fmu_archive(model: &ModelTexts, binary: &[u8], win64: Option<&[u8]>, physics: &[u8]) -> Vec<u8> {
     let platform = match (std::env::consts::OS, std::env::consts::ARCH) {
         ("linux", "x86") => "linux32",
         ("windows", "x86_64") => "win64",
@@ -158,12 +173,19 @@ fn fmu_archive(model: &ModelTexts, binary: &[u8], physics: &[u8]) -> Vec<u8> {
         model.identifier,
         std::env::consts::DLL_SUFFIX
     );
-    zip_of(&[
+    let dll = format!("binaries/win64/{}.dll", model.identifier);
+    let mut entries = vec![
         ("modelDescription.xml", model.xml.as_bytes(), 0o644),
-        (&library, binary, 0o755),
+        (library.as_str(), binary, 0o755),
+    ];
+    if let Some(win64) = win64 {
+        entries.push((dll.as_str(), win64, 0o755));
+    }
+    entries.extend([
         ("documentation/index.html", model.html.as_bytes(), 0o644),
         ("documentation/model.md", physics, 0o644),
-    ])
+    ]);
+    zip_of(&entries)
 }
 
 /// A deflated zip archive of `(name, bytes, mode)` entries, with fixed times (reproducible).
