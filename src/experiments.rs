@@ -10,6 +10,7 @@ use serde::Serialize;
 
 use crate::controller::ControllerMode;
 use crate::params::SystemParams;
+use crate::params::registry::ParamValue;
 use crate::scenario::{self, Phase, Scenario};
 use crate::sim::{self, Recording, RunOptions};
 use crate::vehicle::{FlywheelBench, VehicleKind};
@@ -966,31 +967,62 @@ pub fn robustness_row(
     }
 }
 
-/// PID gains tuned by a grid search on the nominal model: the lowest mean
-/// force MAE over [`SCORED`] (fresh runs), as an external tool would tune them.
-pub fn tuned_pid(params: &SystemParams) -> crate::params::PidGains {
-    let mut best = (f64::INFINITY, params.controller.pid);
+/// The PID gains [`tuned_pid`] searches, in its order.
+pub fn pid_grid() -> Vec<crate::params::PidGains> {
+    let mut grid = Vec::new();
     for kp in [0.5, 1.0, 2.0, 4.0, 8.0] {
         for ki in [10.0, 20.0, 40.0, 80.0, 160.0] {
             for kd in [0.0, 0.002] {
-                let mut p = *params;
-                p.controller.mode = ControllerMode::Pid;
-                p.controller.pid = crate::params::PidGains { kp, ki, kd };
-                let mae: f64 = SCORED
-                    .iter()
-                    .map(|name| {
-                        let s = scenario::by_name(name, 0).expect("known scenario");
-                        let rec = sim::run(&s, &RunOptions::new(p)).expect("validated");
-                        rec.force_tracking_mae(&p)
-                    })
-                    .sum();
-                if mae < best.0 {
-                    best = (mae, p.controller.pid);
-                }
+                grid.push(crate::params::PidGains { kp, ki, kd });
             }
         }
     }
+    grid
+}
+
+/// PID gains tuned by a grid search on the nominal model: the lowest mean
+/// force MAE over [`SCORED`] (fresh runs), as an external tool would tune
+/// them; the runs go through the batch engine, on all cores.
+pub fn tuned_pid(params: &SystemParams) -> crate::params::PidGains {
+    let grid = pid_grid();
+    let runs: Vec<crate::batch::Run> = (grid.iter())
+        .flat_map(|&pid| {
+            let mut p = *params;
+            p.controller.mode = ControllerMode::Pid;
+            p.controller.pid = pid;
+            SCORED.map(|name| crate::batch::Run {
+                scenario: scenario::by_name(name, 0).expect("known scenario"),
+                options: RunOptions::new(p),
+            })
+        })
+        .collect();
+    let rows = crate::batch::evaluate_all(&runs, None);
+    let mut best = (f64::INFINITY, params.controller.pid);
+    for (pid, figures) in grid.iter().zip(rows.chunks(SCORED.len())) {
+        let mae: f64 = figures.iter().map(|f| f.mae_force).sum();
+        if mae < best.0 {
+            best = (mae, *pid);
+        }
+    }
     best.1
+}
+
+/// The robustness cases by parameter name: each [`ROBUSTNESS`] change as
+/// the parameters whose values it changes from the defaults, for tools
+/// that name parameters (the Python package's studies).
+pub fn robustness_params() -> Vec<(&'static str, Vec<(&'static str, ParamValue)>)> {
+    let nominal = SystemParams::default();
+    (ROBUSTNESS.iter())
+        .map(|&(case, change)| {
+            let mut changed = nominal;
+            change(&mut changed);
+            let params = (crate::params::registry::registry().iter())
+                .filter(|p| p.value(&changed) != p.value(&nominal))
+                .map(|p| (p.name.as_str(), p.value(&changed)))
+                .collect();
+            (case, params)
+        })
+        .collect()
 }
 
 /// The robustness comparison: the searched PID gains, the nominal model and the cases.

@@ -12,6 +12,9 @@
 //! [`system::PedalSystem`] is the one stepping core: the command-line tool
 //! and the FMI 2.0 Co-Simulation FMU (module `fmi`) both drive it.
 
+// Studies of many runs on all cores (`mrpedal sweep`, the Python package).
+#[cfg(feature = "batch")]
+pub mod batch;
 pub mod controller;
 pub mod effects;
 pub mod fmi;

@@ -295,6 +295,16 @@ pub fn by_code(code: i32, seed: u64) -> Option<Scenario> {
     by_name(CATALOGUE.get(index)?.0, seed)
 }
 
+/// The scenario called `name` (seed as in [`by_name`]), or the error every front end shows.
+pub fn lookup(name: &str, seed: u64) -> Result<Scenario, String> {
+    by_name(name, seed).ok_or_else(|| {
+        format!(
+            "unknown scenario `{name}`; known scenarios: {}",
+            names().join(", ")
+        )
+    })
+}
+
 /// All scenario names, for error messages.
 pub fn names() -> Vec<&'static str> {
     CATALOGUE.iter().map(|(n, _)| *n).collect()

@@ -57,7 +57,44 @@ impl RunOptions {
     }
 }
 
+/// Ok if `step` can be a run's sample step with `params`; else why not.
+pub fn check_step(step: f64, params: &SystemParams) -> Result<(), String> {
+    let period = params.controller.pwm_period;
+    if step.is_finite() && step > 0.0 && step <= period {
+        Ok(())
+    } else {
+        Err(format!(
+            "must be > 0 and at most the PWM period ({period} s)"
+        ))
+    }
+}
+
 pub fn run(scenario: &Scenario, options: &RunOptions) -> Result<Recording, ParamError> {
+    let steps = (scenario.duration() / options.step).round() as usize;
+    let mut samples = Vec::with_capacity(steps + 1);
+    let has_vehicle = drive(scenario, options, |sample| samples.push(*sample))?;
+    Ok(Recording {
+        scenario: scenario.name.clone(),
+        samples,
+        has_vehicle,
+    })
+}
+
+/// The run's figures without keeping its samples: what a study of many
+/// runs needs (no recording to allocate), computed as [`Recording::figures`] does.
+pub fn figures(scenario: &Scenario, options: &RunOptions) -> Result<Figures, ParamError> {
+    let mut sums = FigureSums::new(Some(&options.params));
+    let has_vehicle = drive(scenario, options, |sample| sums.add(sample))?;
+    Ok(sums.figures(has_vehicle))
+}
+
+/// The loop of every native run: hands each sample to `sink`, in time
+/// order; true if a vehicle was attached (the scenario brakes one).
+pub fn drive(
+    scenario: &Scenario,
+    options: &RunOptions,
+    mut sink: impl FnMut(&Sample),
+) -> Result<bool, ParamError> {
     let mut system = PedalSystem::new(options.params, 0.0)?;
     let step = options.step;
     let steps = (scenario.duration() / step).round() as usize;
@@ -67,7 +104,6 @@ pub fn run(scenario: &Scenario, options: &RunOptions) -> Result<Recording, Param
         _ => None,
     };
     let period = options.params.controller.pwm_period;
-    let mut samples = Vec::with_capacity(steps + 1);
     let mut updates_before = 0u64;
     for k in 0..=steps {
         let t = k as f64 * step;
@@ -83,7 +119,7 @@ pub fn run(scenario: &Scenario, options: &RunOptions) -> Result<Recording, Param
             .as_ref()
             .map(|v| (v.brake_torque, v.speed))
             .unwrap_or((0.0, 0.0));
-        samples.push(Sample {
+        sink(&Sample {
             outputs,
             phase: scenario.phase(t),
             control_update,
@@ -97,51 +133,165 @@ pub fn run(scenario: &Scenario, options: &RunOptions) -> Result<Recording, Param
             }
         }
     }
-    Ok(Recording {
-        scenario: scenario.name.clone(),
-        samples,
-        has_vehicle: vehicle.is_some(),
-    })
+    Ok(vehicle.is_some())
+}
+
+/// The figures a run is judged by (the paper's Fig. 12, 13(b) and 15).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct Figures {
+    /// Mean absolute force-tracking error against the BPCC over the pressing phase, N.
+    pub mae_force: f64,
+    /// Largest `|I1 − I|` at the control updates of the pressing phase, A.
+    pub current_difference_max: f64,
+    /// Mean `|I1 − I|` at the same updates, A.
+    pub current_difference_mae: f64,
+    /// From the first brake demand to standstill, s: only where a vehicle is
+    /// attached, and None if it never stops.
+    pub braking_time: Option<f64>,
+    /// Largest pedal force the sensor read, N.
+    pub peak_force: f64,
+}
+
+impl Figures {
+    /// The figures' names, in the order of [`Figures::values`].
+    pub const NAMES: [&'static str; 5] = [
+        "mae_force",
+        "current_difference_max",
+        "current_difference_mae",
+        "braking_time",
+        "peak_force",
+    ];
+
+    /// The figures in the order of [`Figures::NAMES`]; None: no braking time.
+    pub fn values(&self) -> [Option<f64>; 5] {
+        [
+            Some(self.mae_force),
+            Some(self.current_difference_max),
+            Some(self.current_difference_mae),
+            self.braking_time,
+            Some(self.peak_force),
+        ]
+    }
+}
+
+/// The figures summed up sample by sample, in time order, so a recording
+/// and a run that keeps no samples get them bit for bit alike.
+struct FigureSums {
+    /// The curve the force is tracked against; None: no tracking error wanted.
+    bpcc: Option<crate::controller::Bpcc>,
+    tracking: Mean,
+    current: Mean,
+    current_max: f64,
+    /// Time of the first sample with a brake demand, and of standstill after it.
+    braking: (Option<f64>, Option<f64>),
+    peak_force: f64,
+}
+
+impl FigureSums {
+    fn new(params: Option<&SystemParams>) -> Self {
+        Self {
+            bpcc: params.map(|p| crate::controller::Bpcc::new(p.controller.bpcc)),
+            tracking: Mean::default(),
+            current: Mean::default(),
+            current_max: 0.0,
+            braking: (None, None),
+            peak_force: f64::NEG_INFINITY,
+        }
+    }
+
+    fn add(&mut self, s: &Sample) {
+        let o = &s.outputs;
+        if s.phase == Phase::Pressing {
+            if let Some(bpcc) = &self.bpcc {
+                self.tracking
+                    .add((o.pedal_force - bpcc.force(o.pedal_displacement)).abs());
+            }
+            if s.control_update {
+                let difference = (o.target_current - o.coil_current).abs();
+                self.current_max = self.current_max.max(difference);
+                self.current.add(difference);
+            }
+        }
+        self.braking = match self.braking {
+            (None, _) if o.brake_demand > 0.0 => (Some(o.time), None),
+            (Some(start), None) if o.time > start && s.vehicle_speed <= 0.0 => {
+                (Some(start), Some(o.time))
+            }
+            unchanged => unchanged,
+        };
+        self.peak_force = self.peak_force.max(o.pedal_force);
+    }
+
+    fn braking_time(&self) -> Option<f64> {
+        match self.braking {
+            (Some(start), Some(stop)) => Some(stop - start),
+            _ => None,
+        }
+    }
+
+    fn figures(&self, has_vehicle: bool) -> Figures {
+        Figures {
+            mae_force: self.tracking.value(),
+            current_difference_max: self.current_max,
+            current_difference_mae: self.current.value(),
+            braking_time: self.braking_time().filter(|_| has_vehicle),
+            peak_force: self.peak_force,
+        }
+    }
 }
 
 impl Recording {
+    fn sums(&self, params: Option<&SystemParams>) -> FigureSums {
+        let mut sums = FigureSums::new(params);
+        self.samples.iter().for_each(|s| sums.add(s));
+        sums
+    }
+
+    /// The run's figures (`params`: the run's, for the BPCC the error is measured against).
+    pub fn figures(&self, params: &SystemParams) -> Figures {
+        self.sums(Some(params)).figures(self.has_vehicle)
+    }
+
     /// Mean absolute force-tracking error against the BPCC over the pressing
     /// phase (the paper's Fig. 12 figure), N.
     pub fn force_tracking_mae(&self, params: &SystemParams) -> f64 {
-        let bpcc = crate::controller::Bpcc::new(params.controller.bpcc);
-        mean(
-            self.samples
-                .iter()
-                .filter(|s| s.phase == Phase::Pressing)
-                .map(|s| (s.outputs.pedal_force - bpcc.force(s.outputs.pedal_displacement)).abs()),
-        )
+        self.figures(params).mae_force
     }
 
     /// Current difference `I1 − I` at the control updates of the pressing
     /// phase (Fig. 13(b)): `(max |ΔI|, mean |ΔI|)`, A.
     pub fn current_difference(&self) -> (f64, f64) {
-        let diffs: Vec<f64> = self
-            .samples
-            .iter()
-            .filter(|s| s.phase == Phase::Pressing && s.control_update)
-            .map(|s| (s.outputs.target_current - s.outputs.coil_current).abs())
-            .collect();
-        let max = diffs.iter().copied().fold(0.0, f64::max);
-        (max, mean(diffs.into_iter()))
+        let f = self.sums(None).figures(self.has_vehicle);
+        (f.current_difference_max, f.current_difference_mae)
     }
 
-    /// Time from the first brake demand to standstill, s (None if it never stops).
+    /// Time from the first brake demand to standstill, s (None if it never
+    /// stops). Read on a run without a vehicle, where the speed is 0, it is
+    /// the first sample step after the demand.
     pub fn braking_time(&self) -> Option<f64> {
-        let start = self.samples.iter().find(|s| s.outputs.brake_demand > 0.0)?;
-        let stop = self
-            .samples
-            .iter()
-            .find(|s| s.outputs.time > start.outputs.time && s.vehicle_speed <= 0.0)?;
-        Some(stop.outputs.time - start.outputs.time)
+        self.sums(None).braking_time()
     }
 }
 
-fn mean(values: impl Iterator<Item = f64>) -> f64 {
-    let (sum, n) = values.fold((0.0, 0usize), |(s, n), v| (s + v, n + 1));
-    if n == 0 { f64::NAN } else { sum / n as f64 }
+/// A mean summed in order.
+#[derive(Default)]
+struct Mean {
+    sum: f64,
+    n: usize,
+}
+
+impl Mean {
+    fn add(&mut self, value: f64) {
+        self.sum += value;
+        self.n += 1;
+    }
+
+    /// NaN when nothing was added.
+    fn value(&self) -> f64 {
+        if self.n == 0 {
+            f64::NAN
+        } else {
+            self.sum / self.n as f64
+        }
+    }
 }

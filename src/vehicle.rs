@@ -127,6 +127,14 @@ impl VehicleKind {
         ),
     ];
 
+    /// The vehicle called `name` (`bench`, `quarter-car`) with its defaults.
+    pub fn parse(name: &str) -> Result<Self, String> {
+        (Self::CODES.iter())
+            .find(|(_, n, _)| *n == name.trim())
+            .and_then(|&(code, _, _)| Self::from_code(code))
+            .ok_or_else(|| format!("unknown vehicle `{name}`; use bench or quarter-car"))
+    }
+
     pub fn from_code(code: i32) -> Option<Self> {
         match code {
             1 => Some(VehicleKind::Bench(FlywheelBench::default())),

@@ -11,6 +11,11 @@ cd "$(dirname "$0")/.."
 # shellcheck source=../.ci/system-packages.sh
 source .ci/system-packages.sh
 ensure_system_packages
+# The FMUs' cross toolchains (linux64 for glibc 2.17, win64), before the
+# build: build.rs packs their binaries, tests/python/test_platforms.py runs them.
+# shellcheck source=../.ci/cross/toolchains.sh
+source .ci/cross/toolchains.sh
+ensure_cross_toolchains
 
 # The Python environment is set up beside the build (pip mostly waits on
 # the package index and unpacks, the build keeps both cores busy); its log is
@@ -40,7 +45,14 @@ if [ -d tests/python ]; then
         echo "error: setting up .venv failed (log above, also in target/python-env.log)" >&2
         exit 1
     fi
-    echo "== .venv ready; Python tests (fmpy, libcosimpy, ecospy) start beside the Rust tests"
+    # The Python package mrpedal (crates/mrpedal-py): maturin (from
+    # requirements.txt) builds its abi3 wheel on the library just built, so
+    # only pyo3 and the bindings compile here; pip installs it into .venv.
+    echo "== maturin build: the wheel of the Python package mrpedal, installed into .venv"
+    rm -rf target/wheels
+    .venv/bin/maturin build --release --locked -m crates/mrpedal-py/Cargo.toml --out target/wheels
+    .venv/bin/pip install -q --disable-pip-version-check --force-reinstall --no-deps target/wheels/mrpedal-*.whl
+    echo "== .venv ready; Python tests (fmpy, libcosimpy, ecospy, mrpedal) start beside the Rust tests"
     # Beside the Rust tests: pytest is one process, the Rust tests keep the
     # other core; its output follows theirs.
     .venv/bin/python -m pytest -q tests/python > target/pytest.log 2>&1 &

@@ -13,6 +13,7 @@ pub mod paper;
 pub mod params;
 pub mod plot;
 pub mod simulate;
+pub mod sweep;
 
 #[derive(Parser)]
 #[command(
@@ -31,6 +32,8 @@ pub enum Command {
     Paper(PaperArgs),
     /// Run one scenario and write a CSV in the measurement format.
     Simulate(SimulateArgs),
+    /// Run a design table of cases on all cores: one row of figures per case.
+    Sweep(SweepArgs),
     /// List the switchable physical effects with their parameters.
     Effects(EffectsArgs),
     /// List every parameter: name (the same in files, here and in the FMU), unit, default, range.
@@ -91,6 +94,26 @@ pub struct SimulateArgs {
     /// Output CSV.
     #[arg(long, value_name = "FILE.csv")]
     pub out: std::path::PathBuf,
+    /// Overwrite the output file if it exists.
+    #[arg(long)]
+    pub force: bool,
+}
+
+#[derive(clap::Args)]
+#[command(
+    after_help = "Example design (one case per row; an empty cell keeps the default):\n  scenario,controller,pid_kp,pid_ki,friction_force\n  ramp-medium,pid,2.0,40,\n  ramp-high,rtzrc,,,9.9\n\nResult columns: case, the design's columns, mae_force, current_difference_max,\ncurrent_difference_mae, braking_time (empty without a vehicle), peak_force."
+)]
+pub struct SweepArgs {
+    /// Design table (CSV): columns scenario (required), controller, effects,
+    /// step, seed, vehicle, and any parameter by its name (`mrpedal params`).
+    #[arg(value_name = "DESIGN.csv")]
+    pub design: std::path::PathBuf,
+    /// Result table (CSV), written row by row in the design's order.
+    #[arg(long, value_name = "FILE.csv")]
+    pub out: std::path::PathBuf,
+    /// Worker threads (default: one per core).
+    #[arg(long)]
+    pub workers: Option<usize>,
     /// Overwrite the output file if it exists.
     #[arg(long)]
     pub force: bool,
@@ -235,6 +258,7 @@ pub fn main() -> ExitCode {
         Command::Calibrate(args) => measure::calibrate(args),
         Command::Paper(args) => paper::run(args),
         Command::Simulate(args) => simulate::run(args),
+        Command::Sweep(args) => sweep::run(args),
         Command::Effects(args) => effects::run(args),
         Command::Params(args) => params::run(args),
         Command::Schema(args) => schema(args),

@@ -2,7 +2,7 @@
 
 use std::path::Path;
 
-use anyhow::{Context, Result, bail};
+use anyhow::Result;
 
 use crate::measurement::data::{self, Measurement};
 
@@ -11,7 +11,7 @@ use crate::effects::Effect;
 use crate::params::{EffectSwitches, RigNoise, SystemParams, load_parameter_file};
 use crate::scenario;
 use crate::sim::{self, RunOptions};
-use crate::vehicle::{FlywheelBench, QuarterCar, VehicleKind};
+use crate::vehicle::VehicleKind;
 
 use super::SimulateArgs;
 
@@ -36,23 +36,12 @@ pub fn model_params(
 }
 
 pub fn parse_mode(name: &str) -> Result<ControllerMode> {
-    ControllerMode::from_name(name).with_context(|| {
-        format!(
-            "unknown controller mode `{name}`; known modes: {}",
-            ControllerMode::ALL.map(|m| m.name()).join(", ")
-        )
-    })
+    ControllerMode::parse(name).map_err(anyhow::Error::msg)
 }
 
 pub fn run(args: SimulateArgs) -> Result<()> {
     let scenario =
-        scenario::by_name(&args.scenario, args.seed.unwrap_or(0)).with_context(|| {
-            format!(
-                "unknown scenario `{}`; known scenarios: {}",
-                args.scenario,
-                scenario::names().join(", ")
-            )
-        })?;
+        scenario::lookup(&args.scenario, args.seed.unwrap_or(0)).map_err(anyhow::Error::msg)?;
     let mut params = model_params(
         args.params.as_deref(),
         args.controller.as_deref(),
@@ -67,19 +56,11 @@ pub fn run(args: SimulateArgs) -> Result<()> {
     }
     let mut options = RunOptions::new(params);
     if let Some(step) = args.step {
-        if !(step.is_finite() && step > 0.0 && step <= params.controller.pwm_period) {
-            bail!(
-                "--step {step}: must be > 0 and at most the PWM period ({} s)",
-                params.controller.pwm_period
-            );
-        }
+        sim::check_step(step, &params)
+            .map_err(|reason| anyhow::anyhow!("--step {step}: {reason}"))?;
         options.step = step;
     }
-    options.vehicle = Some(match args.vehicle.as_str() {
-        "bench" => VehicleKind::Bench(FlywheelBench::default()),
-        "quarter-car" => VehicleKind::QuarterCar(QuarterCar::default()),
-        other => bail!("unknown vehicle `{other}`; use bench or quarter-car"),
-    });
+    options.vehicle = Some(VehicleKind::parse(&args.vehicle).map_err(anyhow::Error::msg)?);
     // The output is checked (and its place made) before the run.
     let mut outputs = super::output::Outputs::new(args.force);
     let at = outputs.file("--out", &args.out)?;

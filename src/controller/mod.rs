@@ -90,6 +90,16 @@ impl ControllerMode {
         Self::ALL.into_iter().find(|m| m.name() == normal)
     }
 
+    /// The mode called `name`, or the error every front end shows.
+    pub fn parse(name: &str) -> Result<Self, String> {
+        Self::from_name(name).ok_or_else(|| {
+            format!(
+                "unknown controller mode `{name}`; known modes: {}",
+                Self::ALL.map(|m| m.name()).join(", ")
+            )
+        })
+    }
+
     fn uses_rtz(self) -> bool {
         matches!(
             self,

@@ -10,6 +10,7 @@
 #[path = "../common/mod.rs"]
 mod common;
 
+mod batch;
 mod cli;
 mod cli_help;
 mod controller_breakdown;
@@ -25,6 +26,7 @@ mod fmu_import;
 mod fmu_logging;
 mod fmu_model_description;
 mod fmu_models;
+mod fmu_reachable;
 mod fmu_refusals;
 mod measurement_cli;
 mod measurement_hidden;
