@@ -10,26 +10,42 @@ use criterion::{Criterion, criterion_group, criterion_main};
 use mrpedal::fmi::api::*;
 use mrpedal::fmi::types::*;
 
-fn instance() -> fmi2Component {
-    let callbacks = fmi2CallbackFunctions {
+/// Callbacks without a logger or an allocator, as a quiet master gives them.
+fn no_callbacks() -> fmi2CallbackFunctions {
+    fmi2CallbackFunctions {
         logger: None,
         allocateMemory: None,
         freeMemory: None,
         stepFinished: None,
         componentEnvironment: std::ptr::null_mut(),
-    };
-    let guid = std::ffi::CString::new(mrpedal::fmi::guid()).unwrap();
-    unsafe {
-        let c = fmi2Instantiate(
+    }
+}
+
+/// A co-simulation instance of MRBrakePedal, not yet set up.
+///
+/// # Safety
+/// `callbacks` must outlive the instance.
+unsafe fn instantiated(callbacks: &fmi2CallbackFunctions, guid: &std::ffi::CStr) -> fmi2Component {
+    let c = unsafe {
+        fmi2Instantiate(
             c"bench".as_ptr(),
             fmi2CoSimulation,
             guid.as_ptr(),
             std::ptr::null(),
-            &callbacks,
+            callbacks,
             0,
             0,
-        );
-        assert!(!c.is_null());
+        )
+    };
+    assert!(!c.is_null());
+    c
+}
+
+fn instance() -> fmi2Component {
+    let callbacks = no_callbacks();
+    let guid = std::ffi::CString::new(mrpedal::fmi::guid()).unwrap();
+    unsafe {
+        let c = instantiated(&callbacks, &guid);
         assert_eq!(fmi2SetupExperiment(c, 0, 0.0, 0.0, 0, 0.0), fmi2OK);
         assert_eq!(fmi2EnterInitializationMode(c), fmi2OK);
         assert_eq!(fmi2ExitInitializationMode(c), fmi2OK);
@@ -117,28 +133,10 @@ fn lifecycle(c: &mut Criterion) {
     );
     unsafe { fmi2FreeInstance(fmu) };
 
-    let callbacks = fmi2CallbackFunctions {
-        logger: None,
-        allocateMemory: None,
-        freeMemory: None,
-        stepFinished: None,
-        componentEnvironment: std::ptr::null_mut(),
-    };
+    let callbacks = no_callbacks();
     let guid = std::ffi::CString::new(mrpedal::fmi::guid()).unwrap();
     c.bench_function("fmi2Instantiate + fmi2FreeInstance", |b| {
-        b.iter(|| unsafe {
-            let c = fmi2Instantiate(
-                c"bench".as_ptr(),
-                fmi2CoSimulation,
-                guid.as_ptr(),
-                std::ptr::null(),
-                &callbacks,
-                0,
-                0,
-            );
-            assert!(!c.is_null());
-            fmi2FreeInstance(black_box(c));
-        })
+        b.iter(|| unsafe { fmi2FreeInstance(black_box(instantiated(&callbacks, &guid))) })
     });
 }
 
