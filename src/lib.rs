@@ -15,6 +15,7 @@
 // Studies of many runs on all cores (`mrpedal sweep`, the Python package).
 #[cfg(feature = "batch")]
 pub mod batch;
+pub mod catalogue;
 pub mod controller;
 pub mod effects;
 pub mod fmi;

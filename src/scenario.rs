@@ -152,40 +152,103 @@ impl ScenarioBuilder {
     }
 }
 
-/// The named scenarios with a line each: `(name, description)`.
-pub const CATALOGUE: [(&str, &str); 8] = [
-    (
-        "ramp-low",
-        "press 0 -> 120 mm at 30 mm/s, hold 0.5 s, release at 30 mm/s (Fig. 12, low velocity)",
-    ),
-    (
-        "ramp-medium",
-        "press 0 -> 120 mm at 50 mm/s, hold 0.5 s, release at 50 mm/s (Fig. 12, medium velocity)",
-    ),
-    (
-        "ramp-high",
-        "press 0 -> 120 mm at 80 mm/s, hold 0.5 s, release at 80 mm/s (Fig. 12, high velocity)",
-    ),
-    (
-        "intermittent",
-        "three press / partial release / re-press cycles A, B, C to 60/30/90, 80/40/110, 100/50/120 mm (Fig. 14)",
-    ),
-    (
-        "emergency",
-        "press to full stroke at 300 mm/s and hold until the vehicle stops; 24 m/s initial speed (Figs. 15-16)",
-    ),
-    (
-        "normal",
-        "press to 104 mm at 100 mm/s and hold until the vehicle stops; 24 m/s initial speed (Figs. 15-16)",
-    ),
-    (
-        "stepped",
-        "press to 60 mm, hold, release to 15 mm, re-press to 110 mm and hold; 24 m/s initial speed (Fig. 17)",
-    ),
-    (
-        "static",
-        "press slowly from 5 to 25 mm at 10 mm/s (Fig. 5 bench tests, with an imposed current)",
-    ),
+/// A named scenario: one row of [`CATALOGUE`].
+pub struct Named {
+    pub name: &'static str,
+    /// One line for the help and the documentation pages.
+    pub description: &'static str,
+    /// What the driver FMU's `scenario` description says in parentheses
+    /// after the code and the name; None where the next row's words cover it too.
+    pub code_note: Option<&'static str>,
+    /// The moves, from a builder that has the name and description; the
+    /// function varies a nominal value by a relative spread (the seed's driver).
+    moves: fn(ScenarioBuilder, &mut dyn FnMut(f64) -> f64) -> Scenario,
+}
+
+/// The named scenarios. Their codes (FMI masters pass integers) are the
+/// 1-based positions here: [`by_code`], [`code_of`].
+pub const CATALOGUE: &[Named] = &[
+    Named {
+        name: "ramp-low",
+        description: "press 0 -> 120 mm at 30 mm/s, hold 0.5 s, release at 30 mm/s (Fig. 12, low velocity)",
+        code_note: None,
+        moves: |b, _| ramp(b, 30.0),
+    },
+    Named {
+        name: "ramp-medium",
+        description: "press 0 -> 120 mm at 50 mm/s, hold 0.5 s, release at 50 mm/s (Fig. 12, medium velocity)",
+        code_note: None,
+        moves: |b, _| ramp(b, 50.0),
+    },
+    Named {
+        name: "ramp-high",
+        description: "press 0 -> 120 mm at 80 mm/s, hold 0.5 s, release at 80 mm/s (Fig. 12, high velocity)",
+        code_note: Some("Fig. 12: press to 120 mm at 30, 50, 80 mm/s, hold, release"),
+        moves: |b, _| ramp(b, 80.0),
+    },
+    Named {
+        name: "intermittent",
+        description: "three press / partial release / re-press cycles A, B, C to 60/30/90, 80/40/110, 100/50/120 mm (Fig. 14)",
+        code_note: Some("Fig. 14"),
+        moves: |b, _| intermittent(b),
+    },
+    Named {
+        name: "emergency",
+        description: "press to full stroke at 300 mm/s and hold until the vehicle stops; 24 m/s initial speed (Figs. 15-16)",
+        code_note: Some("press to full stroke at 300 mm/s, hold; Figs. 15-16"),
+        moves: |b, vary| {
+            b.hold(0.2)
+                .move_to(120.0 * MM, 0.300 * vary(0.03))
+                .hold(6.3)
+                .move_to(0.0, 0.200)
+                .hold(0.3)
+                .initial_speed(BRAKING_INITIAL_SPEED)
+                .build()
+        },
+    },
+    Named {
+        name: "normal",
+        description: "press to 104 mm at 100 mm/s and hold until the vehicle stops; 24 m/s initial speed (Figs. 15-16)",
+        code_note: Some("press to 104 mm at 100 mm/s, hold"),
+        moves: |b, vary| {
+            b.hold(0.2)
+                .move_to(104.0 * MM * vary(0.01), 0.100 * vary(0.03))
+                .hold(7.5)
+                .move_to(0.0, 0.150)
+                .hold(0.3)
+                .initial_speed(BRAKING_INITIAL_SPEED)
+                .build()
+        },
+    },
+    Named {
+        name: "stepped",
+        description: "press to 60 mm, hold, release to 15 mm, re-press to 110 mm and hold; 24 m/s initial speed (Fig. 17)",
+        code_note: Some("Fig. 17"),
+        moves: |b, _| {
+            b.hold(0.2)
+                .move_to(60.0 * MM, 0.080)
+                .hold(2.0)
+                .move_to(15.0 * MM, 0.080)
+                .hold(0.5)
+                .move_to(110.0 * MM, 0.080)
+                .hold(5.5)
+                .move_to(0.0, 0.150)
+                .hold(0.3)
+                .initial_speed(BRAKING_INITIAL_SPEED)
+                .build()
+        },
+    },
+    Named {
+        name: "static",
+        description: "press slowly from 5 to 25 mm at 10 mm/s (Fig. 5 bench tests, with an imposed current)",
+        code_note: Some("slow press for bench tests"),
+        moves: |b, _| {
+            b.start_at(5.0 * MM)
+                .hold(0.1)
+                .move_to(25.0 * MM, 0.010)
+                .build()
+        },
+    },
 ];
 
 /// Initial vehicle speed of the braking scenarios, m/s (about 86 km/h),
@@ -194,10 +257,9 @@ pub const BRAKING_INITIAL_SPEED: f64 = 24.0;
 
 const MM: f64 = 1e-3;
 
-fn ramp(name: &str, speed_mm_s: f64) -> Scenario {
+fn ramp(b: ScenarioBuilder, speed_mm_s: f64) -> Scenario {
     let v = speed_mm_s * MM;
-    ScenarioBuilder::new(name, description_of(name))
-        .hold(0.2)
+    b.hold(0.2)
         .move_to(120.0 * MM, v)
         .hold(0.5)
         .move_to(0.0, v)
@@ -205,18 +267,32 @@ fn ramp(name: &str, speed_mm_s: f64) -> Scenario {
         .build()
 }
 
-fn description_of(name: &str) -> &'static str {
-    CATALOGUE
-        .iter()
-        .find(|(n, _)| *n == name)
-        .map(|(_, d)| *d)
-        .unwrap_or("")
+fn intermittent(b: ScenarioBuilder) -> Scenario {
+    let v = 80.0 * MM;
+    let mut b = b.hold(0.2);
+    for (first, back, again) in [
+        (60.0, 30.0, 90.0),
+        (80.0, 40.0, 110.0),
+        (100.0, 50.0, 120.0),
+    ] {
+        b = b
+            .move_to(first * MM, v)
+            .hold(0.3)
+            .move_to(back * MM, v)
+            .hold(0.2)
+            .move_to(again * MM, v)
+            .hold(0.3)
+            .move_to(0.0, 1.5 * v)
+            .hold(0.5);
+    }
+    b.build()
 }
 
 /// The scenario called `name`; `seed` varies the driver slightly from run to
 /// run in the braking scenarios (press speed within a few percent), as two
 /// runs by a person differ. Seed 0 is the nominal driver.
 pub fn by_name(name: &str, seed: u64) -> Option<Scenario> {
+    let named = CATALOGUE.iter().find(|n| n.name == name)?;
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let mut vary = |relative: f64| -> f64 {
         if seed == 0 {
@@ -226,73 +302,55 @@ pub fn by_name(name: &str, seed: u64) -> Option<Scenario> {
             1.0 + relative * z.clamp(-3.0, 3.0)
         }
     };
-    let d = description_of(name);
-    Some(match name {
-        "ramp-low" => ramp(name, 30.0),
-        "ramp-medium" => ramp(name, 50.0),
-        "ramp-high" => ramp(name, 80.0),
-        "intermittent" => {
-            let v = 80.0 * MM;
-            let mut b = ScenarioBuilder::new(name, d).hold(0.2);
-            for (first, back, again) in [
-                (60.0, 30.0, 90.0),
-                (80.0, 40.0, 110.0),
-                (100.0, 50.0, 120.0),
-            ] {
-                b = b
-                    .move_to(first * MM, v)
-                    .hold(0.3)
-                    .move_to(back * MM, v)
-                    .hold(0.2)
-                    .move_to(again * MM, v)
-                    .hold(0.3)
-                    .move_to(0.0, 1.5 * v)
-                    .hold(0.5);
-            }
-            b.build()
-        }
-        "emergency" => ScenarioBuilder::new(name, d)
-            .hold(0.2)
-            .move_to(120.0 * MM, 0.300 * vary(0.03))
-            .hold(6.3)
-            .move_to(0.0, 0.200)
-            .hold(0.3)
-            .initial_speed(BRAKING_INITIAL_SPEED)
-            .build(),
-        "normal" => ScenarioBuilder::new(name, d)
-            .hold(0.2)
-            .move_to(104.0 * MM * vary(0.01), 0.100 * vary(0.03))
-            .hold(7.5)
-            .move_to(0.0, 0.150)
-            .hold(0.3)
-            .initial_speed(BRAKING_INITIAL_SPEED)
-            .build(),
-        "stepped" => ScenarioBuilder::new(name, d)
-            .hold(0.2)
-            .move_to(60.0 * MM, 0.080)
-            .hold(2.0)
-            .move_to(15.0 * MM, 0.080)
-            .hold(0.5)
-            .move_to(110.0 * MM, 0.080)
-            .hold(5.5)
-            .move_to(0.0, 0.150)
-            .hold(0.3)
-            .initial_speed(BRAKING_INITIAL_SPEED)
-            .build(),
-        "static" => ScenarioBuilder::new(name, d)
-            .start_at(5.0 * MM)
-            .hold(0.1)
-            .move_to(25.0 * MM, 0.010)
-            .build(),
-        _ => return None,
-    })
+    let builder = ScenarioBuilder::new(named.name, named.description);
+    Some((named.moves)(builder, &mut vary))
 }
 
 /// The scenario numbered `code` (1 = the first of [`CATALOGUE`], ...), for
 /// callers that pass only integers (FMI masters); `seed` as in [`by_name`].
 pub fn by_code(code: i32, seed: u64) -> Option<Scenario> {
     let index = usize::try_from(code).ok()?.checked_sub(1)?;
-    by_name(CATALOGUE.get(index)?.0, seed)
+    by_name(CATALOGUE.get(index)?.name, seed)
+}
+
+/// The code of the scenario called `name`, at compile time (a name not in
+/// [`CATALOGUE`] does not compile).
+pub const fn code_of(name: &str) -> i32 {
+    let mut k = 0;
+    while k < CATALOGUE.len() {
+        if same(CATALOGUE[k].name.as_bytes(), name.as_bytes()) {
+            return k as i32 + 1;
+        }
+        k += 1;
+    }
+    panic!("not a scenario of the catalogue")
+}
+
+/// `a == b`, which a const fn cannot write for slices.
+const fn same(a: &[u8], b: &[u8]) -> bool {
+    if a.len() != b.len() {
+        return false;
+    }
+    let mut k = 0;
+    while k < a.len() {
+        if a[k] != b[k] {
+            return false;
+        }
+        k += 1;
+    }
+    true
+}
+
+/// The driver FMU's list of codes: `1 = ramp-low, ..., 3 = ramp-high (Fig. 12: ...), ...`.
+pub fn code_list() -> String {
+    let entries = CATALOGUE
+        .iter()
+        .enumerate()
+        .map(|(k, n)| match n.code_note {
+            Some(note) => format!("{} = {} ({note})", k + 1, n.name),
+            None => format!("{} = {}", k + 1, n.name),
+        });
+    entries.collect::<Vec<_>>().join(", ")
 }
 
 /// The scenario called `name` (seed as in [`by_name`]), or the error every front end shows.
@@ -307,7 +365,7 @@ pub fn lookup(name: &str, seed: u64) -> Result<Scenario, String> {
 
 /// All scenario names, for error messages.
 pub fn names() -> Vec<&'static str> {
-    CATALOGUE.iter().map(|(n, _)| *n).collect()
+    CATALOGUE.iter().map(|n| n.name).collect()
 }
 
 impl Scenario {
@@ -360,7 +418,7 @@ mod tests {
 
     #[test]
     fn displacement_is_continuous() {
-        for (name, _) in CATALOGUE {
+        for Named { name, .. } in CATALOGUE {
             let s = by_name(name, 3).unwrap();
             let mut last = s.displacement(0.0);
             let dt = 1e-4;

@@ -70,14 +70,8 @@ pub fn check_step(step: f64, params: &SystemParams) -> Result<(), String> {
 }
 
 pub fn run(scenario: &Scenario, options: &RunOptions) -> Result<Recording, ParamError> {
-    let steps = (scenario.duration() / options.step).round() as usize;
-    let mut samples = Vec::with_capacity(steps + 1);
-    let has_vehicle = drive(scenario, options, |sample| samples.push(*sample))?;
-    Ok(Recording {
-        scenario: scenario.name.clone(),
-        samples,
-        has_vehicle,
-    })
+    let mut system = PedalSystem::new(options.params, 0.0)?;
+    Ok(record(&mut system, scenario, options, Clock::Fresh))
 }
 
 /// The run's figures without keeping its samples: what a study of many
@@ -93,9 +87,64 @@ pub fn figures(scenario: &Scenario, options: &RunOptions) -> Result<Figures, Par
 pub fn drive(
     scenario: &Scenario,
     options: &RunOptions,
-    mut sink: impl FnMut(&Sample),
+    sink: impl FnMut(&Sample),
 ) -> Result<bool, ParamError> {
     let mut system = PedalSystem::new(options.params, 0.0)?;
+    Ok(drive_on(&mut system, scenario, options, Clock::Fresh, sink))
+}
+
+/// A run of `scenario` on `system` as it is (a system that has driven other
+/// scenarios before, at time `start` on the control grid), recorded with
+/// its times starting at 0; `options.params` are the system's.
+pub fn record_on(
+    system: &mut PedalSystem,
+    scenario: &Scenario,
+    options: &RunOptions,
+    start: f64,
+) -> Recording {
+    record(system, scenario, options, Clock::From(start))
+}
+
+fn record(
+    system: &mut PedalSystem,
+    scenario: &Scenario,
+    options: &RunOptions,
+    clock: Clock,
+) -> Recording {
+    let steps = (scenario.duration() / options.step).round() as usize;
+    let mut samples = Vec::with_capacity(steps + 1);
+    let has_vehicle = drive_on(system, scenario, options, clock, |s| samples.push(*s));
+    Recording {
+        scenario: scenario.name.clone(),
+        samples,
+        has_vehicle,
+    }
+}
+
+/// How [`drive_on`] steps the system.
+#[derive(Clone, Copy)]
+enum Clock {
+    /// A fresh system at time 0: by the sample step.
+    Fresh,
+    /// A system that has run before, from this time: [`step_to`]
+    /// `start + k·step`; sample times are shifted to start at 0.
+    From(f64),
+}
+
+/// Steps to the communication point `time`, as a master does that keeps
+/// its own time `k·h`: a minute of 1 ms steps summed would drift past the
+/// tolerance of the control grid (docs/model.md §6, Timing).
+pub fn step_to(system: &mut PedalSystem, time: f64) {
+    system.do_step(time - system.time());
+}
+
+fn drive_on(
+    system: &mut PedalSystem,
+    scenario: &Scenario,
+    options: &RunOptions,
+    clock: Clock,
+    mut sink: impl FnMut(&Sample),
+) -> bool {
     let step = options.step;
     let steps = (scenario.duration() / step).round() as usize;
     let initial_speed = scenario.initial_speed;
@@ -111,7 +160,11 @@ pub fn drive(
         if let Some(current) = &options.imposed_current {
             system.set_coil_drive(CoilDrive::Current(current(t)));
         }
-        let outputs = system.outputs();
+        let mut outputs = system.outputs();
+        if let Clock::From(start) = clock {
+            outputs.time -= start;
+        }
+        // The scenario starts on the control grid, so its updates count from t = 0.
         let updates = ((t / period) + 1e-9).floor() as u64 + 1;
         let control_update = updates != updates_before;
         updates_before = updates;
@@ -127,13 +180,16 @@ pub fn drive(
             vehicle_speed,
         });
         if k < steps {
-            system.do_step(step);
+            match clock {
+                Clock::Fresh => system.do_step(step),
+                Clock::From(start) => step_to(system, start + (k + 1) as f64 * step),
+            }
             if let Some(v) = vehicle.as_mut() {
                 v.advance(outputs.brake_demand, step);
             }
         }
     }
-    Ok(vehicle.is_some())
+    vehicle.is_some()
 }
 
 /// The figures a run is judged by (the paper's Fig. 12, 13(b) and 15).

@@ -4,7 +4,7 @@ use anyhow::Result;
 use serde::Serialize;
 
 use crate::effects::Effect;
-use crate::params::SystemParams;
+use crate::params::{SystemParams, registry};
 use crate::versioned::Document;
 
 use super::EffectsArgs;
@@ -40,7 +40,7 @@ fn entries() -> Vec<EffectEntry> {
             effect: e.name(),
             enabled_by_default: defaults.plant.effects.get(e),
             description: e.description(),
-            parameters: (e.parameters().iter())
+            parameters: (registry::effect_parameters(e))
                 .filter_map(|p| all.iter().find(|q| q.name == p.name).cloned())
                 .collect(),
         })

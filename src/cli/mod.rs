@@ -4,6 +4,7 @@ use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
 
+use crate::catalogue::Catalogue;
 use crate::versioned::{Document, document_json, document_schema};
 
 pub mod effects;
@@ -119,28 +120,36 @@ pub struct SweepArgs {
     pub force: bool,
 }
 
+/// A catalogue's names as clap's possible values, each with its description.
+pub fn possible_values<T: Catalogue>() -> clap::builder::PossibleValuesParser {
+    (T::ENTRIES.iter())
+        .map(|e| clap::builder::PossibleValue::new(e.name()).help(e.description()))
+        .collect::<Vec<_>>()
+        .into()
+}
+
 /// `--controller`'s values, from the controller's own catalogue.
 pub fn controller_names() -> clap::builder::PossibleValuesParser {
-    crate::controller::ControllerMode::ALL
-        .map(|m| clap::builder::PossibleValue::new(m.name()).help(m.description()))
-        .into()
+    possible_values::<crate::controller::ControllerMode>()
 }
 
 /// `--scenario`'s values, from the scenario catalogue.
 pub fn scenario_names() -> clap::builder::PossibleValuesParser {
-    scenario_values(&crate::scenario::CATALOGUE)
+    scenario_values(&[])
 }
 
 /// `synth --scenario`'s values: the catalogue and the scenarios only synth makes.
 pub fn synth_scenario_names() -> clap::builder::PossibleValuesParser {
-    let mut all = crate::scenario::CATALOGUE.to_vec();
-    all.extend(crate::measurement::synth::EXTRA_SCENARIOS);
-    scenario_values(&all)
+    scenario_values(&crate::measurement::synth::EXTRA_SCENARIOS)
 }
 
-fn scenario_values(list: &[(&'static str, &'static str)]) -> clap::builder::PossibleValuesParser {
-    (list.iter())
-        .map(|&(name, description)| clap::builder::PossibleValue::new(name).help(description))
+/// The catalogue's scenarios and `extra` ones, `(name, description)`.
+fn scenario_values(extra: &[(&'static str, &'static str)]) -> clap::builder::PossibleValuesParser {
+    let catalogue = crate::scenario::CATALOGUE
+        .iter()
+        .map(|n| (n.name, n.description));
+    (catalogue.chain(extra.iter().copied()))
+        .map(|(name, description)| clap::builder::PossibleValue::new(name).help(description))
         .collect::<Vec<_>>()
         .into()
 }

@@ -4,136 +4,14 @@
 
 pub mod bpcc;
 pub mod learned_map;
+pub mod mode;
 
 use serde::{Deserialize, Serialize};
 
 use crate::params::ControllerParams;
 pub use bpcc::Bpcc;
 pub use learned_map::{ForceSensorStatus, LearnedMap};
-
-/// Which controller runs (docs/model.md §6, the paper's Figs. 12–13).
-///
-/// The names (`open-loop`, `rtzrc`, ...) are the kebab-case of the variants,
-/// in files, on the command line and in the FMU's enumeration.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum ControllerMode {
-    /// "Without control algorithm": duty from Eq. 14 directly, no RTZ, no tracking.
-    OpenLoop,
-    /// The paper's controller: RTZ (Eq. 15) plus real-time current tracking (Eq. 12).
-    Rtzrc,
-    /// PID on the current error, with RTZ, anti-windup and integrator reset.
-    Pid,
-    /// RTZ alone.
-    RtzOnly,
-    /// Current tracking alone.
-    TrackingOnly,
-    /// RTZRC with Eq. 14 corrected by a force map learned across presses and
-    /// the displacement predicted one period ahead (docs/model.md §6).
-    RtzrcLearnedMap,
-}
-
-impl ControllerMode {
-    pub const ALL: [ControllerMode; 6] = [
-        ControllerMode::OpenLoop,
-        ControllerMode::Rtzrc,
-        ControllerMode::Pid,
-        ControllerMode::RtzOnly,
-        ControllerMode::TrackingOnly,
-        ControllerMode::RtzrcLearnedMap,
-    ];
-
-    pub fn name(self) -> &'static str {
-        match self {
-            ControllerMode::OpenLoop => "open-loop",
-            ControllerMode::Rtzrc => "rtzrc",
-            ControllerMode::Pid => "pid",
-            ControllerMode::RtzOnly => "rtz-only",
-            ControllerMode::TrackingOnly => "tracking-only",
-            ControllerMode::RtzrcLearnedMap => "rtzrc-learned-map",
-        }
-    }
-
-    /// The FMU's code of the mode: its 1-based position in [`Self::ALL`].
-    pub fn code(self) -> i32 {
-        Self::ALL.iter().position(|&m| m == self).expect("in ALL") as i32 + 1
-    }
-
-    pub fn from_code(code: i32) -> Option<Self> {
-        usize::try_from(code - 1)
-            .ok()
-            .and_then(|k| Self::ALL.get(k).copied())
-    }
-
-    /// One line: what the mode does (docs/model.md §6).
-    pub fn description(self) -> &'static str {
-        match self {
-            ControllerMode::OpenLoop => {
-                "without control algorithm: duty from Eq. 14 directly, no RTZ, no current tracking"
-            }
-            ControllerMode::Rtzrc => {
-                "the paper's controller: return-to-zero (Eq. 15) plus real-time current tracking (Eq. 12)"
-            }
-            ControllerMode::Pid => {
-                "PID on the current error with RTZ, anti-windup and integrator reset on RTZ"
-            }
-            ControllerMode::RtzOnly => "return-to-zero alone",
-            ControllerMode::TrackingOnly => "real-time current tracking alone",
-            ControllerMode::RtzrcLearnedMap => {
-                "RTZRC with Eq. 14 corrected by the force error learned across presses (force sensor) and the displacement predicted one period ahead; RTZRC itself while the force reading is absent or implausible"
-            }
-        }
-    }
-
-    pub fn from_name(name: &str) -> Option<Self> {
-        let normal = name.trim().to_ascii_lowercase().replace('_', "-");
-        Self::ALL.into_iter().find(|m| m.name() == normal)
-    }
-
-    /// The mode called `name`, or the error every front end shows.
-    pub fn parse(name: &str) -> Result<Self, String> {
-        Self::from_name(name).ok_or_else(|| {
-            format!(
-                "unknown controller mode `{name}`; known modes: {}",
-                Self::ALL.map(|m| m.name()).join(", ")
-            )
-        })
-    }
-
-    fn uses_rtz(self) -> bool {
-        matches!(
-            self,
-            ControllerMode::Rtzrc
-                | ControllerMode::Pid
-                | ControllerMode::RtzOnly
-                | ControllerMode::RtzrcLearnedMap
-        )
-    }
-
-    fn uses_tracking(self) -> bool {
-        matches!(
-            self,
-            ControllerMode::Rtzrc | ControllerMode::TrackingOnly | ControllerMode::RtzrcLearnedMap
-        )
-    }
-
-    /// Whether the mode reads the pedal force sensor (the others never look at it).
-    pub fn uses_force_sensor(self) -> bool {
-        self == ControllerMode::RtzrcLearnedMap
-    }
-
-    /// Whether the mode learns from one press for the next, so that a fair
-    /// score needs presses before the scored ones.
-    pub fn learns_across_presses(self) -> bool {
-        self == ControllerMode::RtzrcLearnedMap
-    }
-}
-
-impl std::fmt::Display for ControllerMode {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str(self.name())
-    }
-}
+pub use mode::ControllerMode;
 
 /// Eq. 14 without ξ: the current for a pedal force on the ascending static curve, A.
 pub fn eq14_current(force: f64) -> f64 {

@@ -14,94 +14,20 @@
 
 #![allow(non_snake_case, clippy::missing_safety_doc)]
 
-use std::cell::Cell;
-use std::collections::BTreeMap;
 use std::ffi::CStr;
 use std::os::raw::c_char;
 use std::panic::{AssertUnwindSafe, catch_unwind};
-use std::sync::atomic::{AtomicUsize, Ordering};
-use std::sync::{Once, RwLock};
 
+pub use super::boundary::live_instances;
+use super::boundary::{
+    catch_in_call, live, panic_text, quiet_panics_inside_calls, register, slice, slice_mut,
+    unregister,
+};
 use super::component::Component;
 use super::host::{Answer, Category, Host, Logger, Machine, Refusal};
 use super::states::Function;
 use super::trace::{array, boolean, debug, status_kind, string};
 use super::types::*;
-
-/// An instance owned by the registry (created by `Box::into_raw`).
-struct Owned(*mut dyn Component);
-// SAFETY: FMI forbids using one instance from two threads at once; the
-// registry only hands the pointer to the thread that calls with its handle.
-unsafe impl Send for Owned {}
-unsafe impl Sync for Owned {}
-
-static LIVE: RwLock<BTreeMap<usize, Owned>> = RwLock::new(BTreeMap::new());
-
-/// A fresh handle for an instance or an FMU state: never 0, never reused.
-pub(crate) fn new_handle() -> usize {
-    static NEXT: AtomicUsize = AtomicUsize::new(1);
-    NEXT.fetch_add(1, Ordering::Relaxed) << 4
-}
-
-/// How many instances were freed so far: a thread's last lookup stays valid
-/// while this is unchanged (handles are never reused).
-static FREED: AtomicUsize = AtomicUsize::new(0);
-
-thread_local! {
-    /// The last instance this thread reached: (handle, `FREED` then, pointer).
-    /// A master calls one instance many times in a row; the lock is then skipped.
-    static LAST: Cell<Option<(usize, usize, *mut dyn Component)>> = const { Cell::new(None) };
-}
-
-fn live(c: fmi2Component) -> Option<*mut dyn Component> {
-    let handle = c as usize;
-    let freed = FREED.load(Ordering::SeqCst);
-    if let Some((h, f, p)) = LAST.get()
-        && h == handle
-        && f == freed
-    {
-        return Some(p);
-    }
-    let p = LIVE
-        .read()
-        .unwrap_or_else(|e| e.into_inner())
-        .get(&handle)
-        .map(|owned| owned.0)?;
-    LAST.set(Some((handle, freed, p)));
-    Some(p)
-}
-
-/// Number of live instances (for the tests: nothing leaks).
-pub fn live_instances() -> usize {
-    LIVE.read().unwrap_or_else(|e| e.into_inner()).len()
-}
-
-thread_local! {
-    /// Inside an FMI call: a panic is reported through the master's logger.
-    static IN_CALL: Cell<bool> = const { Cell::new(false) };
-}
-
-/// Keeps panic messages raised inside an FMI call off the host's stderr
-/// (`with_instance` logs them); any other panic of the host prints as before.
-fn quiet_panics_inside_calls() {
-    static INSTALL: Once = Once::new();
-    INSTALL.call_once(|| {
-        let previous = std::panic::take_hook();
-        std::panic::set_hook(Box::new(move |info| {
-            if !IN_CALL.get() {
-                previous(info);
-            }
-        }));
-    });
-}
-
-fn panic_text(payload: &(dyn std::any::Any + Send)) -> String {
-    payload
-        .downcast_ref::<&str>()
-        .map(|s| s.to_string())
-        .or_else(|| payload.downcast_ref::<String>().cloned())
-        .unwrap_or_else(|| "unknown panic".into())
-}
 
 /// Runs `f` on the live instance `c` if the state table allows `function`
 /// in its present state: refusals and panics are logged and put the
@@ -113,11 +39,10 @@ fn with_instance(
     args: impl FnOnce() -> String,
     f: impl FnOnce(&mut dyn Component) -> Answer,
 ) -> fmi2Status {
-    let Some(p) = live(c) else {
+    let Some(p) = live(c as usize) else {
         return fmi2Error;
     };
-    IN_CALL.set(true);
-    let result = catch_unwind(AssertUnwindSafe(|| {
+    let result = catch_in_call(|| {
         // SAFETY: `c` is a live instance created by fmi2Instantiate; FMI
         // forbids using one instance from two threads at once.
         let inst = unsafe { &mut *p };
@@ -130,8 +55,7 @@ fn with_instance(
             Some(message) => Err(Refusal(message)),
             None => f(inst),
         }
-    }));
-    IN_CALL.set(false);
+    });
     // SAFETY: as above; the closure's borrow has ended.
     let inst = unsafe { &mut *p };
     let (outcome, keeps_state) = match result {
@@ -157,29 +81,6 @@ fn with_instance(
         host.log(fmi2Error, Category::Error, &outcome);
     }));
     fmi2Error
-}
-
-/// A slice from a C array; `n == 0` is always fine, else the pointer must be non-null and aligned.
-pub(super) unsafe fn slice<'a, T>(p: *const T, n: usize) -> Option<&'a [T]> {
-    if n == 0 {
-        return Some(&[]);
-    }
-    if p.is_null() || !p.is_aligned() || n > isize::MAX as usize / size_of::<T>().max(1) {
-        return None;
-    }
-    // SAFETY: the master promises `n` readable elements at `p` (FMI 2.0).
-    Some(unsafe { std::slice::from_raw_parts(p, n) })
-}
-
-unsafe fn slice_mut<'a, T>(p: *mut T, n: usize) -> Option<&'a mut [T]> {
-    if n == 0 {
-        return Some(&mut []);
-    }
-    if p.is_null() || !p.is_aligned() || n > isize::MAX as usize / size_of::<T>().max(1) {
-        return None;
-    }
-    // SAFETY: the master promises `n` writable elements at `p` (FMI 2.0).
-    Some(unsafe { std::slice::from_raw_parts_mut(p, n) })
 }
 
 fn null(function: &str, what: &str) -> Refusal {
@@ -328,12 +229,7 @@ pub unsafe extern "C" fn fmi2Instantiate(
             host.log(fmi2Error, Category::Error, refusal.as_deref().unwrap_or(""));
             return std::ptr::null_mut();
         };
-        let inst = (model.instantiate)(host, resources);
-        let handle = new_handle();
-        LIVE.write()
-            .unwrap_or_else(|e| e.into_inner())
-            .insert(handle, Owned(Box::into_raw(inst)));
-        handle as fmi2Component
+        register((model.instantiate)(host, resources)) as fmi2Component
     }));
     result.unwrap_or(std::ptr::null_mut())
 }
@@ -341,15 +237,7 @@ pub unsafe extern "C" fn fmi2Instantiate(
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2FreeInstance(c: fmi2Component) {
     let _ = catch_unwind(AssertUnwindSafe(|| {
-        let removed = LIVE
-            .write()
-            .unwrap_or_else(|e| e.into_inner())
-            .remove(&(c as usize));
-        if let Some(Owned(p)) = removed {
-            // Every thread's cached lookup of it is stale from here on.
-            FREED.fetch_add(1, Ordering::SeqCst);
-            // SAFETY: created by Box::into_raw in fmi2Instantiate, now unregistered.
-            let mut inst = unsafe { Box::from_raw(p) };
+        if let Some(mut inst) = unregister(c as usize) {
             let host = inst.host();
             if host.logs(Category::Calls) {
                 host.log(fmi2OK, Category::Calls, "fmi2FreeInstance()");

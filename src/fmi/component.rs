@@ -7,6 +7,7 @@
 
 use std::collections::BTreeMap;
 use std::ffi::CStr;
+use std::sync::atomic::{AtomicUsize, Ordering};
 
 use serde::Serialize;
 use serde::de::DeserializeOwned;
@@ -16,6 +17,12 @@ use super::types::*;
 use super::xml::fnv1a64;
 use crate::params::shown;
 use crate::system::MAX_TIME;
+
+/// A fresh handle for an instance or an FMU state: never 0, never reused.
+pub(super) fn new_handle() -> usize {
+    static NEXT: AtomicUsize = AtomicUsize::new(1);
+    NEXT.fetch_add(1, Ordering::Relaxed) << 4
+}
 
 /// One model behind an FMU: the variables' values and the physics' step.
 /// Calls reach it only in the states `states.rs` allows; the host tells
@@ -96,7 +103,7 @@ impl<M: FmuModel> Instance<M> {
     ) -> Result<usize, Refusal> {
         match into {
             None => {
-                let handle = super::api::new_handle();
+                let handle = new_handle();
                 self.states.insert(handle, Box::new(Stored::new(snapshot)));
                 Ok(handle)
             }

@@ -8,15 +8,18 @@
 //! - `component.rs`: what a model provides ([`component::FmuModel`]) and the
 //!   instance around any model (state machine, FMU states, serialization);
 //! - `host.rs`: the master's side of an instance (name, logger, state);
-//! - `instance.rs`: the pedal's model; `variables.rs` its variables, derived
-//!   from the parameter registry and the system's outputs;
-//! - `table_model.rs`: models whose variables are a short table (the bench,
-//!   `bench.rs`, and the driver, `driver.rs`);
+//! - `models/`: the three models, `pedal.rs` (with its header),
+//!   `bench.rs` and `driver.rs`;
+//! - `variables.rs`: the FMI variable types, and the pedal's variables,
+//!   derived from the parameter registry and the system's outputs;
+//! - `table_model.rs`: what models whose variables are a short table (the
+//!   bench and the driver) have in common;
 //! - `xml.rs`: `modelDescription.xml` and the documentation pages;
 //!   `ssp.rs`: the SSP's `SystemStructure.ssd`;
 //! - `states.rs`: which FMI function is allowed in which state, as one table;
-//! - `api.rs`: the exported `fmi2*` C functions (registry of live instances,
-//!   null checks, `catch_unwind`) and the packaging hook `build.rs` calls;
+//! - `api.rs`: the exported `fmi2*` C functions (null checks,
+//!   `catch_unwind`) and the packaging hook `build.rs` calls; `boundary.rs`
+//!   the registry of live instances and the master's arrays;
 //!   `trace.rs` how `logCalls` shows a call's arguments.
 //!
 //! Refused calls answer `fmi2Error`, log the reason through the master's
@@ -27,12 +30,11 @@
 //! `fmi2DoStep` with `fmi2Discard` and `fmi2Terminated` true.
 
 pub mod api;
-pub mod bench;
+mod boundary;
 pub mod component;
-pub mod driver;
 pub mod finite;
 pub mod host;
-pub mod instance;
+pub mod models;
 pub mod ssp;
 pub mod states;
 pub mod table_model;
@@ -47,10 +49,11 @@ pub use variables::{Var, table, value_reference};
 
 use component::{Component, Instance};
 use host::Host;
+use models::{bench, driver, pedal};
 use table_model::Tabled;
 
 static GENERATED: LazyLock<(String, String)> =
-    LazyLock::new(|| xml::model_description(env!("CARGO_PKG_VERSION")));
+    LazyLock::new(|| pedal::model_description(env!("CARGO_PKG_VERSION")));
 
 /// `modelDescription.xml` of the pedal as this build generates it.
 pub fn model_description_xml() -> &'static str {
@@ -79,13 +82,11 @@ pub struct Model {
 
 pub static MODELS: [Model; 3] = [
     Model {
-        identifier: xml::MODEL_NAME,
+        identifier: pedal::MODEL_NAME,
         model_description: model_description_xml,
         guid,
         documentation: documentation_html,
-        instantiate: |host, resources| {
-            Box::new(Instance::new(host, instance::Pedal::new(resources)))
-        },
+        instantiate: |host, resources| Box::new(Instance::new(host, pedal::Pedal::new(resources))),
     },
     Model {
         identifier: bench::HEADER.name,

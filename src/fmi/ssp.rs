@@ -6,9 +6,9 @@
 
 use std::fmt::Write;
 
+use super::models::{bench, driver};
 use super::table_model::{Kind, TableVar};
 use super::xml::escape;
-use super::{bench, driver};
 use crate::scenario::BRAKING_INITIAL_SPEED;
 
 pub const SYSTEM_NAME: &str = "PedalOnBench";
@@ -120,7 +120,7 @@ pub fn system_structure() -> String {
         &mut x,
         "driver",
         driver::HEADER.name,
-        &connectors_of(&driver::VARIABLES),
+        &connectors_of(&driver::VARIABLES[..]),
         &[
             (
                 "scenario",
@@ -135,7 +135,7 @@ pub fn system_structure() -> String {
     component(
         &mut x,
         "pedal",
-        super::xml::MODEL_NAME,
+        super::models::pedal::MODEL_NAME,
         &pedal_connectors(),
         &[],
     );
@@ -143,7 +143,7 @@ pub fn system_structure() -> String {
         &mut x,
         "bench",
         bench::HEADER.name,
-        &connectors_of(&bench::VARIABLES),
+        &connectors_of(&bench::VARIABLES[..]),
         &[
             ("vehicle", "<ssv:Integer value=\"1\"/>".into()),
             (

@@ -52,7 +52,7 @@ const ANY: u8 = INSTANTIATED | INITIALIZATION | STEP_COMPLETE | TERMINATED | ERR
 const READ: u8 = INITIALIZATION | STEP_COMPLETE | TERMINATED | ERROR | STEP_FAILED;
 /// Where the status queries answer (after a step).
 const STATUS: u8 = STEP_COMPLETE | STEP_FAILED | TERMINATED;
-/// Where values may be written; which variables, `instance.rs` decides.
+/// Where values may be written; which variables, the model decides (`models/`).
 const WRITE: u8 = INSTANTIATED | INITIALIZATION | STEP_COMPLETE;
 /// Never: Model Exchange functions, and fmi2CancelStep without a step in progress.
 const NEVER: u8 = 0;

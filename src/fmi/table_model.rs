@@ -58,9 +58,58 @@ pub struct TableVar {
     pub kind: Kind,
 }
 
+/// A Real row of a table: name, causality, variability, unit, min, max, start, description.
+macro_rules! real {
+    ($name:literal, $causality:ident, $variability:ident, $unit:literal, $min:expr, $max:expr, $start:expr, $description:literal) => {
+        $crate::fmi::table_model::TableVar {
+            name: $name,
+            description: $description,
+            causality: $crate::fmi::variables::Causality::$causality,
+            variability: $crate::fmi::variables::Variability::$variability,
+            kind: $crate::fmi::table_model::Kind::Real {
+                unit: $unit,
+                display_unit: None,
+                min: $min,
+                max: $max,
+                start: $start,
+            },
+        }
+    };
+}
+pub(crate) use real;
+
+/// Declares a table model's variables once, in value-reference order: the
+/// table `VARIABLES` and `Vr`, the variables by name (`Vr::of(vr)`), so a
+/// model reads and writes them by name in a match that names every one.
+/// The table is made on first use, so a row's texts may be composed.
+macro_rules! table_variables {
+    ($($Vr:ident => $row:expr),+ $(,)?) => {
+        /// A variable of the table by name; its value reference is its position.
+        #[derive(Clone, Copy, Debug, PartialEq, Eq)]
+        pub enum Vr {
+            $($Vr,)+
+        }
+
+        impl Vr {
+            const ALL: [Vr; [$(stringify!($Vr)),+].len()] = [$(Vr::$Vr),+];
+
+            /// The variable at a value reference the table has checked.
+            fn of(vr: usize) -> Vr {
+                Vr::ALL[vr]
+            }
+        }
+
+        /// The variables in value-reference order.
+        pub static VARIABLES: ::std::sync::LazyLock<[TableVar; [$(stringify!($Vr)),+].len()]> =
+            ::std::sync::LazyLock::new(|| [$($row),+]);
+    };
+}
+pub(crate) use table_variables;
+
 /// What a table model provides; its physics lives in a module that knows nothing of FMI.
 pub trait TableModel: Clone + Serialize + DeserializeOwned + Send + Default + 'static {
-    const VARIABLES: &'static [TableVar];
+    /// The table, in value-reference order ([`table_variables!`]).
+    fn variables() -> &'static [TableVar];
     fn guid() -> &'static str;
     /// The value of variable `vr` now.
     fn read(&self, vr: usize) -> Scalar;
@@ -92,10 +141,10 @@ pub struct Tabled<M> {
 }
 
 fn variable<M: TableModel>(function: &str, vr: u32) -> Result<&'static TableVar, Refusal> {
-    M::VARIABLES.get(vr as usize).ok_or_else(|| {
+    M::variables().get(vr as usize).ok_or_else(|| {
         Refusal(format!(
             "{function}: unknown value reference {vr} (the FMU has 0..{})",
-            M::VARIABLES.len() - 1
+            M::variables().len() - 1
         ))
     })
 }
@@ -137,7 +186,7 @@ impl<M: TableModel> Tabled<M> {
             check_value(function, var, value, var.causality == Causality::Input)?;
         }
         for (&vr, &value) in vrs.iter().zip(values) {
-            let var = &M::VARIABLES[vr as usize];
+            let var = &M::variables()[vr as usize];
             let value = match (var.causality, var.kind, value) {
                 (Causality::Input, Kind::Real { min, max, .. }, Scalar::Real(v)) => {
                     let clamped = &mut self.input_clamped;
@@ -152,7 +201,7 @@ impl<M: TableModel> Tabled<M> {
 
     /// The first variable whose value is not finite or outside its declared range.
     fn out_of_range(model: &M) -> Result<(), Refusal> {
-        for (vr, var) in M::VARIABLES.iter().enumerate() {
+        for (vr, var) in M::variables().iter().enumerate() {
             check_value("state", var, model.read(vr), false)?;
         }
         Ok(())
@@ -448,7 +497,7 @@ fn declared_row(v: &TableVar) -> Declared {
 macro_rules! texts_of {
     ($header:expr, $variables:expr) => {
         static TEXTS: std::sync::LazyLock<(String, String)> = std::sync::LazyLock::new(|| {
-            $crate::fmi::table_model::model_description(&$header, &$variables)
+            $crate::fmi::table_model::model_description(&$header, &$variables[..])
         });
 
         pub fn model_description_xml() -> &'static str {

@@ -17,7 +17,7 @@ const SHOWN: usize = 16;
 /// # Safety
 /// As for the call: the master promises `n` readable elements at `p`.
 pub unsafe fn array<T: Copy>(p: *const T, n: usize, show: impl Fn(T) -> String) -> String {
-    let Some(items) = (unsafe { super::api::slice(p, n) }) else {
+    let Some(items) = (unsafe { super::boundary::slice(p, n) }) else {
         return "NULL".into();
     };
     let mut parts: Vec<String> = items.iter().take(SHOWN).map(|&x| show(x)).collect();

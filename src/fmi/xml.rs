@@ -15,17 +15,6 @@ use crate::controller::ControllerMode;
 use crate::params::SystemParams;
 use crate::params::registry::{self, Kind};
 
-pub const MODEL_NAME: &str = "MRBrakePedal";
-pub const PEDAL_HEADER: Header = Header {
-    name: MODEL_NAME,
-    title: "MR-damper brake pedal simulator",
-    description: MODEL_DESCRIPTION,
-    source: "src/fmi/variables.rs",
-    default_experiment: DEFAULT_EXPERIMENT,
-};
-const MODEL_DESCRIPTION: &str = "Magnetorheological-damper brake pedal simulator for brake-by-wire cars (Wang et al.): pedal, gears, overrunning clutch, disk MR damper, PWM-driven coil, sensors and the RTZRC controller with its comparison modes. A step spans at most 10^6 control updates (n x pwm_period)";
-const DEFAULT_EXPERIMENT: (f64, f64, f64) = (0.0, 10.0, 0.001);
-
 /// Log categories the FMU declares (and `fmi2SetDebugLogging` accepts).
 pub const LOG_CATEGORIES: [(&str, &str); 6] = [
     ("logStatusWarning", "calls answered fmi2Warning"),
@@ -259,11 +248,6 @@ pub fn pedal_declared() -> Vec<Declared> {
             }
         })
         .collect()
-}
-
-/// The pedal's complete `modelDescription.xml` and its GUID; `version` is the crate version.
-pub fn model_description(version: &str) -> (String, String) {
-    write_model_description(&PEDAL_HEADER, version, &pedal_declared())
 }
 
 /// The units the Real variables of `vars` have, in the order of [`UNITS`].

@@ -10,7 +10,7 @@ pub mod registry;
 
 use serde::{Deserialize, Serialize};
 
-use crate::controller::ControllerMode;
+use crate::controller::mode::ControllerMode;
 use crate::effects::Effect;
 use crate::versioned::{FileFormat, JsonMap, VersionedFile, VersionedFileError};
 
@@ -56,6 +56,24 @@ pub struct Damper {
     pub flux_eq4_limit: f64,
     /// Pre-yield displacement `s_pre` of the Dahl-type pre-yield law, m.
     pub preyield_displacement: f64,
+}
+
+impl Damper {
+    /// Geometric factor of the yield torque, `(4/3)·π·(R2³ − R1³)`, m³ (Eq. 3, first term).
+    pub fn yield_torque_factor(&self) -> f64 {
+        4.0 / 3.0 * std::f64::consts::PI * (self.outer_radius.powi(3) - self.inner_radius.powi(3))
+    }
+
+    /// An upper bound of the yield force at the pedal for any current, N: the
+    /// flux density never exceeds `min(B_sat, flux_eq4_limit)`, and Eq. 4's
+    /// polynomial (`plant::damper::yield_stress`) is bounded by the sum of
+    /// its coefficients' magnitudes there. Here, not beside Eq. 4, because
+    /// validating the parameters needs it and the plant is built from them.
+    pub fn yield_force_bound(&self, kinematics: &Kinematics) -> f64 {
+        let b = self.flux_saturation.min(self.flux_eq4_limit).max(0.0);
+        let kpa = 0.84034 + b * (57.88768 + b * (126.059485 + b * (216.76608 + b * 85.27012)));
+        kinematics.force_per_torque() * self.yield_torque_factor() * kpa * 1000.0
+    }
 }
 
 /// Coil circuit driven by PWM (docs/model.md §5, Eq. 9–10).
@@ -568,8 +586,7 @@ impl SystemParams {
             },
         )?;
         // What the force sensor can read: the largest yield force through its gain and offset.
-        let force = crate::plant::damper::yield_force_bound(&p.damper, &p.kinematics)
-            * self.noise.force_gain
+        let force = p.damper.yield_force_bound(&p.kinematics) * self.noise.force_gain
             + self.noise.force_offset.abs();
         require(force <= limits::FORCE, p.damper.outer_radius, || {
             ("plant.damper.outer_radius", "with this geometry and flux the yield force can exceed the pedal_force range (1e9 N)".into())
@@ -792,5 +809,17 @@ mod tests {
             e.contains("coil_resistance") && e.contains("must be in"),
             "{e}"
         );
+    }
+
+    #[test]
+    fn every_effect_has_a_switch_and_parameters() {
+        for e in Effect::ALL {
+            let switch = format!("enable_{}", e.name());
+            assert!(registry::find(&switch).is_some(), "{switch}");
+            assert!(
+                registry::effect_parameters(e).next().is_some(),
+                "{e} has no parameters"
+            );
+        }
     }
 }

@@ -16,7 +16,7 @@ use std::sync::LazyLock;
 use serde_json::Value;
 
 use super::SystemParams;
-use crate::controller::ControllerMode;
+use crate::controller::mode::ControllerMode;
 use crate::effects::Effect;
 
 /// How the optimiser moves a fitted parameter.

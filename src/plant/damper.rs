@@ -22,11 +22,6 @@ pub fn flux_density(damper: &Damper, current: f64) -> f64 {
     damper.flux_saturation * (linear / damper.flux_saturation).tanh()
 }
 
-/// Geometric factor of the yield torque, `(4/3)·π·(R2³ − R1³)`, m³ (Eq. 3, first term).
-pub fn yield_torque_factor(damper: &Damper) -> f64 {
-    4.0 / 3.0 * std::f64::consts::PI * (damper.outer_radius.powi(3) - damper.inner_radius.powi(3))
-}
-
 /// Geometric factor of the viscous torque, `π·(R2⁴ − R1⁴)/h`, m³ (Eq. 3, second term).
 pub fn viscous_torque_factor(damper: &Damper) -> f64 {
     std::f64::consts::PI * (damper.outer_radius.powi(4) - damper.inner_radius.powi(4)) / damper.gap
@@ -38,16 +33,7 @@ pub fn yield_force(damper: &Damper, kinematics: &Kinematics, effective_current: 
         flux_density(damper, effective_current),
         damper.flux_eq4_limit,
     );
-    kinematics.force_per_torque() * yield_torque_factor(damper) * tau
-}
-
-/// An upper bound of the yield force at the pedal for any current, N: the
-/// flux density never exceeds `min(B_sat, flux_eq4_limit)`, and Eq. 4's
-/// polynomial is bounded by the sum of its coefficients' magnitudes there.
-pub fn yield_force_bound(damper: &Damper, kinematics: &Kinematics) -> f64 {
-    let b = damper.flux_saturation.min(damper.flux_eq4_limit).max(0.0);
-    let kpa = 0.84034 + b * (57.88768 + b * (126.059485 + b * (216.76608 + b * 85.27012)));
-    kinematics.force_per_torque() * yield_torque_factor(damper) * kpa * 1000.0
+    kinematics.force_per_torque() * damper.yield_torque_factor() * tau
 }
 
 /// Viscous force at the pedal for a pedal velocity while engaged, N (Eq. 1, 2, 3).
@@ -68,7 +54,7 @@ mod tests {
     #[test]
     fn the_yield_force_bound_holds_for_every_current() {
         let (d, k) = (Damper::default(), Kinematics::default());
-        let bound = yield_force_bound(&d, &k);
+        let bound = d.yield_force_bound(&k);
         for step in 0..=200 {
             let current = step as f64 * 0.05;
             assert!(yield_force(&d, &k, current) <= bound, "{current} A");
@@ -81,7 +67,7 @@ mod tests {
         let d = Damper::default();
         let k = Kinematics::default();
         let omega = 127.0 * std::f64::consts::PI / 30.0;
-        let t = yield_torque_factor(&d) * yield_stress(0.44, 1.0)
+        let t = d.yield_torque_factor() * yield_stress(0.44, 1.0)
             + 0.24 * omega * viscous_torque_factor(&d);
         assert!((t - 22.9).abs() < 0.15, "T = {t}");
         // Viscous about 2.5 N at the pedal at 0.5 m/s (docs/model.md §9).

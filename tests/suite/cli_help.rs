@@ -51,7 +51,7 @@ fn controller_and_scenario_values_come_from_their_catalogues() {
                 }
                 "scenario" => {
                     let mut all: Vec<String> = (mrpedal::scenario::CATALOGUE.iter())
-                        .map(|(name, _)| name.to_string())
+                        .map(|named| named.name.to_string())
                         .collect();
                     if path == "mrpedal synth" {
                         let extra = mrpedal::measurement::synth::EXTRA_SCENARIOS;
@@ -167,4 +167,37 @@ fn the_readme_is_a_front_page_whose_numbers_are_the_fmus() {
         text.replace('\n', " ").contains(&claim),
         "README.md should say `{claim}`"
     );
+}
+
+/// Each catalogue is declared once; every entry reaches the help of the
+/// command that takes it and the model description of the FMU that codes it.
+#[test]
+fn every_catalogue_entry_is_in_the_help_and_the_model_descriptions() {
+    let dir = tempfile::tempdir().unwrap();
+    // Help wraps and aligns its lines: compare with the white space folded.
+    let folded = |text: String| text.split_whitespace().collect::<Vec<_>>().join(" ");
+    let simulate = folded(stdout(&mrpedal_ok(&["simulate", "--help"], dir.path())));
+    let pedal = mrpedal::fmi::model_description_xml();
+    for mode in ControllerMode::ALL {
+        let line = format!("- {}: {}", mode.name(), folded(mode.description().into()));
+        assert!(simulate.contains(&line), "simulate --help: {line}");
+        let code = format!("{} {}", mode.code(), mode.name());
+        assert!(pedal.contains(&code), "pedal model description: {code}");
+    }
+    let driver = (mrpedal::fmi::models::driver::model_description_xml)();
+    for (k, named) in mrpedal::scenario::CATALOGUE.iter().enumerate() {
+        let line = format!("- {}: {}", named.name, folded(named.description.into()));
+        assert!(simulate.contains(&line), "simulate --help: {line}");
+        let code = format!("{} = {}", k + 1, named.name);
+        assert!(driver.contains(&code), "driver model description: {code}");
+    }
+    let effects = stdout(&mrpedal_ok(&["effects"], dir.path()));
+    for effect in mrpedal::effects::Effect::ALL {
+        let switch = format!("enable_{}", effect.name());
+        assert!(
+            effects.contains(effect.description()),
+            "mrpedal effects: {effect}"
+        );
+        assert!(pedal.contains(&switch), "pedal model description: {switch}");
+    }
 }

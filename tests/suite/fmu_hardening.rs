@@ -9,7 +9,7 @@ use std::time::{Duration, Instant};
 
 use crate::common::*;
 use mrpedal::fmi::api::*;
-use mrpedal::fmi::instance::{self, Snapshot};
+use mrpedal::fmi::models::pedal::{self, Snapshot};
 use mrpedal::fmi::types::*;
 
 /// Generous bound on one FMI call (the largest step allowed does 1e6 control updates).
@@ -179,7 +179,7 @@ fn forged(f: &mut Fmu, edit: impl FnOnce(&mut serde_json::Value)) -> Vec<u8> {
     let mut json = serde_json::to_value(&snapshot).unwrap();
     edit(&mut json);
     let forged: Snapshot = serde_json::from_value(json).unwrap();
-    instance::serialize(&forged)
+    pedal::serialize(&forged)
 }
 
 #[test]

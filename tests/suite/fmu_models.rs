@@ -6,8 +6,9 @@ use std::ffi::CString;
 
 use crate::common::{Log, callbacks};
 use mrpedal::fmi::api::*;
+use mrpedal::fmi::models::{bench, driver};
 use mrpedal::fmi::types::*;
-use mrpedal::fmi::{MODELS, bench, driver, model_named};
+use mrpedal::fmi::{MODELS, model_named};
 use mrpedal::scenario;
 use mrpedal::vehicle::{MrBrake, Vehicle, VehicleKind};
 

@@ -14,13 +14,14 @@ use serde_json::Value;
 
 use crate::common::*;
 use mrpedal::fmi::api::*;
-use mrpedal::fmi::bench::Bench;
 use mrpedal::fmi::component::{FmuModel, serialize};
 use mrpedal::fmi::host::Machine;
-use mrpedal::fmi::instance::{Pedal, Snapshot};
+use mrpedal::fmi::model_named;
+use mrpedal::fmi::models::bench;
+use mrpedal::fmi::models::bench::Bench;
+use mrpedal::fmi::models::pedal::{Pedal, Snapshot};
 use mrpedal::fmi::table_model::Tabled;
 use mrpedal::fmi::types::*;
-use mrpedal::fmi::{bench, model_named};
 
 // ------------------------------------------------------------ forged states
 

@@ -77,7 +77,8 @@ fn a_controller_mode_that_is_no_mode_is_refused_with_the_codes() {
 
 #[test]
 fn the_bench_s_and_the_driver_s_codes_are_named_when_refused() {
-    use mrpedal::fmi::{bench, driver, model_named};
+    use mrpedal::fmi::model_named;
+    use mrpedal::fmi::models::{bench, driver};
     for (identifier, name, value, codes) in [
         (
             "MRBrakeBench",
@@ -92,7 +93,7 @@ fn the_bench_s_and_the_driver_s_codes_are_named_when_refused() {
             mrpedal::scenario::CATALOGUE
                 .iter()
                 .enumerate()
-                .map(|(k, (n, _))| format!("{} {n}", k + 1))
+                .map(|(k, named)| format!("{} {}", k + 1, named.name))
                 .collect::<Vec<_>>()
                 .join(", "),
         ),

@@ -32,4 +32,5 @@ mod measurement_cli;
 mod measurement_hidden;
 mod measurement_report;
 mod pedal_release;
+mod source_cycles;
 mod system_packages;

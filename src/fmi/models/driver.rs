@@ -4,10 +4,11 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::bench::real;
-use super::table_model::{Kind, Scalar, TableModel, TableVar, documentation, texts_of};
-use super::variables::{Causality, Variability};
-use super::xml::Header;
+use crate::fmi::table_model::{
+    Kind, Scalar, TableModel, TableVar, documentation, real, table_variables, texts_of,
+};
+use crate::fmi::variables::{Causality, Variability};
+use crate::fmi::xml::Header;
 use crate::scenario::{self, CATALOGUE, Scenario};
 use crate::system::MAX_TIME;
 
@@ -15,18 +16,17 @@ pub const HEADER: Header = Header {
     name: "MRBrakeDriver",
     title: "the driver's foot: named pedal displacement scenarios",
     description: "Driver of the MR-damper brake pedal simulator (Wang et al.): the named scenarios of the paper's Figs. 12-17 as pedal displacement against time",
-    source: "src/fmi/driver.rs",
+    source: "src/fmi/models/driver.rs",
     default_experiment: (0.0, 8.0, 0.001),
 };
 
 /// The code of the emergency braking scenario (paper Figs. 15-16), the default.
-pub const EMERGENCY: i32 = 5;
+pub const EMERGENCY: i32 = scenario::code_of("emergency");
 /// The code of the normal braking scenario.
-pub const NORMAL: i32 = 6;
+pub const NORMAL: i32 = scenario::code_of("normal");
 
-/// The variables in value-reference order.
-pub static VARIABLES: [TableVar; 3] = [
-    real!(
+table_variables! {
+    PedalDisplacement => real!(
         "pedal_displacement",
         Output,
         Continuous,
@@ -36,9 +36,13 @@ pub static VARIABLES: [TableVar; 3] = [
         0.0,
         "pedal displacement at the force point that the scenario imposes at the present time (its clock is the simulation time; after its end it holds the last value)"
     ),
-    TableVar {
+    Scenario => TableVar {
         name: "scenario",
-        description: "which scenario: 1 = ramp-low, 2 = ramp-medium, 3 = ramp-high (Fig. 12: press to 120 mm at 30, 50, 80 mm/s, hold, release), 4 = intermittent (Fig. 14), 5 = emergency (press to full stroke at 300 mm/s, hold; Figs. 15-16), 6 = normal (press to 104 mm at 100 mm/s, hold), 7 = stepped (Fig. 17), 8 = static (slow press for bench tests); an Integer, since libcosim and Ecos skip Enumerations",
+        // Made once: the codes and names are the scenario catalogue's.
+        description: String::leak(format!(
+            "which scenario: {}; an Integer, since libcosim and Ecos skip Enumerations",
+            scenario::code_list()
+        )),
         causality: Causality::Parameter,
         variability: Variability::Fixed,
         kind: Kind::Integer {
@@ -48,7 +52,7 @@ pub static VARIABLES: [TableVar; 3] = [
             names: Some(scenario_name),
         },
     },
-    TableVar {
+    Seed => TableVar {
         name: "seed",
         description: "varies the driver's press speed (and the normal scenario's depth) by a few percent, as two runs by a person differ; 0 = the nominal driver. The paper's emergency runs I and II are seeds 1 and 2, normal run III seed 1",
         causality: Causality::Parameter,
@@ -60,15 +64,12 @@ pub static VARIABLES: [TableVar; 3] = [
             names: None,
         },
     },
-];
+}
 
 fn scenario_name(code: i32) -> Option<&'static str> {
     let index = usize::try_from(code).ok()?.checked_sub(1)?;
-    CATALOGUE.get(index).map(|(name, _)| *name)
+    CATALOGUE.get(index).map(|named| named.name)
 }
-
-const VR_SCENARIO: usize = 1;
-const VR_SEED: usize = 2;
 
 texts_of!(HEADER, VARIABLES);
 
@@ -76,10 +77,12 @@ pub fn documentation_html() -> String {
     let rows: String = CATALOGUE
         .iter()
         .enumerate()
-        .map(|(k, (name, description))| {
+        .map(|(k, named)| {
             format!(
-                "<tr><td>{}</td><td>{name}</td><td>{description}</td></tr>\n",
-                k + 1
+                "<tr><td>{}</td><td>{}</td><td>{}</td></tr>\n",
+                k + 1,
+                named.name,
+                named.description
             )
         })
         .collect();
@@ -90,7 +93,7 @@ pub fn documentation_html() -> String {
          <h2>Scenarios (<code>scenario</code>)</h2>\n<table>\n\
          <tr><th>value</th><th>name</th><th>what</th></tr>\n{rows}</table>\n"
     );
-    documentation(&HEADER, &VARIABLES, guid(), &about)
+    documentation(&HEADER, &VARIABLES[..], guid(), &about)
 }
 
 /// The driver's state: which scenario, and the time on its clock.
@@ -118,24 +121,26 @@ impl Default for Driver {
 }
 
 impl TableModel for Driver {
-    const VARIABLES: &'static [TableVar] = &VARIABLES;
+    fn variables() -> &'static [TableVar] {
+        &VARIABLES[..]
+    }
 
     fn guid() -> &'static str {
         guid()
     }
 
     fn read(&self, vr: usize) -> Scalar {
-        match vr {
-            VR_SCENARIO => Scalar::Integer(self.code),
-            VR_SEED => Scalar::Integer(self.seed),
-            _ => Scalar::Real(self.scenario.displacement(self.time)),
+        match Vr::of(vr) {
+            Vr::PedalDisplacement => Scalar::Real(self.scenario.displacement(self.time)),
+            Vr::Scenario => Scalar::Integer(self.code),
+            Vr::Seed => Scalar::Integer(self.seed),
         }
     }
 
     fn write(&mut self, vr: usize, value: Scalar) {
-        match (vr, value) {
-            (VR_SCENARIO, Scalar::Integer(code)) => self.code = code,
-            (VR_SEED, Scalar::Integer(seed)) => self.seed = seed,
+        match (Vr::of(vr), value) {
+            (Vr::Scenario, Scalar::Integer(code)) => self.code = code,
+            (Vr::Seed, Scalar::Integer(seed)) => self.seed = seed,
             _ => unreachable!("the table checks causality and type"),
         }
         self.scenario =
@@ -175,14 +180,26 @@ mod tests {
 
     #[test]
     fn the_scenario_codes_in_the_description_are_the_catalogue_s() {
-        let description = VARIABLES[VR_SCENARIO].description;
-        for (k, (name, _)) in CATALOGUE.iter().enumerate() {
+        let description = VARIABLES[Vr::Scenario as usize].description;
+        for (k, named) in CATALOGUE.iter().enumerate() {
+            let name = named.name;
             assert!(
                 description.contains(&format!("{} = {name}", k + 1)),
                 "{name}"
             );
         }
-        assert_eq!(CATALOGUE[EMERGENCY as usize - 1].0, "emergency");
-        assert_eq!(CATALOGUE[NORMAL as usize - 1].0, "normal");
+        assert_eq!(CATALOGUE[EMERGENCY as usize - 1].name, "emergency");
+        assert_eq!(CATALOGUE[NORMAL as usize - 1].name, "normal");
+    }
+
+    /// Masters, parameter sets and the SSP pass these numbers: a new
+    /// scenario goes at the end, never between.
+    #[test]
+    fn the_scenario_codes_stay_what_they_were() {
+        let names = ["ramp-low", "ramp-medium", "ramp-high", "intermittent"];
+        let braking = ["emergency", "normal", "stepped", "static"];
+        for (k, name) in names.iter().chain(&braking).enumerate() {
+            assert_eq!(scenario::code_of(name), k as i32 + 1, "{name}");
+        }
     }
 }

@@ -1,4 +1,4 @@
-//! The pedal's model behind `MRBrakePedal`: the argument checks around one
+//! The pedal's model behind `MRBrakePedal`, with its header: the argument checks around one
 //! [`PedalSystem`] and the FMI semantics of each call (which variables may
 //! be set when, what a state holds), as an [`FmuModel`]. Which call is
 //! allowed in which state is `states.rs`'s table, checked before a call gets
@@ -10,17 +10,34 @@ use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 
-use super::component::{self, FmuModel};
-use super::finite::non_finite_field;
-use super::host::refuse;
-pub use super::host::{Answer, Category, Host, Logger, Machine, Refusal};
-use super::types::*;
-use super::variables::{
+use crate::fmi::component::{self, FmuModel};
+use crate::fmi::finite::non_finite_field;
+use crate::fmi::host::refuse;
+pub use crate::fmi::host::{Answer, Category, Host, Logger, Machine, Refusal};
+use crate::fmi::types::*;
+use crate::fmi::variables::{
     Causality, INPUT_NAME, MAX_PEDAL_SPEED, Var, Variability, fixed_after_initialization,
     output_out_of_range, table,
 };
+use crate::fmi::xml::{Header, pedal_declared, write_model_description};
 use crate::params::{ParameterFile, SystemParams, registry, shown};
 use crate::system::{MAX_TIME, Outputs, PedalSystem};
+
+pub const MODEL_NAME: &str = "MRBrakePedal";
+pub const PEDAL_HEADER: Header = Header {
+    name: MODEL_NAME,
+    title: "MR-damper brake pedal simulator",
+    description: MODEL_DESCRIPTION,
+    source: "src/fmi/variables.rs",
+    default_experiment: DEFAULT_EXPERIMENT,
+};
+const MODEL_DESCRIPTION: &str = "Magnetorheological-damper brake pedal simulator for brake-by-wire cars (Wang et al.): pedal, gears, overrunning clutch, disk MR damper, PWM-driven coil, sensors and the RTZRC controller with its comparison modes. A step spans at most 10^6 control updates (n x pwm_period)";
+const DEFAULT_EXPERIMENT: (f64, f64, f64) = (0.0, 10.0, 0.001);
+
+/// The pedal's complete `modelDescription.xml` and its GUID; `version` is the crate version.
+pub fn model_description(version: &str) -> (String, String) {
+    write_model_description(&PEDAL_HEADER, version, &pedal_declared())
+}
 
 /// Everything an FMU state holds: the whole instance but its logger and name.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -317,7 +334,7 @@ impl FmuModel for Pedal {
     type Snapshot = Snapshot;
 
     fn guid() -> &'static str {
-        super::guid()
+        crate::fmi::guid()
     }
 
     fn setup_experiment(&mut self, start_time: f64, stop_time: Option<f64>) {

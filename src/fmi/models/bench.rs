@@ -6,9 +6,11 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::table_model::{Kind, Scalar, TableModel, TableVar, documentation, texts_of};
-use super::variables::{Causality, Variability};
-use super::xml::Header;
+use crate::fmi::table_model::{
+    Kind, Scalar, TableModel, TableVar, documentation, real, table_variables, texts_of,
+};
+use crate::fmi::variables::{Causality, Variability};
+use crate::fmi::xml::Header;
 use crate::scenario::BRAKING_INITIAL_SPEED;
 use crate::system::MAX_TIME;
 use crate::vehicle::{MrBrake, Vehicle, VehicleKind};
@@ -17,7 +19,7 @@ pub const HEADER: Header = Header {
     name: "MRBrakeBench",
     title: "MR brake on the flywheel bench or a quarter-car",
     description: "Braking side of brake-by-wire (Wang et al.): MR brake (240.3 N m, 50 ms coil lag) on the flywheel test bench of Table 1 or on a quarter-car with load transfer, driven by the pedal simulator's brake demand. A step is at most 50 s long",
-    source: "src/fmi/bench.rs",
+    source: "src/fmi/models/bench.rs",
     default_experiment: (0.0, 8.0, 0.001),
 };
 
@@ -25,28 +27,8 @@ pub const HEADER: Header = Header {
 const MAX_STEP: f64 = 50.0;
 const MAX_SPEED: f64 = 100.0;
 
-macro_rules! real {
-    ($name:literal, $causality:ident, $variability:ident, $unit:literal, $min:expr, $max:expr, $start:expr, $description:literal) => {
-        TableVar {
-            name: $name,
-            description: $description,
-            causality: Causality::$causality,
-            variability: Variability::$variability,
-            kind: Kind::Real {
-                unit: $unit,
-                display_unit: None,
-                min: $min,
-                max: $max,
-                start: $start,
-            },
-        }
-    };
-}
-pub(crate) use real;
-
-/// The variables in value-reference order.
-pub static VARIABLES: [TableVar; 9] = [
-    real!(
+table_variables! {
+    Demand => real!(
         "brake_demand",
         Input,
         Continuous,
@@ -56,7 +38,7 @@ pub static VARIABLES: [TableVar; 9] = [
         0.0,
         "brake-by-wire demand from 0 to 1 (the pedal's brake_demand); the MR brake's torque command is demand x 240.3 N m, held from the time it is set, which the brake's coil follows with a 50 ms first-order lag; values outside [0, 1] are clamped to it (fmi2OK, logged once per excursion under logEvents)"
     ),
-    real!(
+    VehicleSpeed => real!(
         "vehicle_speed",
         Output,
         Continuous,
@@ -66,7 +48,7 @@ pub static VARIABLES: [TableVar; 9] = [
         0.0,
         "vehicle speed: flywheel speed x rolling radius on the bench, the car's speed on the quarter-car"
     ),
-    real!(
+    BrakeTorque => real!(
         "brake_torque",
         Output,
         Continuous,
@@ -76,7 +58,7 @@ pub static VARIABLES: [TableVar; 9] = [
         0.0,
         "MR brake torque on the flywheel or wheel"
     ),
-    real!(
+    WheelSpeed => real!(
         "wheel_speed",
         Output,
         Continuous,
@@ -86,7 +68,7 @@ pub static VARIABLES: [TableVar; 9] = [
         0.0,
         "angular speed of the flywheel set (bench) or of the braked wheel (quarter-car)"
     ),
-    real!(
+    Distance => real!(
         "distance",
         Output,
         Continuous,
@@ -96,14 +78,14 @@ pub static VARIABLES: [TableVar; 9] = [
         0.0,
         "distance travelled since the start (trapezoidal in each step)"
     ),
-    TableVar {
+    Stopped => TableVar {
         name: "stopped",
         description: "true once the vehicle speed is 0 (the quarter-car counts as stopped below 0.05 m/s)",
         causality: Causality::Output,
         variability: Variability::Discrete,
         kind: Kind::Boolean { start: false },
     },
-    TableVar {
+    Vehicle => TableVar {
         name: "vehicle",
         description: "which vehicle the brake acts on: 1 = flywheel test bench of Table 1 (12.77 kg m2, 0.24 m rolling radius, 0.5 N m bearing drag), 2 = quarter-car (one front wheel of the 1150 kg car, load transfer, Burckhardt tire on dry asphalt); an Integer, since libcosim and Ecos skip Enumerations",
         causality: Causality::Parameter,
@@ -115,7 +97,7 @@ pub static VARIABLES: [TableVar; 9] = [
             names: Some(vehicle_name),
         },
     },
-    real!(
+    InitialSpeed => real!(
         "initial_speed",
         Parameter,
         Fixed,
@@ -125,14 +107,14 @@ pub static VARIABLES: [TableVar; 9] = [
         BRAKING_INITIAL_SPEED,
         "vehicle speed at the start (24 m/s = 86 km/h: the paper's braking experiments)"
     ),
-    TableVar {
+    EndAtStandstill => TableVar {
         name: "end_at_standstill",
         description: "true: the run ends when the vehicle stops (the next fmi2DoStep answers fmi2Discard with fmi2Terminated true, so masters stop there); false: the bench goes on stepping at rest, for masters that do not handle fmi2Discard (fmpy.ssp)",
         causality: Causality::Parameter,
         variability: Variability::Fixed,
         kind: Kind::Boolean { start: true },
     },
-];
+}
 
 fn vehicle_name(code: i32) -> Option<&'static str> {
     VehicleKind::CODES
@@ -140,12 +122,6 @@ fn vehicle_name(code: i32) -> Option<&'static str> {
         .find(|(c, _, _)| *c == code)
         .map(|(_, name, _)| *name)
 }
-
-const VR_DEMAND: usize = 0;
-const VR_STOPPED: usize = 5;
-const VR_VEHICLE: usize = 6;
-const VR_INITIAL_SPEED: usize = 7;
-const VR_END_AT_STANDSTILL: usize = 8;
 
 texts_of!(HEADER, VARIABLES);
 
@@ -167,7 +143,7 @@ pub fn documentation_html() -> String {
          master that does not handle <code>fmi2Discard</code> (fmpy.ssp).</p>\n<h2>Vehicles (<code>vehicle</code>)</h2>\n<table>\n\
          <tr><th>value</th><th>name</th><th>what</th></tr>\n{vehicles}</table>\n"
     );
-    documentation(&HEADER, &VARIABLES, guid(), &about)
+    documentation(&HEADER, &VARIABLES[..], guid(), &about)
 }
 
 /// The bench's state: its parameters, the demand and the vehicle in motion.
@@ -221,7 +197,9 @@ impl Bench {
 }
 
 impl TableModel for Bench {
-    const VARIABLES: &'static [TableVar] = &VARIABLES;
+    fn variables() -> &'static [TableVar] {
+        &VARIABLES[..]
+    }
 
     fn guid() -> &'static str {
         guid()
@@ -229,28 +207,28 @@ impl TableModel for Bench {
 
     fn read(&self, vr: usize) -> Scalar {
         let v = &self.vehicle;
-        match vr {
-            VR_DEMAND => Scalar::Real(self.demand),
-            1 => Scalar::Real(v.speed),
-            2 => Scalar::Real(v.brake_torque),
-            3 => Scalar::Real(v.wheel_speed),
-            4 => Scalar::Real(v.distance),
-            VR_STOPPED => Scalar::Boolean(self.stopped()),
-            VR_VEHICLE => Scalar::Integer(self.vehicle_code),
-            VR_INITIAL_SPEED => Scalar::Real(self.initial_speed),
-            _ => Scalar::Boolean(self.end_at_standstill),
+        match Vr::of(vr) {
+            Vr::Demand => Scalar::Real(self.demand),
+            Vr::VehicleSpeed => Scalar::Real(v.speed),
+            Vr::BrakeTorque => Scalar::Real(v.brake_torque),
+            Vr::WheelSpeed => Scalar::Real(v.wheel_speed),
+            Vr::Distance => Scalar::Real(v.distance),
+            Vr::Stopped => Scalar::Boolean(self.stopped()),
+            Vr::Vehicle => Scalar::Integer(self.vehicle_code),
+            Vr::InitialSpeed => Scalar::Real(self.initial_speed),
+            Vr::EndAtStandstill => Scalar::Boolean(self.end_at_standstill),
         }
     }
 
     fn write(&mut self, vr: usize, value: Scalar) {
-        match (vr, value) {
-            (VR_DEMAND, Scalar::Real(x)) => self.demand = x,
-            (VR_VEHICLE, Scalar::Integer(code)) => {
+        match (Vr::of(vr), value) {
+            (Vr::Demand, Scalar::Real(x)) => self.demand = x,
+            (Vr::Vehicle, Scalar::Integer(code)) => {
                 self.vehicle_code = code;
                 self.rebuild();
             }
-            (VR_END_AT_STANDSTILL, Scalar::Boolean(on)) => self.end_at_standstill = on,
-            (VR_INITIAL_SPEED, Scalar::Real(x)) => {
+            (Vr::EndAtStandstill, Scalar::Boolean(on)) => self.end_at_standstill = on,
+            (Vr::InitialSpeed, Scalar::Real(x)) => {
                 self.initial_speed = x;
                 self.rebuild();
             }
