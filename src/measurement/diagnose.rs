@@ -105,7 +105,18 @@ fn summary(ranking: &[Candidate], pairs: &[PairFinding], adequacy: &Adequacy) ->
     }
     let significant: Vec<&Candidate> = ranking.iter().filter(|c| c.significant).collect();
     let Some(top) = significant.first() else {
+        let alike = ranking.iter().find(|c| !c.alike.is_empty());
         return match pairs.first() {
+            _ if let Some(c) = alike => format!(
+                "{} and {} explain alike: this record cannot tell them apart, so none is adopted; {}",
+                std::iter::once(&c.effect)
+                    .chain(&c.alike[..c.alike.len() - 1])
+                    .map(String::as_str)
+                    .collect::<Vec<_>>()
+                    .join(", "),
+                c.alike[c.alike.len() - 1],
+                adequacy.message
+            ),
             Some(p) => format!(
                 "no single change is significant, but together {} are (explaining {:.1} %)",
                 p.effects.join(" and "),
@@ -126,19 +137,6 @@ fn summary(ranking: &[Candidate], pairs: &[PairFinding], adequacy: &Adequacy) ->
     if significant.len() > 1 {
         let others: Vec<&str> = significant[1..].iter().map(|c| c.effect.as_str()).collect();
         summary.push_str(&format!("; also significant: {}", others.join(", ")));
-    }
-    // Changes that alter the prediction alike cannot be told apart from one record.
-    if let Some(b) = significant.get(1) {
-        let (a, b) = (
-            top.evidence.explained_fraction,
-            b.evidence.explained_fraction,
-        );
-        if (a - b).abs() < 0.02 * a {
-            summary.push_str(&format!(
-                "; note: {} and {} explain nearly the same, this record may not tell them apart",
-                top.effect, significant[1].effect
-            ));
-        }
     }
     summary
 }
@@ -246,6 +244,7 @@ pub(super) fn diagnose_from<T: Send>(
     };
     let mut ranking = reference.rank(&changes)?;
     outside_the_catalogue(&mut ranking, &adequacy, cmp.force.rmse, weights.force_sigma);
+    reference.tell_apart(&mut ranking);
     let alongside = match ranking.split_first_mut() {
         Some((best, rest)) if best.significant => {
             let best = &*best;

@@ -30,7 +30,7 @@ pub struct Weights {
     pub force_error: f64,
     pub current_error: f64,
     /// What the drive's own inputs leave uncertain in the force, N RMS: in
-    /// open loop, what the measured current's noise costs (0 closed loop).
+    /// open loop, what replaying the model's own run logged as the record misses (0 closed loop).
     pub force_replay: f64,
 }
 

@@ -29,7 +29,7 @@ use super::model::{
 };
 use super::parallel;
 use super::regimes::ErrorStats;
-use super::select::{Evidence, Fitted, Setting};
+use super::select::{self, Evidence, Fitted, Setting};
 use super::specific;
 use super::warnings::Warning;
 
@@ -72,6 +72,10 @@ pub struct Candidate {
     #[serde(flatten)]
     pub evidence: Evidence,
     pub significant: bool,
+    /// Significant changes whose fits this one's does not beat, or that do
+    /// not beat it, by more than chance (select.rs, `advantage`): none of
+    /// them is a finding.
+    pub alike: Vec<String>,
     /// Whether the record can tell this change at all.
     pub identifiable: bool,
     /// Judged on the one-step estimate alone (it cannot explain a share worth a full refit).
@@ -340,6 +344,7 @@ impl Reference<'_> {
                 ..Evidence::default()
             },
             significant: false,
+            alike: Vec::new(),
             identifiable: true,
             screened: false,
             magnitude: None,
@@ -910,6 +915,78 @@ impl Reference<'_> {
                 )
         });
         Ok(ranking)
+    }
+
+    /// The best change is a finding only if its fit beats every other
+    /// significant change's by more than chance: between two the record
+    /// cannot tell apart, claiming either is a coin toss (a force gain of
+    /// 0.996 against a hysteresis weight 6 % up, on a record of another
+    /// implementation of the physics). None of the significant changes is
+    /// then a finding: the best ones are alike, the rest explain less.
+    pub fn tell_apart(&self, ranking: &mut [Candidate]) {
+        let Some((best, rest)) = ranking.split_first_mut() else {
+            return;
+        };
+        if !best.significant {
+            return;
+        }
+        let (Some(a), Some(fit)) = (self.residual_of(best), best.fit.as_ref()) else {
+            return;
+        };
+        // Were the best the truth, its residual is the noise, correlated as it is.
+        let tau = fit.correlation_time;
+        // One whose main magnitude is not told explains through its other
+        // parameters (an accumulator of stiffness 0 is a constant force):
+        // it is no other explanation of what the record shows.
+        let alike: Vec<(usize, f64)> = (rest.iter().enumerate())
+            .filter(|(_, c)| c.significant && c.magnitude_told)
+            .filter_map(|(k, c)| Some((k, select::advantage(&a, &self.residual_of(c)?, tau))))
+            .filter(|(_, z)| *z < select::Z_THRESHOLD)
+            .collect();
+        if alike.is_empty() {
+            return;
+        }
+        best.alike = alike.iter().map(|&(k, _)| rest[k].effect.clone()).collect();
+        best.significant = false;
+        let by: Vec<String> = (alike.iter())
+            .map(|&(k, z)| format!("{} ({z:.1})", rest[k].effect))
+            .collect();
+        best.explanation = format!(
+            "{}; but not told apart from {}: its fit is better by that many standard errors of the noise, not the {:.2} that would tell",
+            best.explanation,
+            by.join(", "),
+            select::Z_THRESHOLD
+        );
+        for (k, c) in rest.iter_mut().enumerate().filter(|(_, c)| c.significant) {
+            c.significant = false;
+            if alike.iter().any(|&(j, _)| j == k) {
+                c.alike = vec![best.effect.clone()];
+                c.explanation =
+                    format!("{}; but not told apart from {}", c.explanation, best.effect);
+            } else {
+                c.explanation = format!(
+                    "{}; but not a finding: {} explain more, and alike",
+                    c.explanation,
+                    std::iter::once(best.effect.as_str())
+                        .chain(best.alike.iter().map(String::as_str))
+                        .collect::<Vec<_>>()
+                        .join(" and ")
+                );
+            }
+        }
+    }
+
+    /// A candidate's weighted residual, from its fit's prediction.
+    fn residual_of(&self, c: &Candidate) -> Option<Vec<f64>> {
+        let prediction = &c.fit.as_ref()?.prediction;
+        let channels = self.model.channels();
+        Some(fit::weighted_residual(
+            self.data,
+            prediction,
+            0.0,
+            &self.weights,
+            &channels,
+        ))
     }
 
     /// Each significant candidate after the first scored again with the

@@ -41,7 +41,7 @@ pub struct Screening {
     pub excitation: Excitation,
     /// Shifted time, notes.
     pub notes: Vec<Warning>,
-    /// Open loop: what the measured command's noise costs in force, N RMS.
+    /// Open loop: what replaying the model's own run, logged as the record, misses in force by, N RMS.
     pub replay_cost: Option<f64>,
 }
 
@@ -170,11 +170,11 @@ pub fn prepare(
     let mut weights = Weights::estimate(data, model);
     notes.extend(timing(model, data, drive, &weights, given)?);
     if drive == Drive::OpenLoop && excitation(data, model).excited {
-        weights.force_replay = replay_cost(model, data, weights.current_sigma)?;
+        weights.force_replay = replay_cost(model, data, &weights, given)?;
         notes.push(Warning::new(
             WarningKind::TimeBase,
             format!(
-                "open-loop replay: the measured command's noise ({}) costs {:.3} N RMS of force, the least change a fit can claim",
+                "open-loop replay: replaying the model's own run, logged as this record (its command's noise {}, its sampling), misses it by {:.3} N RMS of force, the least change a fit can claim",
                 crate::params::significant(weights.current_sigma),
                 weights.force_replay
             ),
@@ -189,32 +189,75 @@ pub fn prepare(
     })
 }
 
-/// What the measured command's noise costs an open-loop replay: the RMS
-/// force change when the command gets another draw of noise of its level
-/// (the replay denoises both alike), N.
-fn replay_cost(model: &dyn ModelUnderTest, data: &Measurement, sigma: f64) -> Result<f64> {
+/// What an open-loop replay of this record costs in force by itself, N RMS:
+/// the least change a fit can claim. Measured on the model's twin: where
+/// the rig predicts its command closed loop, the model's own closed-loop run
+/// on the record's motion and clock is the truth, its command plus a fresh
+/// draw of the measured noise is what a logger would have kept, and the
+/// replay of that against the truth is the replay's own error (the noise,
+/// the hold between samples, the denoising: a 250 Hz record of a clean
+/// model misfits by 2 N of replay alone). A rig without a closed loop gets
+/// the noise's part alone: the replay of another draw against this one.
+fn replay_cost(
+    model: &dyn ModelUnderTest,
+    data: &Measurement,
+    weights: &Weights,
+    given: Timing,
+) -> Result<f64> {
+    let command = model.channels().command;
+    let Some(measured) = data.channel(command) else {
+        return Ok(0.0);
+    };
+    let sigma = weights.current_sigma;
+    let (command_truth, truth) = match closed_loop_twin(model, data, weights, given)? {
+        Some(run) => run,
+        None => (
+            measured.to_vec(),
+            model.simulate(data, Drive::OpenLoop)?.force,
+        ),
+    };
+    let mut logged = data.clone();
+    logged
+        .channels
+        .insert(command.to_string(), with_noise(&command_truth, sigma));
+    let replayed = model.simulate(&logged, Drive::OpenLoop)?;
+    let diffs: Vec<f64> = (truth.iter().zip(&replayed.force))
+        .map(|(x, y)| x - y)
+        .collect();
+    Ok(super::regimes::ErrorStats::of_used(&diffs, data).rmse)
+}
+
+/// The model's own closed-loop run on the record, its timing read from the
+/// record as a closed-loop comparison reads it (a controller that read the
+/// logged sensor responds to its noise, and that response is in the
+/// current a replay must follow): its command and force.
+fn closed_loop_twin(
+    model: &dyn ModelUnderTest,
+    data: &Measurement,
+    weights: &Weights,
+    given: Timing,
+) -> Result<Option<(Vec<f64>, Vec<f64>)>> {
+    if !model.drives().contains(&Drive::ClosedLoop) {
+        return Ok(None);
+    }
+    let mut twin = model.clone_box();
+    timing(twin.as_mut(), data, Drive::ClosedLoop, weights, given)?;
+    let run = twin.simulate(data, Drive::ClosedLoop)?;
+    Ok(run.current.map(|current| (current, run.force)))
+}
+
+/// `u` with white Gaussian noise of standard deviation `sigma`, seeded.
+fn with_noise(u: &[f64], sigma: f64) -> Vec<f64> {
     use rand_chacha::ChaCha8Rng;
     use rand_chacha::rand_core::SeedableRng;
     use rand_distr::{Distribution, StandardNormal};
-    let command = model.channels().command;
-    let Some(u) = data.channel(command) else {
-        return Ok(0.0);
-    };
     let mut rng = ChaCha8Rng::seed_from_u64(19);
-    let mut other = data.clone();
-    let noisier: Vec<f64> = (u.iter())
+    (u.iter())
         .map(|v| {
             let z: f64 = StandardNormal.sample(&mut rng);
             v + sigma * z
         })
-        .collect();
-    other.channels.insert(command.to_string(), noisier);
-    let (a, b) = (
-        model.simulate(data, Drive::OpenLoop)?,
-        model.simulate(&other, Drive::OpenLoop)?,
-    );
-    let diffs: Vec<f64> = a.force.iter().zip(&b.force).map(|(x, y)| x - y).collect();
-    Ok(super::regimes::ErrorStats::of_used(&diffs, data).rmse)
+        .collect()
 }
 
 /// The record's time axis made usable: a start away from 0 (an epoch

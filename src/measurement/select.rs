@@ -30,12 +30,29 @@ pub const MIN_EXCESS_SHARE: f64 = 0.25;
 /// The least share of its in-sample gain a change must keep on held-out blocks.
 pub const MIN_HELD_OUT_RATIO: f64 = 0.5;
 
+/// The one-sided normal quantile at p = 0.001, the level of every test here.
+pub const Z_THRESHOLD: f64 = 3.090_232;
+
 /// χ² quantile at p = 0.001 for `q` degrees of freedom (Wilson–Hilferty).
 pub fn chi2_threshold(q: usize) -> f64 {
     let q = q.max(1) as f64;
-    let z = 3.090_232; // one-sided normal quantile at 0.999
+    let z = Z_THRESHOLD;
     let a = 2.0 / (9.0 * q);
     q * (1.0 - a + z * a.sqrt()).powi(3)
+}
+
+/// How far the fit with weighted residuals `a` beats the one with `b` on
+/// the same rows, in standard errors of the noise (positive: `a` fits
+/// better). Two changes that are not nested in each other (a force gain
+/// against a refitted hysteresis weight) differ in cost by ½Σ(b² − a²);
+/// were `a` the truth, noise alone would move that by √Σ(a − b)², which the
+/// correlation time of `a` (rows: its residual is then the noise) widens. Two
+/// predictions that hardly differ cannot be told apart, whatever the costs.
+pub fn advantage(a: &[f64], b: &[f64], correlation_time: f64) -> f64 {
+    let (gain, spread) = (a.iter().zip(b)).fold((0.0, 0.0), |(g, s), (x, y)| {
+        (g + 0.5 * (y * y - x * x), s + (x - y) * (x - y))
+    });
+    gain / (spread * correlation_time.max(1.0)).sqrt().max(1e-300)
 }
 
 /// A noise level and its standard error, in a channel's unit.
@@ -239,6 +256,35 @@ mod tests {
             force_mse: mse,
             current_mse: None,
         }
+    }
+
+    /// Unit noise, and the residuals of two fits whose predictions differ
+    /// by `delta` in a slow sine; the first fit is the truth.
+    fn two_fits(delta: f64) -> (Vec<f64>, Vec<f64>) {
+        use rand_chacha::ChaCha8Rng;
+        use rand_chacha::rand_core::SeedableRng;
+        use rand_distr::{Distribution, StandardNormal};
+        let mut rng = ChaCha8Rng::seed_from_u64(3);
+        let truth: Vec<f64> = (0..10_000)
+            .map(|_| StandardNormal.sample(&mut rng))
+            .collect();
+        let other = (truth.iter().enumerate())
+            .map(|(k, n)| n - delta * (k as f64 * 0.01).sin())
+            .collect();
+        (truth, other)
+    }
+
+    #[test]
+    fn two_fits_alike_are_not_told_apart_and_a_clearly_better_one_is() {
+        // ½·√Σδ² standard errors: δ = 0.02 gives 0.7, δ = 0.2 gives 7.
+        let (a, b) = two_fits(0.02);
+        assert!(advantage(&a, &b, 1.0).abs() < Z_THRESHOLD);
+        let (a, b) = two_fits(0.2);
+        let z = advantage(&a, &b, 1.0);
+        assert!(z > Z_THRESHOLD, "{z}");
+        assert!(advantage(&b, &a, 1.0) < -Z_THRESHOLD);
+        // The same on a residual correlated over 10 rows tells √10 less.
+        assert!((advantage(&a, &b, 10.0) * 10f64.sqrt() - z).abs() < 1e-9);
     }
 
     #[test]

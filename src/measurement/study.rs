@@ -562,8 +562,8 @@ impl CalibrateOutcome {
 /// One line: what calibrate did and what the residual is now.
 pub fn summary(c: &Calibration) -> String {
     let d = &c.final_diagnosis;
-    if d.decision.is_some() {
-        // Stopped by --max-rounds with something left.
+    if d.decision.is_some() || d.ranking.iter().any(|c| !c.alike.is_empty()) {
+        // Stopped by --max-rounds with something left, or at changes alike.
         return d.summary.clone();
     }
     match c.adequacy.verdict {

@@ -15,6 +15,12 @@ from truth import score
 
 SEEDS = range(48)
 
+# Full-tier cases kept because they surprised (issue 19): a record of the
+# second implementation of the physics whose small structural difference a
+# force gain, a hysteresis weight and a spring each fit alike, and one of
+# them was claimed.
+ALIKE = (5245, 5281)
+
 
 @pytest.fixture(scope='module')
 def rows():
@@ -29,6 +35,14 @@ def rows():
 def share(rows, hit, of):
     chosen = [r for r in rows if of(r)]
     return sum(1 for r in chosen if hit(r)), len(chosen)
+
+
+def test_changes_that_fit_alike_are_not_claimed():
+    if not os.path.isfile(score.MRPEDAL):
+        pytest.fail(f'{score.MRPEDAL} is missing: build it with `cargo build --release`', pytrace=False)
+    rows = [score.evaluate(seed, 'full') for seed in ALIKE]
+    false = [(r['case'], r['false_claims']) for r in rows if r.get('false_claim')]
+    assert not false, false
 
 
 def test_no_verdict_at_the_noise_above_twice_the_noise(rows):

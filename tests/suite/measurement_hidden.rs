@@ -330,3 +330,63 @@ fn an_encoder_offset_beyond_the_fits_reach_is_found() {
         }
     }
 }
+
+/// An open-loop replay of a record whose controller read a noisy current
+/// sensor (the noise is in the loop, so the coil's true current responds to
+/// it) misses the truth by more than the sensor noise, because the replay
+/// can only follow the logged current, not the true one. What it misses by
+/// is the least change a fit can claim, measured on the model's twin: it
+/// must come out as the truth's own replay error (issue 19: a clean record
+/// replayed open loop had the hysteresis weight refitted by a third to absorb
+/// it, with the cost estimated from the noise alone at a seventh of it).
+#[test]
+fn an_open_loop_replay_claims_nothing_its_own_error_explains() {
+    let effects = as_built_without(&[]);
+    for (scenario, seed) in [("long-intermittent", 5), ("intermittent", 8)] {
+        let mut spec = SynthSpec::new(scenario, effects.clone(), vec![]);
+        spec.noise.seed = seed;
+        spec.noise.friction_fluctuation = 0.0;
+        let mut m = synthesize(&spec).unwrap();
+        let mut model = model_with(&effects);
+        let p = screen::prepare(
+            &mut model,
+            &mut m,
+            Drive::OpenLoop,
+            None,
+            Default::default(),
+        )
+        .unwrap();
+        let replay = p.weights.force_replay;
+        let misfit = compare::compare(&model, &m, Drive::OpenLoop, 0.0)
+            .unwrap()
+            .force
+            .rmse;
+        let own = (misfit.powi(2) - p.weights.force_sigma.powi(2))
+            .max(0.0)
+            .sqrt();
+        println!(
+            "{scenario}: replay cost {replay:.3} N, the truth's own replay error {own:.3} N (RMSE {misfit:.3} N)"
+        );
+        assert!(
+            (replay - own).abs() <= 0.3 * own.max(0.2),
+            "{scenario}: the twin says {replay:.3} N, the truth's replay misses by {own:.3} N"
+        );
+        let o = Options {
+            drive: Drive::OpenLoop,
+            weights: Some(p.weights),
+            ..Options::default()
+        };
+        let cal = calibrate(&model, &m, None, &o, 2, None, |_| {}).unwrap();
+        let summary = &cal.rounds.last().unwrap().why;
+        assert!(
+            cal.added.is_empty(),
+            "{scenario}: {:?}: {summary}",
+            cal.added
+        );
+        assert_eq!(
+            cal.rounds.len(),
+            1,
+            "{scenario}: a round was kept: {summary}"
+        );
+    }
+}
