@@ -45,6 +45,16 @@ pub trait Catalogue: Copy + Eq + 'static {
     }
 }
 
+/// A catalogue's names as clap's possible values, each with its description:
+/// the command line's values and help of any catalogue.
+#[cfg(feature = "cli")]
+pub fn possible_values<T: Catalogue>() -> clap::builder::PossibleValuesParser {
+    (T::ENTRIES.iter())
+        .map(|e| clap::builder::PossibleValue::new(e.name()).help(e.description()))
+        .collect::<Vec<_>>()
+        .into()
+}
+
 /// Declares a catalogue enum. Each entry is `Variant = "name": "description"`;
 /// attributes (doc comments, derives) go on the enum and on the entries as
 /// usual.

@@ -6,6 +6,7 @@ use std::path::PathBuf;
 
 use anyhow::{Result, anyhow};
 
+use crate::catalogue::possible_values;
 use crate::controller::ControllerMode;
 use crate::effects::Effect;
 use crate::measurement::adequacy::Verdict;
@@ -30,7 +31,7 @@ pub struct SynthArgs {
     #[arg(long, value_parser = super::synth_scenario_names())]
     pub scenario: String,
     /// Controller mode of the truth (the rig that made the record).
-    #[arg(long, default_value = "rtzrc", value_parser = super::controller_names())]
+    #[arg(long, default_value = "rtzrc", value_parser = possible_values::<ControllerMode>())]
     pub controller: String,
     /// Effects of the model the data is meant for (default: the pedal as built minus the hidden ones).
     #[arg(long)]

@@ -4,7 +4,7 @@ use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
 
-use crate::catalogue::Catalogue;
+use crate::catalogue::possible_values;
 use crate::versioned::{Document, document_json, document_schema};
 
 pub mod effects;
@@ -72,7 +72,7 @@ pub struct SimulateArgs {
     #[arg(long, value_parser = scenario_names())]
     pub scenario: String,
     /// Controller mode (default rtzrc).
-    #[arg(long, value_parser = controller_names())]
+    #[arg(long, value_parser = possible_values::<crate::controller::ControllerMode>())]
     pub controller: Option<String>,
     /// Comma-separated effects switched on, `all` or `none` (default: all but thermal).
     #[arg(long)]
@@ -118,19 +118,6 @@ pub struct SweepArgs {
     /// Overwrite the output file if it exists.
     #[arg(long)]
     pub force: bool,
-}
-
-/// A catalogue's names as clap's possible values, each with its description.
-pub fn possible_values<T: Catalogue>() -> clap::builder::PossibleValuesParser {
-    (T::ENTRIES.iter())
-        .map(|e| clap::builder::PossibleValue::new(e.name()).help(e.description()))
-        .collect::<Vec<_>>()
-        .into()
-}
-
-/// `--controller`'s values, from the controller's own catalogue.
-pub fn controller_names() -> clap::builder::PossibleValuesParser {
-    possible_values::<crate::controller::ControllerMode>()
 }
 
 /// `--scenario`'s values, from the scenario catalogue.

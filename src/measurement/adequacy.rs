@@ -24,34 +24,18 @@ pub const AT_NOISE_RATIO: f64 = std::f64::consts::SQRT_2;
 /// Two-sided 99 % quantile of the normal distribution.
 const Z99: f64 = 2.576;
 
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, schemars::JsonSchema)]
-#[serde(rename_all = "kebab-case")]
-pub enum Verdict {
-    /// The residual is what the sensors' noise leaves: nothing more to learn from this record.
-    AtNoise,
-    /// The residual is above the noise and the catalogue does not explain it.
-    Unexplained,
-    /// The record does not move the rig enough to show its physics: no verdict on the model.
-    NotExcited,
-}
-
-impl Verdict {
-    /// The JSON name, also the report's CSS class.
-    pub fn name(self) -> &'static str {
-        match self {
-            Verdict::AtNoise => "at-noise",
-            Verdict::Unexplained => "unexplained",
-            Verdict::NotExcited => "not-excited",
-        }
-    }
-
-    /// As a person reads it.
-    pub fn words(self) -> &'static str {
-        match self {
-            Verdict::AtNoise => "at the noise",
-            Verdict::Unexplained => "unexplained",
-            Verdict::NotExcited => "not excited",
-        }
+crate::catalogue! {
+    serde;
+    // The name is the JSON's and the report's CSS class; the description is
+    // how a person reads it. (No doc comment: it would enter the schemas.)
+    #[derive(Clone, Copy, Debug, PartialEq, Eq, schemars::JsonSchema)]
+    pub enum Verdict {
+        /// The residual is what the sensors' noise leaves: nothing more to learn from this record.
+        AtNoise = "at-noise": "at the noise",
+        /// The residual is above the noise and the catalogue does not explain it.
+        Unexplained = "unexplained": "unexplained",
+        /// The record does not move the rig enough to show its physics: no verdict on the model.
+        NotExcited = "not-excited": "not excited",
     }
 }
 
@@ -96,9 +80,9 @@ impl Standing {
     pub fn words(self) -> &'static str {
         match self {
             Standing::ShapeLeft => "at the noise in size, not in shape",
-            Standing::AtNoise => Verdict::AtNoise.words(),
-            Standing::Unexplained => Verdict::Unexplained.words(),
-            Standing::NotExcited => Verdict::NotExcited.words(),
+            Standing::AtNoise => Verdict::AtNoise.description(),
+            Standing::Unexplained => Verdict::Unexplained.description(),
+            Standing::NotExcited => Verdict::NotExcited.description(),
         }
     }
 

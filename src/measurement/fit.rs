@@ -7,7 +7,7 @@
 
 use std::sync::Arc;
 
-use nalgebra::{DMatrix, DVector, DVectorView};
+use nalgebra::{DMatrix, DVector};
 
 use crate::params::significant;
 use serde::Serialize;
@@ -15,73 +15,21 @@ use serde::Serialize;
 use super::data::Measurement;
 use super::error::{MeasurementError, Result};
 use super::model::{Channels, Drive, ModelUnderTest, ParamId, ParamInfo, Prediction, Transform};
-use super::noise;
 use super::parallel;
 use super::warnings::{self, Warning, WarningKind};
 
-/// Residual weights: the residual of a channel is divided by its noise level.
-#[derive(Clone, Copy, Debug, Serialize, schemars::JsonSchema)]
-pub struct Weights {
-    /// Force sensor noise, N.
-    pub force_sigma: f64,
-    /// Current sensor noise, A (used when the drive predicts the current).
-    pub current_sigma: f64,
-    /// Their standard errors (how well the record tells them).
-    pub force_error: f64,
-    pub current_error: f64,
-    /// What the drive's own inputs leave uncertain in the force, N RMS: in
-    /// open loop, what replaying the model's own run logged as the record misses (0 closed loop).
-    pub force_replay: f64,
-}
+mod blocked_cv;
+mod residual;
+pub use blocked_cv::{CV_BLOCKS, block_costs, blocked_cv_cost};
+use residual::cost;
+pub use residual::{Weights, correlation_time, dot, weighted_cost, weighted_residual};
 
-impl Weights {
-    /// Sensor noise estimated from the record itself (its high-frequency
-    /// part, [`noise::white`], over the samples it scores) on the rig's force
-    /// and command channels.
-    pub fn estimate(data: &Measurement, model: &dyn ModelUnderTest) -> Self {
-        let channels = model.channels();
-        let floor = |name: &str| {
-            let y = data.channel(name).unwrap_or(&[]);
-            let e = noise::white(y, &|k| data.used(k));
-            let sigma = Self::at_least(y, e.sigma);
-            (sigma, e.std_error.min(sigma))
-        };
-        let (force_sigma, force_error) = floor(channels.force);
-        let (current_sigma, current_error) = floor(channels.command);
-        Self {
-            force_sigma,
-            current_sigma,
-            force_error,
-            current_error,
-            force_replay: 0.0,
-        }
-    }
+/// Levenberg–Marquardt iterations per fit unless `--max-iterations` says otherwise.
+pub const MAX_ITERATIONS: usize = 25;
 
-    /// The two floors as the selection rule takes them.
-    pub fn floors(&self) -> (super::select::Floor, super::select::Floor) {
-        (
-            super::select::Floor {
-                sigma: self.force_sigma,
-                std_error: self.force_error,
-                replay: self.force_replay,
-            },
-            super::select::Floor {
-                sigma: self.current_sigma,
-                std_error: self.current_error,
-                replay: 0.0,
-            },
-        )
-    }
-
-    /// A noise level kept above 10⁻⁴ of the signal's RMS (a noise-free record
-    /// still needs a finite weight).
-    pub fn at_least(y: &[f64], sigma: f64) -> f64 {
-        let rms = (y.iter().map(|v| v * v).sum::<f64>() / y.len().max(1) as f64).sqrt();
-        sigma.max(1e-4 * rms).max(1e-9)
-    }
-}
-
-/// Options shared by compare, diagnose, fit and calibrate.
+/// What a study resolved from the command's [`super::options::ModelOptions`]
+/// for compare, diagnose, fit and calibrate: the drive, the iteration cap
+/// and the noise the weights are taken from.
 #[derive(Clone, Debug)]
 pub struct Options {
     pub drive: Drive,
@@ -97,7 +45,7 @@ impl Default for Options {
     fn default() -> Self {
         Self {
             drive: Drive::ClosedLoop,
-            max_iterations: 25,
+            max_iterations: MAX_ITERATIONS,
             weights: None,
             reread_feedback: true,
         }
@@ -195,9 +143,6 @@ pub struct Linearisation {
 const FRESH_TRIES: usize = 8;
 const UPDATED_TRIES: usize = 2;
 
-/// Number of contiguous time blocks of the blocked cross-validation.
-pub const CV_BLOCKS: usize = 10;
-
 fn to_x(p: &ParamInfo, theta: f64) -> f64 {
     match p.transform {
         Transform::Linear => theta / p.scale,
@@ -230,63 +175,6 @@ fn step_for(p: &ParamInfo, x: f64) -> f64 {
     }
 }
 
-/// Weighted residuals of a prediction: force rows, then current rows if predicted.
-pub fn weighted_residual(
-    data: &Measurement,
-    prediction: &Prediction,
-    offset: f64,
-    weights: &Weights,
-    channels: &Channels,
-) -> Vec<f64> {
-    let f = data.channel(channels.force).unwrap_or(&[]);
-    // A sample set apart (a spike, a clipped reading, an event's instant) weighs nothing.
-    let scored = |k: usize, r: f64| if data.used(k) { r } else { 0.0 };
-    let mut r: Vec<f64> = (prediction.force.iter().zip(f).enumerate())
-        .map(|(k, (m, y))| scored(k, (m + offset - y) / weights.force_sigma))
-        .collect();
-    if let (Some(ic), Some(im)) = (&prediction.current, data.channel(channels.command)) {
-        r.extend((ic.iter().zip(im).enumerate()).map(|(k, (m, y))| {
-            if data.command_used(k) {
-                (m - y) / weights.current_sigma
-            } else {
-                0.0
-            }
-        }));
-    }
-    r
-}
-
-/// Σ aᵢ·bᵢ over the common length, by nalgebra's dot product (eight partial
-/// sums: the lag sums below are the measurement's longest loops).
-pub fn dot(a: &[f64], b: &[f64]) -> f64 {
-    let n = a.len().min(b.len());
-    DVectorView::from_slice(&a[..n], n).dot(&DVectorView::from_slice(&b[..n], n))
-}
-
-/// Integrated autocorrelation time of a residual, in samples (≥ 1).
-pub fn correlation_time(r: &[f64]) -> f64 {
-    let n = r.len();
-    if n < 10 {
-        return 1.0;
-    }
-    let mean = r.iter().sum::<f64>() / n as f64;
-    let centred: Vec<f64> = r.iter().map(|v| v - mean).collect();
-    let var = dot(&centred, &centred) / n as f64;
-    if var <= 0.0 {
-        return 1.0;
-    }
-    let mut tau = 1.0;
-    let max_lag = (n / 10).min(2000);
-    for lag in 1..max_lag {
-        let c = dot(&centred[..n - lag], &centred[lag..]) / (n as f64 * var);
-        if c < 0.05 {
-            break;
-        }
-        tau += 2.0 * c;
-    }
-    tau
-}
-
 /// JᵀJ: each entry of the upper triangle the column dot product `tr_mul`
 /// takes, mirrored (the matrix is symmetric; half the products).
 pub fn gram(jac: &DMatrix<f64>) -> DMatrix<f64> {
@@ -299,10 +187,6 @@ pub fn gram(jac: &DMatrix<f64>) -> DMatrix<f64> {
         }
     }
     g
-}
-
-fn cost(r: &[f64]) -> f64 {
-    0.5 * r.iter().map(|v| v * v).sum::<f64>()
 }
 
 /// The residual function of one problem: unknowns `x` (the model's parameters
@@ -760,70 +644,6 @@ fn correlations(inv: &DMatrix<f64>, names: &[&str], out: &mut Uncertainty) {
     }
 }
 
-/// The block of each residual row: force rows, then current rows at the same samples.
-fn block_of(row: usize, samples: usize) -> usize {
-    let k = if row < samples { row } else { row - samples };
-    (k * CV_BLOCKS / samples.max(1)).min(CV_BLOCKS - 1)
-}
-
-/// The weighted cost ½Σr² of each contiguous time block (force and current rows of its samples).
-pub fn block_costs(r: &[f64], samples: usize) -> Vec<f64> {
-    let mut out = vec![0.0; CV_BLOCKS];
-    for (i, ri) in r.iter().enumerate() {
-        out[block_of(i, samples)] += 0.5 * ri * ri;
-    }
-    out
-}
-
-/// Leave-one-block-out cost, linearised: block b is predicted by
-/// θ̂ + Δ_b with Δ_b = −(JᵀJ − J_bᵀJ_b)⁻¹·(Jᵀr − J_bᵀr_b), the Gauss–Newton
-/// step from the optimum to the fit without the block. Held columns stay put.
-pub fn blocked_cv_cost(lin: &Linearisation, samples: usize) -> f64 {
-    let free: Vec<usize> = (0..lin.jacobian.ncols())
-        .filter(|&k| !lin.held[k])
-        .collect();
-    let r = &lin.residual;
-    if free.is_empty() || samples < 2 * CV_BLOCKS {
-        return cost(r);
-    }
-    let p = free.len();
-    let mut a_block = vec![DMatrix::<f64>::zeros(p, p); CV_BLOCKS];
-    let mut g_block = vec![DVector::<f64>::zeros(p); CV_BLOCKS];
-    let mut row = DVector::<f64>::zeros(p);
-    for (i, ri) in r.iter().enumerate() {
-        for (c, &k) in free.iter().enumerate() {
-            row[c] = lin.jacobian[(i, k)];
-        }
-        let b = block_of(i, samples);
-        a_block[b].ger(1.0, &row, &row, 1.0);
-        g_block[b].axpy(*ri, &row, 1.0);
-    }
-    let a_all: DMatrix<f64> = a_block.iter().fold(DMatrix::zeros(p, p), |acc, a| acc + a);
-    let g_all: DVector<f64> = g_block.iter().fold(DVector::zeros(p), |acc, g| acc + g);
-    let steps: Vec<DVector<f64>> = (0..CV_BLOCKS)
-        .map(|b| {
-            let a = &a_all - &a_block[b];
-            let g = &g_all - &g_block[b];
-            // A parameter only this block excites stays where the full fit put it.
-            let tol = 1e-12 * a.diagonal().max().max(1e-300);
-            a.svd(true, true)
-                .solve(&(-g), tol)
-                .unwrap_or_else(|_| DVector::zeros(p))
-        })
-        .collect();
-    let mut total = 0.0;
-    for (i, ri) in r.iter().enumerate() {
-        let step = &steps[block_of(i, samples)];
-        let predicted: f64 = free
-            .iter()
-            .enumerate()
-            .map(|(c, &k)| lin.jacobian[(i, k)] * step[c])
-            .sum();
-        total += 0.5 * (ri + predicted).powi(2);
-    }
-    total
-}
-
 /// What a fit can start from instead of simulating: the prediction at the
 /// model's values and finite-difference columns of some of the parameters
 /// there, taken with this module's steps (a screening's linearisation).
@@ -974,9 +794,4 @@ pub fn moved(
         out.set(p, to_theta(&info, x + d));
     }
     out
-}
-
-/// ½·Σr²: the weighted cost of a residual.
-pub fn weighted_cost(r: &[f64]) -> f64 {
-    cost(r)
 }

@@ -13,6 +13,7 @@
 use super::data::Measurement;
 pub use super::data::{ColumnDef, Quantity};
 use super::error::{MeasurementError, Result};
+use crate::catalogue::Catalogue;
 
 /// The columns the generic machinery compares and plots.
 #[derive(Clone, Copy, Debug)]
@@ -102,6 +103,18 @@ impl EffectInfo {
             shape: Some(shape),
         }
     }
+}
+
+/// A rig's effect catalogue from its two catalogues: the physical effects
+/// `P`, then the sensor faults `S` with what each does to its reading; an
+/// effect's [`EffectId`] is its place in that order.
+pub fn effect_catalogue<P: Catalogue, S: Catalogue>(
+    shape: impl Fn(S) -> SensorShape,
+) -> Vec<EffectInfo> {
+    let physical = (P::ENTRIES.iter()).map(|e| EffectInfo::physical(e.name(), e.description()));
+    let sensors =
+        (S::ENTRIES.iter()).map(|&s| EffectInfo::sensor(s.name(), s.description(), shape(s)));
+    physical.chain(sensors).collect()
 }
 
 /// How a fitted parameter is mapped to the optimiser's unknown.

@@ -6,9 +6,12 @@ use std::path::{Path, PathBuf};
 
 use super::data;
 use super::error::Result;
+use super::fit;
 use super::model::ModelUnderTest;
 use super::rigs::{self, RigOptions};
 use super::screen;
+use crate::catalogue::possible_values;
+use crate::controller::ControllerMode;
 
 /// Model options shared by compare, diagnose, fit and calibrate.
 #[derive(clap::Args, Clone, Debug)]
@@ -25,7 +28,7 @@ pub struct ModelOptions {
     #[arg(long)]
     pub effects: Option<String>,
     /// Pedal rig: controller mode the rig ran.
-    #[arg(long, value_parser = crate::cli::controller_names())]
+    #[arg(long, value_parser = possible_values::<ControllerMode>())]
     pub controller: Option<String>,
     /// Drive the plant with the measured command instead of the model's controller.
     #[arg(long)]
@@ -43,7 +46,7 @@ pub struct ModelOptions {
     #[arg(long)]
     pub offset: bool,
     /// Maximum Levenberg–Marquardt iterations per fit.
-    #[arg(long, default_value_t = 25)]
+    #[arg(long, default_value_t = fit::MAX_ITERATIONS)]
     pub max_iterations: usize,
     /// Where the controller's updates fall on the record's clock, s past each
     /// PWM period (default: estimated from the record, closed loop).
@@ -94,7 +97,7 @@ impl Default for ModelOptions {
             columns: Vec::new(),
             units: Vec::new(),
             offset: false,
-            max_iterations: 25,
+            max_iterations: fit::MAX_ITERATIONS,
             control_phase: None,
             feedback: None,
         }

@@ -10,17 +10,7 @@ use std::path::{Path, PathBuf};
 /// The cycles still to be taken apart, each as the sorted files of one
 /// strongly connected group. The list is exact: a group that is no longer
 /// there fails the test as well as a new one, so it is emptied as they go.
-const ALLOWED: &[&[&str]] = &[
-    // measurement/options.rs takes `--controller`'s values from
-    // `cli::controller_names`, measurement/study.rs takes its options from
-    // options.rs, and cli/mod.rs lists study.rs's documents in `schemas`
-    // (issue 22, inside measurement/).
-    &[
-        "cli/mod.rs",
-        "measurement/options.rs",
-        "measurement/study.rs",
-    ],
-];
+const ALLOWED: &[&[&str]] = &[];
 
 fn source_files(dir: &Path, out: &mut Vec<PathBuf>) {
     for entry in std::fs::read_dir(dir).expect("src/ is readable") {

@@ -26,15 +26,20 @@
 use serde::{Deserialize, Serialize};
 
 use super::{RigEntry, RigOptions};
+use crate::catalogue::Catalogue;
 use crate::measurement::data::Measurement;
 use crate::measurement::error::{MeasurementError, Result};
 use crate::measurement::model::{
     Channels, ColumnDef, Drive, EffectId, EffectInfo, ModelUnderTest, ParamId, ParamInfo,
-    Prediction, Quantity, Reading, RegimeFamily, SensorShape, Transform,
+    Prediction, Quantity, RegimeFamily,
 };
 use crate::measurement::regimes::{classify, local_slope};
 use crate::plant::approach;
 use crate::versioned::{FileFormat, VersionedFile};
+
+mod registry;
+pub use registry::{DamperEffect, DamperSensor};
+use registry::{AMPERE_PARAMETERS, EFFECTS, PARAMETERS, VOLT_PARAMETERS};
 
 /// The damper in the rig list.
 pub const RIG: RigEntry = RigEntry {
@@ -59,11 +64,11 @@ fn build(options: &RigOptions, _record: Option<&Measurement>) -> Result<Box<dyn 
                 && u != model.command_unit
             {
                 return Err(MeasurementError::option(
-                    format!("--command-unit {}", u.symbol()),
+                    format!("--command-unit {}", u.name()),
                     format!(
                         "{} was fitted with the command in {}; drop --command-unit or refit",
                         path.display(),
-                        model.command_unit.symbol()
+                        model.command_unit.name()
                     ),
                 ));
             }
@@ -74,32 +79,25 @@ fn build(options: &RigOptions, _record: Option<&Measurement>) -> Result<Box<dyn 
     Ok(Box::new(model))
 }
 
-/// What the command is: a coil current or a driver voltage.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, schemars::JsonSchema)]
-pub enum CommandUnit {
-    #[serde(rename = "A")]
-    Ampere,
-    #[serde(rename = "V")]
-    Volt,
+crate::catalogue! {
+    serde;
+    /// What the command is: a coil current or a driver voltage.
+    #[derive(Clone, Copy, Debug, PartialEq, Eq, schemars::JsonSchema)]
+    pub enum CommandUnit {
+        Ampere = "A": "coil current",
+        Volt = "V": "driver voltage",
+    }
 }
 
 impl CommandUnit {
     pub fn parse(text: &str) -> Result<Self> {
-        match text.trim() {
-            "A" => Ok(Self::Ampere),
-            "V" => Ok(Self::Volt),
-            other => Err(MeasurementError::option(
-                format!("--command-unit `{other}`"),
-                "use A (coil current) or V (driver voltage)",
-            )),
-        }
-    }
-
-    pub fn symbol(self) -> &'static str {
-        match self {
-            Self::Ampere => "A",
-            Self::Volt => "V",
-        }
+        Self::named(text.trim()).ok_or_else(|| {
+            let each = Self::ALL.map(|u| format!("{} ({})", u.name(), u.description()));
+            MeasurementError::option(
+                format!("--command-unit `{}`", text.trim()),
+                format!("use {}", each.join(" or ")),
+            )
+        })
     }
 
     fn quantity(self) -> Quantity {
@@ -193,32 +191,6 @@ impl Default for DamperRigParams {
     }
 }
 
-/// The damper's switchable effects, in catalogue order.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum DamperEffect {
-    PreyieldHysteresis,
-    CommandLag,
-    LagAsymmetry,
-    YieldSaturation,
-    Accumulator,
-    Inertia,
-}
-
-impl DamperEffect {
-    pub const ALL: [DamperEffect; 6] = [
-        DamperEffect::PreyieldHysteresis,
-        DamperEffect::CommandLag,
-        DamperEffect::LagAsymmetry,
-        DamperEffect::YieldSaturation,
-        DamperEffect::Accumulator,
-        DamperEffect::Inertia,
-    ];
-
-    pub const fn id(self) -> EffectId {
-        EffectId(self as usize)
-    }
-}
-
 /// The effect switches as the parameter file stores them.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(default, deny_unknown_fields)]
@@ -251,150 +223,6 @@ impl DamperEffects {
         *self.switch(effect) = on;
     }
 }
-
-/// The sensor faults, after the physical effects in the catalogue.
-const SENSORS: usize = 4;
-
-/// The catalogue: the physical effects in [`DamperEffect::ALL`] order, then
-/// the sensor faults; name, one line of physics.
-static EFFECTS: [EffectInfo; DamperEffect::ALL.len() + SENSORS] = [
-    EffectInfo::physical(
-        "preyield_hysteresis",
-        "pre-yield hysteresis of the MR fluid (rate-independent Bouc-Wen in displacement): force-velocity loops, low-velocity roll-off",
-    ),
-    EffectInfo::physical(
-        "command_lag",
-        "current driver and coil lag behind the command (first order)",
-    ),
-    EffectInfo::physical(
-        "lag_asymmetry",
-        "the driver and coil follow a falling command at another pace than a rising one",
-    ),
-    EffectInfo::physical(
-        "yield_saturation",
-        "yield force saturating with the command (magnetic saturation of the fluid)",
-    ),
-    EffectInfo::physical("accumulator", "gas accumulator: stiffness and pre-charge force"),
-    EffectInfo::physical("inertia", "moving mass of rod and piston"),
-    EffectInfo::sensor("sensor_force_offset", "load cell zero offset", SensorShape::Offset(Reading::Force)),
-    EffectInfo::sensor("sensor_force_gain", "load cell gain (calibration) error", SensorShape::Gain(Reading::Force)),
-    EffectInfo::sensor("sensor_displacement_offset", "displacement transducer zero offset", SensorShape::Offset(Reading::Displacement)),
-    EffectInfo::sensor("sensor_command_offset", "command reading zero offset", SensorShape::Offset(Reading::Command)),
-];
-
-/// The fitted parameters, in catalogue order: the Bingham core, then the effects'.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-enum Param {
-    YieldForce,
-    YieldPerCommand,
-    Viscous,
-    ViscousPerCommand,
-    PreyieldDisplacement,
-    PreyieldShape,
-    CommandLag,
-    CommandLagFall,
-    SaturationCommand,
-    AccumulatorStiffness,
-    AccumulatorForce,
-    MovingMass,
-    ForceOffset,
-    ForceGain,
-    DisplacementOffset,
-    CommandOffset,
-}
-
-const PARAMS: [Param; 16] = [
-    Param::YieldForce,
-    Param::YieldPerCommand,
-    Param::Viscous,
-    Param::ViscousPerCommand,
-    Param::PreyieldDisplacement,
-    Param::PreyieldShape,
-    Param::CommandLag,
-    Param::CommandLagFall,
-    Param::SaturationCommand,
-    Param::AccumulatorStiffness,
-    Param::AccumulatorForce,
-    Param::MovingMass,
-    Param::ForceOffset,
-    Param::ForceGain,
-    Param::DisplacementOffset,
-    Param::CommandOffset,
-];
-
-/// Where an entry of the parameter catalogue belongs.
-#[derive(Clone, Copy)]
-enum Owner {
-    Core,
-    Effect(DamperEffect),
-    /// The k-th sensor fault of the catalogue.
-    Sensor(usize),
-}
-
-/// Bounds of one entry: `(scale, fit lower, fit upper)`, physical, plausible.
-type Bounds = ((f64, f64, f64), (f64, f64), (f64, f64));
-
-/// One catalogue entry; the units per command depend on the command's unit.
-/// The fit bounds are kept inside the physical range.
-const fn info(
-    name: &'static str,
-    unit: &'static str,
-    owner: Owner,
-    transform: Transform,
-    ((scale, lower, upper), physical, plausible): Bounds,
-) -> ParamInfo {
-    ParamInfo {
-        name,
-        unit,
-        effect: match owner {
-            Owner::Core => None,
-            Owner::Effect(e) => Some(e.id()),
-            Owner::Sensor(k) => Some(EffectId(DamperEffect::ALL.len() + k)),
-        },
-        transform,
-        scale,
-        lower: lower.max(physical.0),
-        upper: upper.min(physical.1),
-        physical,
-        plausible,
-    }
-}
-
-const ANY: (f64, f64) = (f64::NEG_INFINITY, f64::INFINITY);
-const POSITIVE: (f64, f64) = (0.0, f64::INFINITY);
-
-/// The parameter catalogue for a command in amperes or volts, in [`PARAMS`] order.
-/// Plausible values are of the order of Spencer et al.'s damper and its kin.
-const fn catalogue(volts: bool) -> [ParamInfo; 16] {
-    use DamperEffect as E;
-    use Owner::{Core, Effect, Sensor};
-    use Transform::{Linear, Log};
-    [
-        info("yield_force", "N", Core, Linear, ((100.0, -1e4, 1e5), POSITIVE, (0.0, 5e3))),
-        info("yield_force_per_command", per(volts, "N/A", "N/V"), Core, Linear, ((400.0, -1e5, 1e6), POSITIVE, (0.0, 1e4))),
-        info("viscous", "N.s/m", Core, Linear, ((2000.0, -1e5, 1e6), POSITIVE, (0.0, 1e5))),
-        info("viscous_per_command", per(volts, "N.s/m/A", "N.s/m/V"), Core, Linear, ((400.0, -1e5, 1e6), POSITIVE, (0.0, 1e5))),
-        info("preyield_displacement", "m", Effect(E::PreyieldHysteresis), Log, ((2e-4, 1e-6, 0.02), POSITIVE, (1e-5, 5e-3))),
-        info("preyield_shape", "1", Effect(E::PreyieldHysteresis), Linear, ((0.2, 0.05, 1.0), (0.0, 1.0), (0.05, 1.0))),
-        info("command_lag", "s", Effect(E::CommandLag), Log, ((0.01, 1e-4, 1.0), POSITIVE, (1e-3, 0.1))),
-        info("command_lag_fall", "s", Effect(E::LagAsymmetry), Log, ((0.01, 1e-4, 1.0), POSITIVE, (1e-3, 0.1))),
-        info("saturation_command", per(volts, "A", "V"), Effect(E::YieldSaturation), Log, ((2.0, 0.05, 100.0), POSITIVE, (0.2, 20.0))),
-        info("accumulator_stiffness", "N/m", Effect(E::Accumulator), Linear, ((2000.0, -1e6, 1e6), POSITIVE, (0.0, 1e5))),
-        info("accumulator_force", "N", Effect(E::Accumulator), Linear, ((100.0, -1e5, 1e5), ANY, (-2e3, 2e3))),
-        info("moving_mass", "kg", Effect(E::Inertia), Linear, ((1.0, -100.0, 1000.0), POSITIVE, (0.0, 20.0))),
-        info("sensor_force_offset", "N", Sensor(0), Linear, ((1.0, -1e4, 1e4), ANY, (-50.0, 50.0))),
-        info("sensor_force_gain", "1", Sensor(1), Linear, ((0.05, 0.2, 5.0), POSITIVE, (0.9, 1.1))),
-        info("sensor_displacement_offset", "m", Sensor(2), Linear, ((1e-3, -0.1, 0.1), ANY, (-5e-3, 5e-3))),
-        info("sensor_command_offset", per(volts, "A", "V"), Sensor(3), Linear, ((0.05, -5.0, 5.0), ANY, (-0.1, 0.1))),
-    ]
-}
-
-const fn per(volts: bool, amperes: &'static str, volt: &'static str) -> &'static str {
-    if volts { volt } else { amperes }
-}
-
-static AMPERE_PARAMETERS: [ParamInfo; 16] = catalogue(false);
-static VOLT_PARAMETERS: [ParamInfo; 16] = catalogue(true);
 
 /// The columns of a damper record; the command's quantity is its unit's.
 /// Plausible spreads: a stroke of a tenth of a millimetre to a metre, a
@@ -431,9 +259,9 @@ impl FileFormat for DamperFile {
 pub struct DamperRigModel {
     pub params: DamperRigParams,
     pub command_unit: CommandUnit,
-    /// Which sensor faults (catalogue order) the model has; off, a fault is
-    /// taken at its default whatever `params.sensor` holds.
-    pub sensors: [bool; SENSORS],
+    /// Which sensor faults ([`DamperSensor::ALL`] order) the model has; off,
+    /// a fault is taken at its default whatever `params.sensor` holds.
+    pub sensors: [bool; DamperSensor::ALL.len()],
 }
 
 impl DamperRigModel {
@@ -444,13 +272,11 @@ impl DamperRigModel {
 
     /// The model of `params`; a sensor fault away from its default is switched on.
     pub fn new(params: DamperRigParams, command_unit: CommandUnit) -> Self {
-        let (s, d) = (params.sensor, DamperSensors::default());
-        let sensors = [
-            s.force_offset != d.force_offset,
-            s.force_gain != d.force_gain,
-            s.displacement_offset != d.displacement_offset,
-            s.command_offset != d.command_offset,
-        ];
+        let default = DamperRigParams::default();
+        let sensors = DamperSensor::ALL.map(|s| {
+            let get = s.field().get;
+            get(&params) != get(&default)
+        });
         Self {
             params,
             command_unit,
@@ -465,36 +291,14 @@ impl DamperRigModel {
 
     /// The sensors as the model has them: the faults that are off read true.
     pub fn effective_sensors(&self) -> DamperSensors {
-        let (s, d) = (self.params.sensor, DamperSensors::default());
-        let pick = |k: usize, on: f64, off: f64| if self.sensors[k] { on } else { off };
-        DamperSensors {
-            force_offset: pick(0, s.force_offset, d.force_offset),
-            force_gain: pick(1, s.force_gain, d.force_gain),
-            displacement_offset: pick(2, s.displacement_offset, d.displacement_offset),
-            command_offset: pick(3, s.command_offset, d.command_offset),
+        let (mut params, default) = (self.params, DamperRigParams::default());
+        for (s, on) in DamperSensor::ALL.into_iter().zip(self.sensors) {
+            if !on {
+                let field = s.field();
+                (field.set)(&mut params, (field.get)(&default));
+            }
         }
-    }
-
-    fn field(&mut self, param: Param) -> &mut f64 {
-        let p = &mut self.params;
-        match param {
-            Param::YieldForce => &mut p.yield_force,
-            Param::YieldPerCommand => &mut p.yield_force_per_command,
-            Param::Viscous => &mut p.viscous,
-            Param::ViscousPerCommand => &mut p.viscous_per_command,
-            Param::PreyieldDisplacement => &mut p.preyield_displacement,
-            Param::PreyieldShape => &mut p.preyield_shape,
-            Param::CommandLag => &mut p.command_lag,
-            Param::CommandLagFall => &mut p.command_lag_fall,
-            Param::SaturationCommand => &mut p.saturation_command,
-            Param::AccumulatorStiffness => &mut p.accumulator_stiffness,
-            Param::AccumulatorForce => &mut p.accumulator_force,
-            Param::MovingMass => &mut p.moving_mass,
-            Param::ForceOffset => &mut p.sensor.force_offset,
-            Param::ForceGain => &mut p.sensor.force_gain,
-            Param::DisplacementOffset => &mut p.sensor.displacement_offset,
-            Param::CommandOffset => &mut p.sensor.command_offset,
-        }
+        params.sensor
     }
 
     /// The damper's force for true motion and command, N (no sensor in between).
@@ -646,11 +450,11 @@ impl ModelUnderTest for DamperRigModel {
     }
 
     fn get(&self, param: ParamId) -> f64 {
-        *self.clone().field(PARAMS[param.0])
+        (PARAMETERS[param.0].field.get)(&self.params)
     }
 
     fn set(&mut self, param: ParamId, value: f64) {
-        *self.field(PARAMS[param.0]) = value;
+        (PARAMETERS[param.0].field.set)(&mut self.params, value);
     }
 
     /// The record holds the sensors' readings: the damper sees the true motion

@@ -11,7 +11,7 @@ use crate::measurement::data::Measurement;
 use crate::measurement::error::{MeasurementError, Result};
 use crate::measurement::model::{
     Channels, ColumnDef, Drive, EffectId, Event, EffectInfo, ModelUnderTest, ParamId, ParamInfo,
-    Prediction, Quantity, Reading, RegimeFamily, SensorShape,
+    Prediction, Quantity, Reading, RegimeFamily, SensorShape, effect_catalogue,
 };
 use crate::measurement::regimes::{classify, local_slope};
 use crate::measurement::noise;
@@ -206,34 +206,21 @@ fn interpolate(knots: &[(f64, f64)], time: &[f64]) -> Vec<f64> {
 /// Velocity below this counts as holding, m/s.
 const HOLD_VELOCITY: f64 = 2e-3;
 
-/// A sensor fault of the pedal rig: a candidate of its own (`sensor_*`)
-/// with one registry parameter of the same name; off, the parameter keeps its default.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum SensorFault {
-    ForceOffset,
-    ForceGain,
-    DisplacementOffset,
-    CurrentOffset,
+crate::catalogue! {
+    /// A sensor fault of the pedal rig: a candidate of its own (`sensor_*`)
+    /// with one registry parameter of the same name; off, the parameter keeps its default.
+    #[derive(Clone, Copy, Debug, PartialEq, Eq)]
+    pub enum SensorFault {
+        ForceOffset = "sensor_force_offset": "force sensor zero offset",
+        ForceGain = "sensor_force_gain": "force sensor gain (calibration) error",
+        DisplacementOffset = "sensor_displacement_offset":
+            "encoder zero offset: the record's displacement is the true one plus it",
+        CurrentOffset = "sensor_current_offset":
+            "current sensor zero offset (the controller's feedback reads it too)",
+    }
 }
 
 impl SensorFault {
-    pub const ALL: [SensorFault; 4] = [
-        SensorFault::ForceOffset,
-        SensorFault::ForceGain,
-        SensorFault::DisplacementOffset,
-        SensorFault::CurrentOffset,
-    ];
-
-    /// The candidate's name.
-    pub const fn name(self) -> &'static str {
-        match self {
-            Self::ForceOffset => "sensor_force_offset",
-            Self::ForceGain => "sensor_force_gain",
-            Self::DisplacementOffset => "sensor_displacement_offset",
-            Self::CurrentOffset => "sensor_current_offset",
-        }
-    }
-
     /// What the fault does to which reading.
     const fn shape(self) -> SensorShape {
         match self {
@@ -241,15 +228,6 @@ impl SensorFault {
             Self::ForceGain => SensorShape::Gain(Reading::Force),
             Self::DisplacementOffset => SensorShape::Offset(Reading::Displacement),
             Self::CurrentOffset => SensorShape::Offset(Reading::Command),
-        }
-    }
-
-    const fn description(self) -> &'static str {
-        match self {
-            Self::ForceOffset => "force sensor zero offset",
-            Self::ForceGain => "force sensor gain (calibration) error",
-            Self::DisplacementOffset => "encoder zero offset: the record's displacement is the true one plus it",
-            Self::CurrentOffset => "current sensor zero offset (the controller's feedback reads it too)",
         }
     }
 
@@ -315,14 +293,8 @@ static CATALOGUE: LazyLock<Catalogue> = LazyLock::new(|| {
             accessors.push(p);
         }
     }
-    let physical = Effect::ALL
-        .iter()
-        .map(|e| EffectInfo::physical(e.name(), e.description()));
-    let sensors = SensorFault::ALL
-        .iter()
-        .map(|f| EffectInfo::sensor(f.name(), f.description(), f.shape()));
     Catalogue {
-        effects: physical.chain(sensors).collect(),
+        effects: effect_catalogue::<Effect, SensorFault>(SensorFault::shape),
         parameters,
         accessors,
     }
