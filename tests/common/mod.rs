@@ -82,6 +82,28 @@ pub fn guid() -> CString {
     CString::new(mrpedal::fmi::guid()).unwrap()
 }
 
+/// A co-simulation instance of the library's model `identifier`
+/// (modelIdentifier), logging on, with the log it writes to.
+pub fn instantiate_model(identifier: &str) -> (fmi2Component, Box<Log>) {
+    let model = mrpedal::fmi::model_named(identifier).expect("a model of this library");
+    let log = Box::<Log>::default();
+    let cb = callbacks(&log);
+    let guid = CString::new((model.guid)()).unwrap();
+    let c = unsafe {
+        fmi2Instantiate(
+            c"m".as_ptr(),
+            fmi2CoSimulation,
+            guid.as_ptr(),
+            std::ptr::null(),
+            &cb,
+            fmi2False,
+            fmi2True,
+        )
+    };
+    assert!(!c.is_null(), "{identifier}: {}", log.last());
+    (c, log)
+}
+
 pub struct Fmu {
     pub c: fmi2Component,
     pub log: Box<Log>,

@@ -2,13 +2,11 @@
 //! exported C functions, against the plain Rust modules they wrap, and the
 //! GUID dispatch that lets one binary serve three FMUs.
 
-use std::ffi::CString;
-
-use crate::common::{Log, callbacks};
+use crate::common::{Log, callbacks, instantiate_model};
+use mrpedal::fmi::MODELS;
 use mrpedal::fmi::api::*;
 use mrpedal::fmi::models::{bench, driver};
 use mrpedal::fmi::types::*;
-use mrpedal::fmi::{MODELS, model_named};
 use mrpedal::scenario;
 use mrpedal::vehicle::{MrBrake, Vehicle, VehicleKind};
 
@@ -22,22 +20,7 @@ struct Model {
 
 impl Model {
     fn new(identifier: &str) -> Self {
-        let model = model_named(identifier).expect("a model of this library");
-        let log = Box::<Log>::default();
-        let cb = callbacks(&log);
-        let guid = CString::new((model.guid)()).unwrap();
-        let c = unsafe {
-            fmi2Instantiate(
-                c"m".as_ptr(),
-                fmi2CoSimulation,
-                guid.as_ptr(),
-                std::ptr::null(),
-                &cb,
-                fmi2False,
-                fmi2True,
-            )
-        };
-        assert!(!c.is_null(), "{identifier}: {}", log.last());
+        let (c, log) = instantiate_model(identifier);
         let names = match identifier {
             "MRBrakeBench" => bench::VARIABLES.iter().map(|v| v.name).collect(),
             _ => driver::VARIABLES.iter().map(|v| v.name).collect(),

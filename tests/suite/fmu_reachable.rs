@@ -16,7 +16,6 @@ use crate::common::*;
 use mrpedal::fmi::api::*;
 use mrpedal::fmi::component::{FmuModel, serialize};
 use mrpedal::fmi::host::Machine;
-use mrpedal::fmi::model_named;
 use mrpedal::fmi::models::bench;
 use mrpedal::fmi::models::bench::Bench;
 use mrpedal::fmi::models::pedal::{Pedal, Snapshot};
@@ -146,22 +145,7 @@ struct Model {
 
 impl Model {
     fn new(identifier: &str, start: f64, stop: Option<f64>) -> Self {
-        let model = model_named(identifier).unwrap();
-        let log = Box::<Log>::default();
-        let cb = callbacks(&log);
-        let guid = CString::new((model.guid)()).unwrap();
-        let c = unsafe {
-            fmi2Instantiate(
-                c"m".as_ptr(),
-                fmi2CoSimulation,
-                guid.as_ptr(),
-                std::ptr::null(),
-                &cb,
-                fmi2False,
-                fmi2True,
-            )
-        };
-        assert!(!c.is_null());
+        let (c, log) = instantiate_model(identifier);
         let (defined, stop) = (stop.is_some() as i32, stop.unwrap_or(0.0));
         unsafe {
             assert_eq!(fmi2SetupExperiment(c, 0, 0.0, start, defined, stop), fmi2OK);
